@@ -1,0 +1,43 @@
+# spinroll: the two commands of the README, and a few more.
+#   make demo   installs what is missing, builds, runs the paper scenarios, prints a table
+#   make test   the same set-up, then every test
+#   make bench  the benchmarks (bench/), including the end-to-end throughput run
+
+BUILD_DIR ?= build
+JOBS ?= $(shell nproc 2>/dev/null || echo 2)
+CMAKE_FLAGS ?=
+
+.PHONY: all setup configure build demo test bench format clean install
+
+all: build
+
+setup:
+	@./scripts/setup
+
+$(BUILD_DIR)/CMakeCache.txt:
+	@./scripts/setup
+	cmake --preset release $(CMAKE_FLAGS)
+
+configure: $(BUILD_DIR)/CMakeCache.txt
+
+build: setup configure
+	cmake --build $(BUILD_DIR) -j $(JOBS)
+
+demo: build
+	./scripts/demo
+
+test: build
+	ctest --test-dir $(BUILD_DIR) --output-on-failure -j $(JOBS)
+	@if [ -x ../shared/tools/contract-check ]; then ../shared/tools/contract-check $(BUILD_DIR)/spinroll; fi
+
+bench: build
+	./scripts/bench
+
+format:
+	clang-format -i $$(git ls-files '*.hpp' '*.cpp')
+
+install: build
+	cmake --install $(BUILD_DIR)
+
+clean:
+	rm -rf $(BUILD_DIR) out

@@ -1,0 +1,53 @@
+// spinroll simulate SCENARIO.toml -o LOG.csv [--seed N]
+#include "common.hpp"
+#include "spinroll/io/atomic_file.hpp"
+#include "spinroll/io/log_writer.hpp"
+#include "spinroll/io/scenario_file.hpp"
+#include "spinroll/sim/simulator.hpp"
+
+namespace spinroll::cli {
+namespace {
+
+struct SimulateOptions {
+  std::string scenario;
+  std::string output;
+  std::optional<std::uint64_t> seed;
+};
+
+int run(const SimulateOptions& o) {
+  sim::Scenario scenario;
+  if (auto e = io::load_scenario(o.scenario, scenario)) return report(*e);
+  const std::uint64_t seed = o.seed.value_or(scenario.seed);
+  sim::Simulator simulator(scenario, seed);
+  const auto columns = simulator.columns();
+
+  io::AtomicFile file;
+  if (auto e = file.open(o.output)) return report(*e);
+  std::string buffer;
+  buffer += "# spinroll simulate " + o.scenario + " seed " + std::to_string(seed) + "\n";
+  io::append_log_header(buffer, columns);
+  io::LogRow row;
+  while (simulator.next(row)) {
+    io::append_log_row(buffer, row, columns);
+    if (buffer.size() >= (std::size_t{1} << 16)) {
+      file.write(buffer);
+      buffer.clear();
+    }
+  }
+  file.write(buffer);
+  if (auto e = file.commit()) return report(*e);
+  return kOk;
+}
+
+}  // namespace
+
+void add_simulate(CLI::App& app, int& exit_code) {
+  auto o = std::make_shared<SimulateOptions>();
+  CLI::App* cmd = app.add_subcommand("simulate", "Simulate a scenario into a sensor log");
+  cmd->add_option("SCENARIO", o->scenario, "Scenario (TOML, docs/scenario.md)")->required();
+  cmd->add_option("-o,--output", o->output, "Sensor log to write (CSV)")->required();
+  cmd->add_option("--seed", o->seed, "Noise seed (default: the scenario's own, or 0)");
+  cmd->callback([o, &exit_code] { exit_code = run(*o); });
+}
+
+}  // namespace spinroll::cli

@@ -1,0 +1,25 @@
+// Shared pieces of the command-line front end: exit codes and error reporting.
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <string>
+
+#include "spinroll/io/error.hpp"
+
+namespace spinroll::cli {
+
+/// Exit statuses of CONTRACT.md section 5.
+enum Exit : int { kOk = 0, kFailure = 1, kUsage = 2, kInvalidData = 3 };
+
+/// Prints "spinroll: <error>" to stderr; returns 3 for invalid data, 1 otherwise.
+int report(const io::Error& error);
+/// Prints "spinroll: <message>" to stderr.
+void print_error(const std::string& message);
+void print_warning(const std::string& message);
+
+/// Each subcommand adds itself to the application and sets `exit_code` when it runs.
+void add_simulate(CLI::App& app, int& exit_code);
+void add_estimate(CLI::App& app, int& exit_code);
+void add_evaluate(CLI::App& app, int& exit_code);
+
+}  // namespace spinroll::cli

@@ -1,0 +1,222 @@
+// The roll filter: an indirect (error-state) Kalman filter in Joseph form that
+// integrates the corrected spin-axis gyro and estimates its scale-factor error and
+// zero bias from roll and rate measurements (MODEL.md, eq. 1-23).
+//
+// Fixed sizes, no allocation, templated on the scalar: RollFilter<float> is the
+// firmware build, RollFilter<double> the desktop one. Life cycle:
+//   RollFilter f(settings);  f.initialise(roll, errors, gyro);
+//   per gyro sample: f.predict(gyro, dt);  per correction: f.update_roll(...) / f.update(...)
+// The derivation of F and Q, including the 1/(1+k) factor of the exact gyro
+// correction, is in docs/filter.md.
+#pragma once
+
+#include <Eigen/Core>
+#include <cmath>
+#include <cstdint>
+#include <optional>
+#include <string_view>
+
+#include "spinroll/core/angle.hpp"
+#include "spinroll/core/diagnostics.hpp"
+#include "spinroll/core/gyro_model.hpp"
+
+namespace spinroll {
+
+/// Noise and prior settings of the roll filter. Spectral densities are two-sided
+/// continuous-time intensities; the per-sample gyro variance sigma^2 at interval dt
+/// corresponds to gyro_noise_psd = sigma^2 * dt.
+template <typename T>
+struct RollFilterSettings {
+  /// q: gyro white-noise intensity, (rad/s)^2/Hz = rad^2/s (angle random walk squared).
+  T gyro_noise_psd{T(1e-6)};
+  /// q_B: scale-factor random-walk intensity, 1/s.
+  T scale_rw_psd{T(1e-12)};
+  /// q_Omega0: zero-bias random-walk intensity, (rad/s)^2/s.
+  T bias_rw_psd{T(1e-10)};
+  /// Prior 1-sigma of the roll at initialisation, rad.
+  T initial_roll_sigma_rad{kPi<T>};
+  /// Prior 1-sigma of the scale-factor error k, dimensionless (MEMS parts: a few percent).
+  T initial_scale_sigma{T(0.1)};
+  /// Prior 1-sigma of the zero bias b, rad/s (MEMS parts: up to a few deg/s).
+  T initial_bias_sigma_rad_s{T(0.05)};
+
+  /// An error message when a value is out of its domain, nothing when all are valid.
+  [[nodiscard]] std::optional<std::string_view> validate() const noexcept {
+    if (!(gyro_noise_psd > T(0)) || !std::isfinite(gyro_noise_psd))
+      return "gyro_noise_psd must be positive and finite";
+    if (!(scale_rw_psd >= T(0)) || !std::isfinite(scale_rw_psd))
+      return "scale_rw_psd must be non-negative and finite";
+    if (!(bias_rw_psd >= T(0)) || !std::isfinite(bias_rw_psd))
+      return "bias_rw_psd must be non-negative and finite";
+    if (!(initial_roll_sigma_rad > T(0)) || !std::isfinite(initial_roll_sigma_rad))
+      return "initial_roll_sigma_rad must be positive and finite";
+    if (!(initial_scale_sigma > T(0)) || !std::isfinite(initial_scale_sigma))
+      return "initial_scale_sigma must be positive and finite";
+    if (!(initial_bias_sigma_rad_s > T(0)) || !std::isfinite(initial_bias_sigma_rad_s))
+      return "initial_bias_sigma_rad_s must be positive and finite";
+    return std::nullopt;
+  }
+};
+
+template <typename T>
+class RollFilter {
+ public:
+  using Vec3 = Eigen::Matrix<T, 3, 1>;
+  using Row3 = Eigen::Matrix<T, 1, 3>;
+  using Mat3 = Eigen::Matrix<T, 3, 3>;
+
+  /// Error-state indices (MODEL.md eq. 2): roll error, scale-factor error, zero bias.
+  static constexpr int kRoll = 0;
+  static constexpr int kScale = 1;
+  static constexpr int kBias = 2;
+
+  explicit RollFilter(const RollFilterSettings<T>& settings = {}) noexcept
+      : settings_(settings) {
+    initialise(T(0), GyroErrors<T>{}, T(0));
+  }
+
+  /// Starts (or restarts) the filter at roll `roll_rad` with gyro errors `errors`
+  /// and the first raw gyro sample `gyro_rad_s`; the covariance takes the priors.
+  void initialise(T roll_rad, const GyroErrors<T>& errors, T gyro_rad_s) noexcept {
+    roll_ = UnwrappedAngle<T>(roll_rad);
+    errors_ = errors;
+    last_gyro_ = gyro_rad_s;
+    P_.setZero();
+    P_(kRoll, kRoll) = sq(settings_.initial_roll_sigma_rad);
+    P_(kScale, kScale) = sq(settings_.initial_scale_sigma);
+    P_(kBias, kBias) = sq(settings_.initial_bias_sigma_rad_s);
+  }
+
+  void set_settings(const RollFilterSettings<T>& settings) noexcept { settings_ = settings; }
+  [[nodiscard]] const RollFilterSettings<T>& settings() const noexcept { return settings_; }
+
+  /// Propagates over `dt_s` to the time of the raw gyro sample `gyro_rad_s`: the roll
+  /// integrates the corrected rate (trapezoid between the previous and this sample),
+  /// the covariance follows eq. 15 with the exact F (eq. 9) and Q (eq. 10) of this
+  /// step's own dt. A non-positive or non-finite dt leaves the filter unchanged.
+  void predict(T gyro_rad_s, T dt_s) noexcept {
+    if (!(dt_s > T(0)) || !std::isfinite(dt_s) || !std::isfinite(gyro_rad_s)) return;
+    const T rate_prev = correct_rate(last_gyro_, errors_);
+    const T rate_now = correct_rate(gyro_rad_s, errors_);
+    const T rate_mid = T(0.5) * (rate_prev + rate_now);
+    roll_.add(rate_mid * dt_s);
+    last_gyro_ = gyro_rad_s;
+
+    const Mat3 F = transition(rate_mid, dt_s);
+    P_ = F * P_ * F.transpose() + process_noise(rate_mid, dt_s);
+    symmetrise();
+  }
+
+  /// Roll measurement (magnetometer eq. 11-13, optical eq. 14): z = roll - measured,
+  /// wrapped to (-pi, pi], H = [1, 0, 0], variance `variance_rad2`.
+  UpdateDiagnostics<T> update_roll(T measured_roll_rad, T variance_rad2, T gate_sigma) noexcept {
+    const T z = wrap_pi(roll_.wrapped() - measured_roll_rad);
+    return update(Row3(T(1), T(0), T(0)), z, variance_rad2, gate_sigma);
+  }
+
+  /// Generic scalar update of the error state, eq. 16-18 in Joseph form, followed by
+  /// the feedback of eq. 20-23 and the reset of the error state. `z` is the
+  /// measurement residual predicted by H x (nominal minus measured).
+  UpdateDiagnostics<T> update(const Row3& H, T z, T variance, T gate_sigma) noexcept {
+    UpdateDiagnostics<T> d;
+    d.innovation = z;
+    if (!std::isfinite(z) || !std::isfinite(variance) || !(variance > T(0)) ||
+        !H.allFinite()) {
+      d.status = UpdateStatus::rejected_non_finite;
+      return d;
+    }
+    const Vec3 PHt = P_ * H.transpose();
+    const T HPHt = H.dot(PHt);
+    const T S = HPHt + variance;
+    d.innovation_variance = S;
+    if (!(HPHt > T(0)) || !std::isfinite(S)) {
+      d.status = UpdateStatus::rejected_variance;
+      return d;
+    }
+    const T gate2 = gate_sigma * gate_sigma;
+    d.test_ratio = z * z / (gate2 * S);
+    if (gate_sigma > T(0) && !(d.test_ratio <= T(1))) {
+      d.status = UpdateStatus::rejected_gate;
+      return d;
+    }
+    const Vec3 K = PHt / S;  // eq. 16, a scalar division: nothing to invert
+    const Mat3 IKH = Mat3::Identity() - K * H;
+    const Mat3 P_new = IKH * P_ * IKH.transpose() + (K * variance) * K.transpose();  // eq. 17
+    const Vec3 dx = K * z;                                                            // eq. 18
+    if (!P_new.allFinite() || !dx.allFinite()) {
+      d.status = UpdateStatus::rejected_non_finite;
+      return d;
+    }
+    P_ = P_new;
+    symmetrise();
+    // Feedback (eq. 20-23), then the error state is zero again.
+    roll_.add(-dx(kRoll));
+    errors_.scale_error += dx(kScale);
+    errors_.bias_rad_s += dx(kBias);
+    d.status = UpdateStatus::accepted;
+    return d;
+  }
+
+  /// F = exp(A dt) for the error dynamics d_alpha' = (omega dk + db + nu) / (1 + k):
+  /// A is nilpotent, so the first-order series is exact (eq. 9, with the 1/(1+k) factor).
+  [[nodiscard]] Mat3 transition(T rate_rad_s, T dt_s) const noexcept {
+    const T c = T(1) / (T(1) + errors_.scale_error);
+    Mat3 F = Mat3::Identity();
+    F(kRoll, kScale) = rate_rad_s * c * dt_s;
+    F(kRoll, kBias) = c * dt_s;
+    return F;
+  }
+
+  /// Q = integral of F(s) G Qc G^T F(s)^T ds over the step (eq. 10), exact for a rate
+  /// constant over the step.
+  [[nodiscard]] Mat3 process_noise(T rate_rad_s, T dt_s) const noexcept {
+    const T c = T(1) / (T(1) + errors_.scale_error);
+    const T w = rate_rad_s * c;
+    const T q = settings_.gyro_noise_psd;
+    const T qB = settings_.scale_rw_psd;
+    const T qO = settings_.bias_rw_psd;
+    const T dt2 = dt_s * dt_s;
+    const T dt3 = dt2 * dt_s;
+    Mat3 Q;
+    Q(0, 0) = c * c * q * dt_s + qB * w * w * dt3 / T(3) + qO * c * c * dt3 / T(3);
+    Q(0, 1) = Q(1, 0) = qB * w * dt2 / T(2);
+    Q(0, 2) = Q(2, 0) = qO * c * dt2 / T(2);
+    Q(1, 1) = qB * dt_s;
+    Q(2, 2) = qO * dt_s;
+    Q(1, 2) = Q(2, 1) = T(0);
+    return Q;
+  }
+
+  // --- state -----------------------------------------------------------------
+  [[nodiscard]] T roll() const noexcept { return roll_.wrapped(); }
+  [[nodiscard]] const UnwrappedAngle<T>& roll_angle() const noexcept { return roll_; }
+  [[nodiscard]] double roll_unwrapped() const noexcept { return roll_.unwrapped(); }
+  /// Corrected spin rate of the latest gyro sample, rad/s.
+  [[nodiscard]] T rate() const noexcept { return correct_rate(last_gyro_, errors_); }
+  [[nodiscard]] T last_gyro() const noexcept { return last_gyro_; }
+  [[nodiscard]] const GyroErrors<T>& errors() const noexcept { return errors_; }
+  [[nodiscard]] const Mat3& covariance() const noexcept { return P_; }
+  [[nodiscard]] T roll_sigma() const noexcept { return std::sqrt(P_(kRoll, kRoll)); }
+
+  /// Replaces the roll (for a re-initialisation from an absolute reference) and its
+  /// variance, decorrelating it from the gyro error states. The unwrapped roll moves
+  /// by the wrapped difference, so it stays continuous.
+  void reset_roll(T roll_rad, T variance_rad2) noexcept {
+    roll_.add(wrap_pi(roll_rad - roll_.wrapped()));
+    P_.row(kRoll).setZero();
+    P_.col(kRoll).setZero();
+    P_(kRoll, kRoll) = variance_rad2;
+  }
+
+ private:
+  static constexpr T sq(T v) noexcept { return v * v; }
+  void symmetrise() noexcept { P_ = T(0.5) * (P_ + P_.transpose()).eval(); }
+
+  RollFilterSettings<T> settings_;
+  UnwrappedAngle<T> roll_;
+  GyroErrors<T> errors_;
+  T last_gyro_{0};
+  Mat3 P_ = Mat3::Zero();
+};
+
+}  // namespace spinroll

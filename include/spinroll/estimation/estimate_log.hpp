@@ -1,0 +1,40 @@
+// Runs the estimator over a whole sensor log in constant memory: the first rows are
+// held back (bounded) while the noise survey measures the noise levels, then every
+// row, held back or not, goes through the filter in order.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "spinroll/estimation/noise_survey.hpp"
+#include "spinroll/estimation/roll_estimator.hpp"
+#include "spinroll/estimation/settings.hpp"
+#include "spinroll/io/error.hpp"
+
+namespace spinroll {
+
+/// Receives the estimate rows in input order.
+class EstimateSink {
+ public:
+  virtual ~EstimateSink() = default;
+  /// Called once the log's header is read, before any row.
+  virtual void begin(const std::vector<std::string>& unknown_columns) { (void)unknown_columns; }
+  virtual void row(const EstimateRow& row) = 0;
+};
+
+struct EstimateSummary {
+  NoiseLevels measured;
+  Tuning tuning;
+  EstimatorCounts counts;
+  GyroErrors<double> final_errors;
+  double final_roll_sigma_rad{0};
+};
+
+/// Estimates the roll of every gyro row of the log at `path`. Returns the first error
+/// of the input (nothing was passed to the sink after it).
+[[nodiscard]] std::optional<io::Error> estimate_log(const std::string& path,
+                                                    const EstimatorSettings& settings,
+                                                    EstimateSink& sink, EstimateSummary& summary);
+
+}  // namespace spinroll

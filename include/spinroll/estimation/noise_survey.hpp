@@ -1,0 +1,52 @@
+// The noise survey: what the estimator measures on the first rows of a log before it
+// filters them, so that it tunes itself from the data rather than from defaults.
+#pragma once
+
+#include <cstddef>
+#include <optional>
+#include <vector>
+
+#include "spinroll/estimation/robust_noise.hpp"
+#include "spinroll/io/sensor_log.hpp"
+#include "spinroll/sources/magnetometer.hpp"
+
+namespace spinroll {
+
+struct NoiseLevels {
+  std::optional<double> gyro_sigma_rad_s;      ///< per-sample white noise of the gyro
+  std::optional<double> gyro_dt_s;             ///< median gyro sample interval
+  std::optional<double> mag_angle_sigma_rad;   ///< tangential noise of the magnetometer roll
+  std::optional<double> mag_radial_sigma;      ///< radial noise, log units (after calibration)
+  std::optional<double> mag_field_strength;    ///< mean transverse field, log units
+  std::size_t gyro_samples{0};
+  std::size_t mag_samples{0};
+};
+
+class NoiseSurvey {
+ public:
+  explicit NoiseSurvey(const MagCalibration2D<double>& calibration = {}) : cal_(calibration) {}
+
+  void add(const io::LogRow& row);
+  [[nodiscard]] NoiseLevels result() const;
+  [[nodiscard]] std::size_t gyro_samples() const noexcept { return gyro_.samples(); }
+  [[nodiscard]] std::size_t mag_samples() const noexcept { return mag_angle_.samples(); }
+
+ private:
+  MagCalibration2D<double> cal_;
+  RobustNoise gyro_;
+  RobustNoise mag_angle_;
+  RobustNoise mag_radius_;
+  std::vector<double> gyro_dt_;
+  double radius_sum_{0.0};
+  std::size_t radius_count_{0};
+
+  // Raw-gyro integration, to follow the magnetometer angle across revolutions.
+  bool have_gyro_{false};
+  double last_gyro_t_{0.0};
+  double last_gyro_{0.0};
+  double gyro_angle_{0.0};
+  bool have_mag_{false};
+  double last_residual_{0.0};
+};
+
+}  // namespace spinroll

@@ -1,0 +1,78 @@
+// The roll estimator: the filter core driven row by row by a sensor log, with the
+// correction sources attached. It is the streaming engine behind `spinroll estimate`.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include "spinroll/core/diagnostics.hpp"
+#include "spinroll/core/roll_filter.hpp"
+#include "spinroll/estimation/noise_survey.hpp"
+#include "spinroll/estimation/settings.hpp"
+#include "spinroll/io/estimate_file.hpp"
+#include "spinroll/io/sensor_log.hpp"
+#include "spinroll/sources/magnetometer.hpp"
+
+namespace spinroll {
+
+/// Where a tuning value came from.
+enum class TuningSource : std::uint8_t { configured, measured, fallback };
+[[nodiscard]] const char* to_string(TuningSource s) noexcept;
+
+/// The noise values the estimator runs with, after configuration and survey.
+struct Tuning {
+  double gyro_sigma_rad_s{0};
+  TuningSource gyro_sigma_source{TuningSource::fallback};
+  double gyro_dt_s{0};
+  double mag_sigma{0};  ///< per component, log units after calibration
+  TuningSource mag_sigma_source{TuningSource::fallback};
+  double mag_field_strength{1};
+  RollFilterSettings<double> filter{};
+};
+
+/// Resolves the tuning from the settings (first) and the measured noise levels.
+[[nodiscard]] Tuning resolve_tuning(const EstimatorSettings& settings, const NoiseLevels& measured);
+
+struct EstimatorCounts {
+  std::uint64_t rows{0};
+  std::uint64_t gyro_rows{0};
+  std::uint64_t mag_samples{0};
+  std::uint64_t mag_accepted{0};
+  std::uint64_t mag_rejected{0};
+  std::uint64_t mag_weak{0};
+  std::uint64_t reacquisitions{0};
+};
+
+using io::EstimateRow;
+
+class RollEstimator {
+ public:
+  RollEstimator(const EstimatorSettings& settings, const Tuning& tuning);
+
+  /// Feeds one log row in time order. Returns true and fills `out` when the row holds
+  /// a gyro sample (one estimate row per gyro row, CONTRACT.md section 3).
+  bool process(const io::LogRow& row, EstimateRow& out);
+
+  [[nodiscard]] const RollFilter<double>& filter() const noexcept { return filter_; }
+  [[nodiscard]] const Tuning& tuning() const noexcept { return tuning_; }
+  [[nodiscard]] const EstimatorCounts& counts() const noexcept { return counts_; }
+
+ private:
+  void handle_magnetometer(const io::LogRow& row, EstimateRow& out);
+
+  EstimatorSettings settings_;
+  Tuning tuning_;
+  RollFilter<double> filter_;
+  MagnetometerSource<double> mag_;
+  EstimatorCounts counts_{};
+  bool started_{false};
+  double last_t_{0};
+  std::optional<RollMeasurement<double>> pending_mag_;  // a sample seen before the first gyro
+  bool absolute_set_{false};
+  int consecutive_rejections_{0};
+  // magnetometer-only baseline
+  UnwrappedAngle<double> mag_roll_{};
+};
+
+}  // namespace spinroll

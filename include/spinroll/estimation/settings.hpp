@@ -1,0 +1,81 @@
+// Settings of the roll estimator: the contract's geometry keys (CONTRACT.md section 4)
+// and spinroll's own keys. Every noise level is optional: when it is not given, the
+// estimator measures it from the log (see noise_survey.hpp).
+#pragma once
+
+#include <array>
+#include <optional>
+#include <string>
+
+namespace spinroll {
+
+enum class EstimatorMode {
+  filter,             ///< the Kalman filter with every enabled correction source
+  gyro_only,          ///< raw gyro integration (baseline); an absolute source only sets the start
+  magnetometer_only,  ///< the magnetometer roll alone, held between samples (baseline)
+};
+
+struct GyroSettings {
+  /// Per-sample white-noise 1-sigma, rad/s. Measured from the log when absent.
+  std::optional<double> noise_sigma_rad_s;
+  /// Scale-factor random walk, 1/sqrt(s) (continuous-time 1-sigma density).
+  double scale_rw = 1e-6;
+  /// Zero-bias random walk (rate random walk), rad/s/sqrt(s).
+  double bias_rw_rad_s = 1e-5;
+  /// Prior estimates and their 1-sigma uncertainties.
+  double initial_bias_rad_s = 0.0;
+  double initial_scale_error = 0.0;
+  double initial_bias_sigma_rad_s = 0.05;
+  double initial_scale_sigma = 0.1;
+};
+
+struct MagnetometerSettings {
+  bool enabled = true;
+  /// Per-component white-noise 1-sigma in the log's unit. Measured when absent.
+  std::optional<double> noise_sigma;
+  /// Hard-iron offset [y, z] and soft-iron map (row-major 2x2) applied as
+  /// m_cal = soft_iron * (m_raw - offset). Identity for a calibrated magnetometer.
+  std::array<double, 2> offset{0.0, 0.0};
+  std::array<double, 4> soft_iron{1.0, 0.0, 0.0, 1.0};
+  /// Samples whose transverse field is below this fraction of the mean are not used.
+  double min_field_fraction = 0.25;
+};
+
+struct GateSettings {
+  /// Chi-square gate in standard deviations (0 disables the gate).
+  double sigma = 5.0;
+  /// After this many consecutive rejections of an absolute roll source the filter
+  /// re-acquires the roll from it (a filter that lost lock would otherwise stay lost).
+  int reacquire_after = 200;
+};
+
+struct WarmupSettings {
+  /// The estimator measures noise levels on the first rows of the log before it
+  /// filters them: until it has this many gyro and magnetometer samples ...
+  int gyro_samples = 8192;
+  int mag_samples = 2048;
+  /// ... or this many rows at most (bounded memory).
+  int max_rows = 100000;
+};
+
+/// Geometry of CONTRACT.md section 4.
+struct Geometry {
+  double accelerometer_radius_m = 0.0;
+  std::array<double, 2> light_sensor_angles_deg{0.0, 90.0};
+  std::optional<double> light_source_angle_deg;
+  int encoder_counts_per_rev = 24;
+};
+
+struct EstimatorSettings {
+  EstimatorMode mode = EstimatorMode::filter;
+  GyroSettings gyro;
+  MagnetometerSettings magnetometer;
+  GateSettings gate;
+  WarmupSettings warmup;
+  Geometry geometry;
+
+  /// A message naming the first invalid key, nothing when all values are valid.
+  [[nodiscard]] std::optional<std::string> validate() const;
+};
+
+}  // namespace spinroll

@@ -1,0 +1,44 @@
+// Scores an estimate against a reference (CONTRACT.md section 5): the simulation's
+// true roll when the log has `roll_true`, else the reference encoder's edges.
+#pragma once
+
+#include <cstddef>
+#include <optional>
+#include <string>
+
+#include "spinroll/io/error.hpp"
+
+namespace spinroll::eval {
+
+struct EvaluationOptions {
+  double settle_s{10.0};  ///< rows from the first time stamp plus this many seconds on are scored
+  int encoder_counts_per_rev{24};
+};
+
+struct Evaluation {
+  std::string reference;  ///< "truth" or "encoder"
+  double settle_s{0};
+  std::size_t samples{0};
+  double offset_deg{0};   ///< circular mean of the error
+  double rms_deg{0};      ///< with the offset removed
+  double max_deg{0};
+  double raw_rms_deg{0};  ///< without removing it
+  double raw_max_deg{0};
+  // Against truth only: final estimate minus truth.
+  std::optional<double> gyro_bias_error;
+  std::optional<double> gyro_scale_error_error;
+  std::optional<double> final_gyro_bias;
+  std::optional<double> final_gyro_scale_error;
+  /// Mean of (error / roll_sigma)^2 over the scored rows, offset removed (about 1 for a
+  /// consistent filter).
+  std::optional<double> roll_nees_mean;
+  /// Against a sampled encoder: the mean half-interval of the edge times, as an angle.
+  std::optional<double> edge_uncertainty_deg;
+  std::size_t encoder_anomalies{0};
+};
+
+[[nodiscard]] std::optional<io::Error> evaluate(const std::string& estimate_path,
+                                                const std::string& log_path,
+                                                const EvaluationOptions& options, Evaluation& result);
+
+}  // namespace spinroll::eval

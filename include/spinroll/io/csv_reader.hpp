@@ -1,0 +1,80 @@
+// A streaming reader for the comma-separated files of CONTRACT.md section 2: comment
+// lines, a header, then rows with exactly as many cells; empty cells are "no sample".
+// Memory stays constant whatever the file length; only selected columns are parsed.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "spinroll/io/error.hpp"
+
+namespace spinroll::io {
+
+enum class ReadStatus { row, end, error };
+
+class CsvReader {
+ public:
+  CsvReader() = default;
+  ~CsvReader();
+  CsvReader(const CsvReader&) = delete;
+  CsvReader& operator=(const CsvReader&) = delete;
+
+  /// Opens `path` and reads up to and including the header line.
+  [[nodiscard]] std::optional<Error> open(const std::string& path);
+
+  [[nodiscard]] const std::vector<std::string>& header() const noexcept { return header_; }
+  [[nodiscard]] std::optional<std::size_t> find(std::string_view name) const noexcept;
+
+  /// Marks a column to be parsed as a decimal number; the others are only counted.
+  void select(std::size_t column);
+
+  /// Reads the next data row. After `error`, error() says what is wrong.
+  [[nodiscard]] ReadStatus next();
+
+  /// Values of the selected columns of the current row.
+  [[nodiscard]] bool present(std::size_t column) const noexcept { return present_[column] != 0; }
+  [[nodiscard]] double value(std::size_t column) const noexcept { return values_[column]; }
+
+  [[nodiscard]] const Error& error() const noexcept { return error_; }
+  [[nodiscard]] const std::string& path() const noexcept { return path_; }
+  /// 1-based physical line of the current row.
+  [[nodiscard]] std::size_t line() const noexcept { return line_no_; }
+  [[nodiscard]] std::uint64_t bytes_read() const noexcept { return bytes_total_; }
+
+  /// An error located at the current row and `column` (0-based), for checks made by
+  /// the layers above (time order, integer counts).
+  [[nodiscard]] Error error_at(std::size_t column, std::string message) const;
+
+ private:
+  enum class LineStatus { line, end, error };
+  LineStatus next_line(std::string_view& line);
+  bool parse_row(std::string_view line);
+  bool fail(std::size_t column, std::string message, Error::Kind kind = Error::Kind::data);
+
+  std::string path_;
+  int fd_{-1};
+  std::vector<char> buffer_;
+  std::size_t begin_{0};  // start of unread data in buffer_
+  std::size_t end_{0};    // end of valid data in buffer_
+  bool eof_{false};
+  std::uint64_t bytes_total_{0};
+  std::size_t line_no_{0};
+
+  std::vector<std::string> header_;
+  std::vector<std::uint8_t> selected_;
+  std::vector<std::uint8_t> present_;
+  std::vector<double> values_;
+  Error error_;
+};
+
+/// Parses one cell as a decimal number per CONTRACT.md section 2 (optional sign, digits,
+/// optional fraction and exponent, spaces or tabs around). Returns nothing for an empty
+/// cell; sets `bad` when the cell holds anything else (hexadecimal, nan, inf, text,
+/// or a value outside the range of double).
+[[nodiscard]] std::optional<double> parse_number(std::string_view cell, bool& bad) noexcept;
+
+}  // namespace spinroll::io

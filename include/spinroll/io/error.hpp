@@ -1,0 +1,25 @@
+// Errors reported by readers: where (file, line, column) and what is wrong.
+#pragma once
+
+#include <cstddef>
+#include <string>
+
+namespace spinroll::io {
+
+struct Error {
+  enum class Kind {
+    data,  ///< the input is invalid (exit status 3)
+    io,    ///< the file could not be opened, read or written (exit status 1)
+  };
+  Kind kind{Kind::data};
+  std::string file;
+  std::size_t line{0};         ///< 1-based physical line, 0 when not tied to a line
+  std::size_t column{0};       ///< 1-based column position, 0 when not tied to a column
+  std::string column_name;     ///< header name of that column, when known
+  std::string message;
+
+  /// "file:line:column (name): message", leaving out the parts that are unknown.
+  [[nodiscard]] std::string to_string() const;
+};
+
+}  // namespace spinroll::io

@@ -1,0 +1,16 @@
+// Reads the estimator configuration (CONTRACT.md section 4 plus spinroll's own keys,
+// documented in README.md) into EstimatorSettings. Unknown keys are errors.
+#pragma once
+
+#include <optional>
+#include <string>
+
+#include "spinroll/estimation/settings.hpp"
+#include "spinroll/io/error.hpp"
+
+namespace spinroll::io {
+
+[[nodiscard]] std::optional<Error> load_estimator_config(const std::string& path,
+                                                         EstimatorSettings& settings);
+
+}  // namespace spinroll::io

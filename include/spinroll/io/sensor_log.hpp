@@ -1,0 +1,89 @@
+// The sensor log of CONTRACT.md section 2, row by row: a timestamped sample struct
+// with a presence mask for multi-rate sensors, and a streaming reader that validates
+// the contract's rules (a `t` column, strictly increasing time, integer encoder counts).
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "spinroll/io/csv_reader.hpp"
+
+namespace spinroll::io {
+
+/// The log's known columns, in the contract's order.
+enum class Channel : std::uint8_t {
+  gyro_x,
+  acc_y,
+  acc_z,
+  mag_x,
+  mag_y,
+  mag_z,
+  light_1,
+  light_2,
+  encoder,
+  roll_true,
+  rate_true,
+  gyro_bias_true,
+  gyro_scale_error_true,
+  count_
+};
+inline constexpr std::size_t kChannelCount = static_cast<std::size_t>(Channel::count_);
+
+[[nodiscard]] std::string_view channel_name(Channel c) noexcept;
+[[nodiscard]] std::optional<Channel> channel_from_name(std::string_view name) noexcept;
+
+/// One time instant of the log. Absent cells are "no sample at this instant".
+struct LogRow {
+  double t_s{0.0};
+  std::array<double, kChannelCount> value{};
+  std::uint32_t mask{0};
+
+  [[nodiscard]] bool has(Channel c) const noexcept {
+    return (mask >> static_cast<unsigned>(c)) & 1u;
+  }
+  [[nodiscard]] double operator[](Channel c) const noexcept {
+    return value[static_cast<std::size_t>(c)];
+  }
+  void set(Channel c, double v) noexcept {
+    value[static_cast<std::size_t>(c)] = v;
+    mask |= 1u << static_cast<unsigned>(c);
+  }
+};
+
+class SensorLogReader {
+ public:
+  /// Opens the log and checks its header (a `t` column is required).
+  [[nodiscard]] std::optional<Error> open(const std::string& path);
+
+  /// Reads the next row; on `error`, error() says where and what.
+  [[nodiscard]] ReadStatus next(LogRow& row);
+
+  [[nodiscard]] const Error& error() const noexcept { return error_; }
+  /// Header names that are not contract columns (ignored; the caller warns once).
+  [[nodiscard]] const std::vector<std::string>& unknown_columns() const noexcept {
+    return unknown_;
+  }
+  [[nodiscard]] bool has_column(Channel c) const noexcept {
+    return column_[static_cast<std::size_t>(c)] >= 0;
+  }
+  [[nodiscard]] std::size_t rows_read() const noexcept { return rows_; }
+  [[nodiscard]] std::size_t line() const noexcept { return csv_.line(); }
+  [[nodiscard]] std::uint64_t bytes_read() const noexcept { return csv_.bytes_read(); }
+  [[nodiscard]] const std::string& path() const noexcept { return csv_.path(); }
+
+ private:
+  CsvReader csv_;
+  std::size_t t_column_{0};
+  std::array<int, kChannelCount> column_{};
+  std::vector<std::string> unknown_;
+  std::optional<double> last_t_;
+  std::size_t rows_{0};
+  Error error_;
+};
+
+}  // namespace spinroll::io

@@ -1,0 +1,50 @@
+# One library per stage of the data flow:
+#   core (filter, header-only) -> io (formats) -> estimation / sim / eval.
+
+add_library(spinroll_core INTERFACE)
+target_include_directories(spinroll_core INTERFACE
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(spinroll_core INTERFACE Eigen3::Eigen)
+target_compile_features(spinroll_core INTERFACE cxx_std_20)
+
+function(spinroll_library name)
+  add_library(${name} ${ARGN})
+  target_include_directories(${name}
+    PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+    PRIVATE ${PROJECT_SOURCE_DIR}/src)
+  target_link_libraries(${name} PUBLIC spinroll_core PRIVATE $<BUILD_INTERFACE:spinroll_warnings>)
+  set_target_properties(${name} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+endfunction()
+
+spinroll_library(spinroll_io
+  io/error.cpp io/csv_reader.cpp io/sensor_log.cpp io/number_format.cpp io/atomic_file.cpp
+  io/estimate_file.cpp io/log_writer.cpp io/toml_reader.cpp io/estimator_config.cpp
+  io/scenario_file.cpp)
+target_link_libraries(spinroll_io PRIVATE FastFloat::fast_float tomlplusplus::tomlplusplus
+                                           spinroll_estimation_settings spinroll_sim_model)
+
+# Settings and scenario structs have small implementations (validate) shared by io.
+spinroll_library(spinroll_estimation_settings estimation/settings.cpp)
+spinroll_library(spinroll_sim_model sim/scenario.cpp)
+
+spinroll_library(spinroll_estimation
+  estimation/robust_noise.cpp estimation/noise_survey.cpp estimation/roll_estimator.cpp
+  estimation/estimate_log.cpp)
+target_link_libraries(spinroll_estimation PUBLIC spinroll_io spinroll_estimation_settings)
+
+spinroll_library(spinroll_sim sim/simulator.cpp)
+target_link_libraries(spinroll_sim PUBLIC spinroll_io spinroll_sim_model)
+
+spinroll_library(spinroll_eval eval/evaluate.cpp)
+target_link_libraries(spinroll_eval PUBLIC spinroll_io)
+
+add_library(spinroll INTERFACE)
+target_link_libraries(spinroll INTERFACE spinroll_core spinroll_io spinroll_estimation spinroll_sim
+                                         spinroll_eval)
+add_library(spinroll::spinroll ALIAS spinroll)
+
+install(TARGETS spinroll spinroll_core spinroll_io spinroll_estimation_settings spinroll_sim_model
+                spinroll_estimation spinroll_sim spinroll_eval
+        EXPORT spinrollTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})

@@ -1,0 +1,311 @@
+#include "spinroll/eval/evaluate.hpp"
+
+#include <cmath>
+#include <functional>
+#include <numbers>
+
+#include "spinroll/core/angle.hpp"
+#include "spinroll/io/csv_reader.hpp"
+#include "spinroll/io/sensor_log.hpp"
+
+namespace spinroll::eval {
+namespace {
+
+using io::Channel;
+constexpr double kDeg = 180.0 / std::numbers::pi;
+
+/// The estimate columns evaluation needs.
+struct EstimateSample {
+  double t{0};
+  double roll{0};  // unwrapped when the file has it
+  double sigma{0};
+  double bias{0};
+  double scale{0};
+  bool has_sigma{false};
+};
+
+class EstimateReader {
+ public:
+  std::optional<io::Error> open(const std::string& path) {
+    if (auto e = csv_.open(path)) return e;
+    const auto need = [&](const char* name) -> std::optional<std::size_t> {
+      auto c = csv_.find(name);
+      if (c) csv_.select(*c);
+      return c;
+    };
+    t_ = need("t");
+    roll_ = need("roll_unwrapped");
+    if (!roll_) roll_ = need("roll");
+    sigma_ = need("roll_sigma");
+    bias_ = need("gyro_bias");
+    scale_ = need("gyro_scale_error");
+    if (!t_ || !roll_) {
+      io::Error e;
+      e.file = path;
+      e.line = csv_.line();
+      e.column = 1;
+      e.message = "not an estimate file: it needs the columns 't' and 'roll' (or 'roll_unwrapped')";
+      return e;
+    }
+    return std::nullopt;
+  }
+
+  /// false at the end; sets `error` on invalid data.
+  bool next(EstimateSample& s, std::optional<io::Error>& error) {
+    const io::ReadStatus st = csv_.next();
+    if (st == io::ReadStatus::error) {
+      error = csv_.error();
+      return false;
+    }
+    if (st == io::ReadStatus::end) return false;
+    if (!csv_.present(*t_) || !csv_.present(*roll_)) {
+      error = csv_.error_at(csv_.present(*t_) ? *roll_ : *t_, "empty cell in an estimate row");
+      return false;
+    }
+    s.t = csv_.value(*t_);
+    s.roll = csv_.value(*roll_);
+    s.has_sigma = sigma_ && csv_.present(*sigma_);
+    s.sigma = s.has_sigma ? csv_.value(*sigma_) : 0.0;
+    s.bias = bias_ && csv_.present(*bias_) ? csv_.value(*bias_) : 0.0;
+    s.scale = scale_ && csv_.present(*scale_) ? csv_.value(*scale_) : 0.0;
+    return true;
+  }
+  [[nodiscard]] io::Error error_here(const std::string& message) const {
+    return csv_.error_at(*t_, message);
+  }
+  [[nodiscard]] bool has_errors_columns() const { return bias_ && scale_; }
+
+ private:
+  io::CsvReader csv_;
+  std::optional<std::size_t> t_, roll_, sigma_, bias_, scale_;
+};
+
+/// One scored error: estimate minus reference, wrapped, with the filter's sigma.
+struct Scored {
+  double error_rad;
+  double sigma_rad;
+  bool has_sigma;
+};
+using Visitor = std::function<void(const Scored&)>;
+
+struct PassResult {
+  std::size_t samples{0};
+  double last_bias{0}, last_scale{0}, true_bias{0}, true_scale{0};
+  bool has_truth_errors{false};
+  double half_interval_sum{0};
+  std::size_t sampled_edges{0};
+  std::size_t anomalies{0};
+};
+
+/// Against roll_true: every estimate row at or after the settling time.
+std::optional<io::Error> truth_pass(const std::string& est_path, const std::string& log_path,
+                                    double settle_s, const Visitor& visit, PassResult& out) {
+  EstimateReader est;
+  if (auto e = est.open(est_path)) return e;
+  io::SensorLogReader log;
+  if (auto e = log.open(log_path)) return e;
+  io::LogRow row;
+  EstimateSample s;
+  std::optional<io::Error> error;
+  std::optional<double> t0;
+  while (est.next(s, error)) {
+    // Find the log row with the same time stamp (estimate rows are a subset, in order).
+    for (;;) {
+      const io::ReadStatus st = log.next(row);
+      if (st == io::ReadStatus::error) return log.error();
+      if (st == io::ReadStatus::end)
+        return est.error_here("estimate row at t = " + std::to_string(s.t) +
+                              " s has no row with that time in " + log_path);
+      if (!t0) t0 = row.t_s;
+      if (row.t_s == s.t) break;
+      if (row.t_s > s.t)
+        return est.error_here("estimate row at t = " + std::to_string(s.t) +
+                              " s has no row with that time in " + log_path);
+    }
+    if (!row.has(Channel::roll_true))
+      return est.error_here("the log row at this time has no roll_true");
+    out.last_bias = s.bias;
+    out.last_scale = s.scale;
+    if (row.has(Channel::gyro_bias_true) && row.has(Channel::gyro_scale_error_true)) {
+      out.true_bias = row[Channel::gyro_bias_true];
+      out.true_scale = row[Channel::gyro_scale_error_true];
+      out.has_truth_errors = est.has_errors_columns();
+    }
+    if (s.t < *t0 + settle_s) continue;
+    ++out.samples;
+    visit({wrap_pi(s.roll - row[Channel::roll_true]), s.sigma, s.has_sigma});
+  }
+  return error;
+}
+
+/// Against the encoder: the estimate interpolated to each edge's time.
+std::optional<io::Error> encoder_pass(const std::string& est_path, const std::string& log_path,
+                                      double settle_s, int counts_per_rev, const Visitor& visit,
+                                      PassResult& out) {
+  EstimateReader est;
+  if (auto e = est.open(est_path)) return e;
+  io::SensorLogReader log;
+  if (auto e = log.open(log_path)) return e;
+  const double step = 2.0 * std::numbers::pi / counts_per_rev;
+  io::LogRow row;
+  std::optional<double> t0;
+  bool have_count = false;
+  double last_count = 0;
+  double last_count_t = 0;
+  EstimateSample prev, cur;
+  bool have_prev = false, have_cur = false, est_done = false;
+  std::optional<io::Error> error;
+
+  for (;;) {
+    const io::ReadStatus st = log.next(row);
+    if (st == io::ReadStatus::error) return log.error();
+    if (st == io::ReadStatus::end) break;
+    if (!t0) t0 = row.t_s;
+    if (!row.has(Channel::encoder)) continue;
+    const double n = row[Channel::encoder];
+    if (!have_count) {
+      have_count = true;
+      last_count = n;
+      last_count_t = row.t_s;
+      continue;
+    }
+    const double dn = n - last_count;
+    if (dn == 0.0) {
+      last_count_t = row.t_s;
+      continue;
+    }
+    const double t_prev = last_count_t;
+    const double prev_count = last_count;
+    last_count = n;
+    last_count_t = row.t_s;
+    if (std::fabs(dn) != 1.0) {
+      ++out.anomalies;  // missed or doubled counts: the edge angle is ambiguous
+      continue;
+    }
+    // A row with only the encoder cell was written at the edge: its time is exact.
+    const bool captured = row.mask == (1u << static_cast<unsigned>(Channel::encoder));
+    const double te = captured ? row.t_s : 0.5 * (t_prev + row.t_s);
+    // Counting up from n crosses (n+1) steps; counting down from n crosses n steps.
+    const double angle = (dn > 0 ? prev_count + 1.0 : prev_count) * step;
+    // Advance the estimate to bracket te.
+    while (!est_done && (!have_cur || cur.t < te)) {
+      if (have_cur) {
+        prev = cur;
+        have_prev = true;
+      }
+      if (!est.next(cur, error)) {
+        if (error) return error;
+        est_done = true;
+        have_cur = false;
+      } else {
+        have_cur = true;
+      }
+    }
+    if (!have_cur || !have_prev || te < prev.t) continue;  // outside the estimate
+    if (te < *t0 + settle_s) continue;
+    const double w = cur.t > prev.t ? (te - prev.t) / (cur.t - prev.t) : 0.0;
+    const double roll = prev.roll + w * (cur.roll - prev.roll);
+    const double sigma = prev.sigma + w * (cur.sigma - prev.sigma);
+    if (!captured) {
+      out.half_interval_sum += 0.5 * (row.t_s - t_prev) * std::fabs(cur.roll - prev.roll) /
+                               std::max(cur.t - prev.t, 1e-12);
+      ++out.sampled_edges;
+    }
+    ++out.samples;
+    visit({wrap_pi(roll - angle), sigma, prev.has_sigma && cur.has_sigma});
+  }
+  return std::nullopt;
+}
+
+}  // namespace
+
+std::optional<io::Error> evaluate(const std::string& estimate_path, const std::string& log_path,
+                                  const EvaluationOptions& options, Evaluation& r) {
+  // Which reference: look at the log's header.
+  bool truth = false;
+  {
+    io::SensorLogReader probe;
+    if (auto e = probe.open(log_path)) return e;
+    truth = probe.has_column(Channel::roll_true);
+    if (!truth && !probe.has_column(Channel::encoder)) {
+      io::Error e;
+      e.file = log_path;
+      e.line = probe.line();
+      e.column = 1;
+      e.message = "no reference to evaluate against: the log has neither roll_true nor encoder";
+      return e;
+    }
+  }
+  r = Evaluation{};
+  r.reference = truth ? "truth" : "encoder";
+  r.settle_s = options.settle_s;
+
+  const auto pass = [&](const Visitor& v, PassResult& p) {
+    return truth ? truth_pass(estimate_path, log_path, options.settle_s, v, p)
+                 : encoder_pass(estimate_path, log_path, options.settle_s,
+                                options.encoder_counts_per_rev, v, p);
+  };
+
+  // Pass 1: the circular mean of the error.
+  double sum_sin = 0, sum_cos = 0, raw_sq = 0, raw_max = 0;
+  PassResult p1;
+  if (auto e = pass(
+          [&](const Scored& s) {
+            sum_sin += std::sin(s.error_rad);
+            sum_cos += std::cos(s.error_rad);
+            raw_sq += s.error_rad * s.error_rad;
+            raw_max = std::max(raw_max, std::fabs(s.error_rad));
+          },
+          p1))
+    return e;
+  r.samples = p1.samples;
+  if (p1.samples == 0) {
+    io::Error e;
+    e.file = estimate_path;
+    e.message = "nothing to score: no " + std::string(truth ? "row" : "encoder edge") +
+                " after the settling time of " + std::to_string(options.settle_s) + " s";
+    return e;
+  }
+  const double offset = std::atan2(sum_sin, sum_cos);
+
+  // Pass 2: the error with the offset removed.
+  double sq = 0, mx = 0, nees = 0;
+  std::size_t nees_n = 0;
+  PassResult p2;
+  if (auto e = pass(
+          [&](const Scored& s) {
+            const double err = wrap_pi(s.error_rad - offset);
+            sq += err * err;
+            mx = std::max(mx, std::fabs(err));
+            if (s.has_sigma && s.sigma_rad > 0) {
+              nees += err * err / (s.sigma_rad * s.sigma_rad);
+              ++nees_n;
+            }
+          },
+          p2))
+    return e;
+
+  const double n = static_cast<double>(p1.samples);
+  r.offset_deg = offset * kDeg;
+  r.rms_deg = std::sqrt(sq / n) * kDeg;
+  r.max_deg = mx * kDeg;
+  r.raw_rms_deg = std::sqrt(raw_sq / n) * kDeg;
+  r.raw_max_deg = raw_max * kDeg;
+  if (nees_n > 0) r.roll_nees_mean = nees / static_cast<double>(nees_n);
+  if (truth && p1.has_truth_errors) {
+    r.final_gyro_bias = p1.last_bias;
+    r.final_gyro_scale_error = p1.last_scale;
+    r.gyro_bias_error = p1.last_bias - p1.true_bias;
+    r.gyro_scale_error_error = p1.last_scale - p1.true_scale;
+  }
+  if (!truth) {
+    r.encoder_anomalies = p1.anomalies;
+    if (p1.sampled_edges > 0)
+      r.edge_uncertainty_deg = p1.half_interval_sum / static_cast<double>(p1.sampled_edges) * kDeg;
+    else
+      r.edge_uncertainty_deg = 0.0;
+  }
+  return std::nullopt;
+}
+
+}  // namespace spinroll::eval

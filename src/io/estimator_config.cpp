@@ -1,0 +1,56 @@
+#include "spinroll/io/estimator_config.hpp"
+
+#include "io/toml_reader.hpp"
+
+namespace spinroll::io {
+
+std::optional<Error> load_estimator_config(const std::string& path, EstimatorSettings& s) {
+  detail::TomlReader r(path);
+  if (!r.ok()) return r.error();
+  r.sections({"estimator", "gyro", "magnetometer", "gate", "warmup", "accelerometer", "optical",
+              "encoder"});
+
+  std::string mode = "filter";
+  r.get("estimator", "mode", mode, {"filter", "gyro_only", "magnetometer_only"});
+  s.mode = mode == "gyro_only"           ? EstimatorMode::gyro_only
+           : mode == "magnetometer_only" ? EstimatorMode::magnetometer_only
+                                         : EstimatorMode::filter;
+
+  r.get("gyro", "noise_sigma_rad_s", s.gyro.noise_sigma_rad_s, 0.0, 1e300, true);
+  r.get("gyro", "scale_rw", s.gyro.scale_rw, 0.0);
+  r.get("gyro", "bias_rw_rad_s", s.gyro.bias_rw_rad_s, 0.0);
+  r.get("gyro", "initial_bias_rad_s", s.gyro.initial_bias_rad_s);
+  r.get("gyro", "initial_scale_error", s.gyro.initial_scale_error, -0.9, 10.0);
+  r.get("gyro", "initial_bias_sigma_rad_s", s.gyro.initial_bias_sigma_rad_s, 0.0, 1e300, true);
+  r.get("gyro", "initial_scale_sigma", s.gyro.initial_scale_sigma, 0.0, 1e300, true);
+
+  r.get("magnetometer", "enabled", s.magnetometer.enabled);
+  r.get("magnetometer", "noise_sigma", s.magnetometer.noise_sigma, 0.0, 1e300, true);
+  r.get("magnetometer", "offset", s.magnetometer.offset);
+  r.get("magnetometer", "soft_iron", s.magnetometer.soft_iron);
+  r.get("magnetometer", "min_field_fraction", s.magnetometer.min_field_fraction, 0.0, 1.0);
+
+  r.get("gate", "sigma", s.gate.sigma, 0.0);
+  r.get("gate", "reacquire_after", s.gate.reacquire_after, 0, 1000000000L);
+
+  r.get("warmup", "gyro_samples", s.warmup.gyro_samples, 0, 10000000L);
+  r.get("warmup", "mag_samples", s.warmup.mag_samples, 0, 10000000L);
+  r.get("warmup", "max_rows", s.warmup.max_rows, 0, 10000000L);
+
+  r.get("accelerometer", "radius_m", s.geometry.accelerometer_radius_m, 0.0);
+  r.get("optical", "sensor_angles_deg", s.geometry.light_sensor_angles_deg);
+  r.get("optical", "source_angle_deg", s.geometry.light_source_angle_deg);
+  r.get("encoder", "counts_per_rev", s.geometry.encoder_counts_per_rev, 1, 1000000000L);
+  r.finish();
+  if (!r.ok()) return r.error();
+
+  if (auto msg = s.validate()) {
+    Error e;
+    e.file = path;
+    e.message = *msg;
+    return e;
+  }
+  return std::nullopt;
+}
+
+}  // namespace spinroll::io

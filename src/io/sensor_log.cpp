@@ -1,0 +1,99 @@
+#include "spinroll/io/sensor_log.hpp"
+
+#include <cmath>
+
+namespace spinroll::io {
+namespace {
+
+constexpr std::array<std::string_view, kChannelCount> kNames = {
+    "gyro_x",  "acc_y",   "acc_z",   "mag_x",     "mag_y",          "mag_z",
+    "light_1", "light_2", "encoder", "roll_true", "rate_true", "gyro_bias_true",
+    "gyro_scale_error_true",
+};
+
+}  // namespace
+
+std::string_view channel_name(Channel c) noexcept { return kNames[static_cast<std::size_t>(c)]; }
+
+std::optional<Channel> channel_from_name(std::string_view name) noexcept {
+  for (std::size_t i = 0; i < kChannelCount; ++i)
+    if (kNames[i] == name) return static_cast<Channel>(i);
+  return std::nullopt;
+}
+
+std::optional<Error> SensorLogReader::open(const std::string& path) {
+  if (auto e = csv_.open(path)) return e;
+  column_.fill(-1);
+  const auto& header = csv_.header();
+  const std::optional<std::size_t> t = csv_.find("t");
+  if (!t) {
+    Error e;
+    e.file = path;
+    e.line = csv_.line();
+    e.column = 1;
+    e.message = "the header has no 't' column (header: '" + header.front() +
+                (header.size() > 1 ? ",...'" : "'") + ")";
+    return e;
+  }
+  t_column_ = *t;
+  csv_.select(t_column_);
+  for (std::size_t i = 0; i < header.size(); ++i) {
+    if (i == t_column_) continue;
+    if (const auto c = channel_from_name(header[i])) {
+      column_[static_cast<std::size_t>(*c)] = static_cast<int>(i);
+      csv_.select(i);
+    } else {
+      unknown_.push_back(header[i]);
+    }
+  }
+  return std::nullopt;
+}
+
+ReadStatus SensorLogReader::next(LogRow& row) {
+  const ReadStatus s = csv_.next();
+  if (s == ReadStatus::error) {
+    error_ = csv_.error();
+    return s;
+  }
+  if (s == ReadStatus::end) {
+    if (rows_ == 0) {
+      error_ = Error{};
+      error_.file = csv_.path();
+      error_.line = csv_.line() + 1;
+      error_.column = 1;
+      error_.message = "the log has no data rows";
+      return ReadStatus::error;
+    }
+    return s;
+  }
+  if (!csv_.present(t_column_)) {
+    error_ = csv_.error_at(t_column_, "missing time stamp");
+    return ReadStatus::error;
+  }
+  const double t = csv_.value(t_column_);
+  if (last_t_ && !(t > *last_t_)) {
+    error_ = csv_.error_at(t_column_, "time stamp " + std::to_string(t) +
+                                          " s is not after the previous one (" +
+                                          std::to_string(*last_t_) + " s)");
+    return ReadStatus::error;
+  }
+  last_t_ = t;
+  row.t_s = t;
+  row.mask = 0;
+  for (std::size_t i = 0; i < kChannelCount; ++i) {
+    const int col = column_[i];
+    if (col < 0) continue;
+    const auto c = static_cast<std::size_t>(col);
+    if (!csv_.present(c)) continue;
+    const double v = csv_.value(c);
+    if (static_cast<Channel>(i) == Channel::encoder && v != std::floor(v)) {
+      error_ = csv_.error_at(c, "encoder count is not an integer");
+      return ReadStatus::error;
+    }
+    row.set(static_cast<Channel>(i), v);
+  }
+  ++rows_;
+  return ReadStatus::row;
+}
+
+}  // namespace spinroll::io

@@ -1,0 +1,226 @@
+#include "io/toml_reader.hpp"
+
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+
+namespace spinroll::io::detail {
+
+TomlReader::TomlReader(const std::string& path) : path_(path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    Error e;
+    e.kind = Error::Kind::io;
+    e.file = path;
+    e.message = std::string("cannot open: ") + std::strerror(errno);
+    error_ = e;
+    return;
+  }
+  std::ostringstream text;
+  text << in.rdbuf();
+  try {
+    root_ = toml::parse(text.str(), path);
+  } catch (const toml::parse_error& err) {
+    Error e;
+    e.file = path;
+    e.line = err.source().begin.line;
+    e.column = err.source().begin.column;
+    e.message = "invalid TOML: " + std::string(err.description());
+    error_ = e;
+  }
+}
+
+void TomlReader::fail_at(const toml::source_region& where, const std::string& message) {
+  if (error_) return;
+  Error e;
+  e.file = path_;
+  e.line = where.begin.line;
+  e.column = where.begin.column;
+  e.message = message;
+  error_ = e;
+}
+
+void TomlReader::fail(std::string_view section, std::string_view key, const std::string& message) {
+  if (error_) return;
+  const std::string name = std::string(section) + "." + std::string(key);
+  if (const toml::node* n = root_.at_path(name).node()) {
+    fail_at(n->source(), "'" + name + "' " + message);
+  } else {
+    Error e;
+    e.file = path_;
+    e.message = "'" + name + "' " + message;
+    error_ = e;
+  }
+}
+
+void TomlReader::sections(std::initializer_list<std::string_view> names) {
+  for (auto n : names) sections_.emplace_back(n);
+  for (const auto& [k, v] : root_) {
+    bool known = false;
+    for (const auto& s : sections_) known = known || s == k.str();
+    if (!known) {
+      fail_at(k.source(), "unknown section '" + std::string(k.str()) + "'");
+      return;
+    }
+    if (!v.is_table()) {
+      fail_at(k.source(), "'" + std::string(k.str()) + "' must be a table ([" +
+                              std::string(k.str()) + "])");
+      return;
+    }
+  }
+}
+
+bool TomlReader::has(std::string_view section) const {
+  return root_.get(section) != nullptr;
+}
+
+bool TomlReader::has(std::string_view section, std::string_view key) const {
+  const toml::table* t = root_.get_as<toml::table>(section);
+  return t != nullptr && t->get(key) != nullptr;
+}
+
+const toml::node* TomlReader::node(std::string_view section, std::string_view key) {
+  seen_.insert(std::string(section) + "." + std::string(key));
+  if (error_) return nullptr;
+  const toml::table* t = root_.get_as<toml::table>(section);
+  return t == nullptr ? nullptr : t->get(key);
+}
+
+std::optional<double> TomlReader::number(const toml::node& n) const {
+  if (const auto* f = n.as_floating_point()) return f->get();
+  if (const auto* i = n.as_integer()) return static_cast<double>(i->get());
+  return std::nullopt;
+}
+
+void TomlReader::get(std::string_view section, std::string_view key, std::optional<double>& v,
+                     double lo, double hi, bool lo_open) {
+  const toml::node* n = node(section, key);
+  if (n == nullptr) return;
+  const std::optional<double> x = number(*n);
+  const std::string name = std::string(section) + "." + std::string(key);
+  if (!x) {
+    fail_at(n->source(), "'" + name + "' must be a number");
+    return;
+  }
+  if (!std::isfinite(*x) || *x < lo || *x > hi || (lo_open && *x <= lo)) {
+    std::ostringstream m;
+    m << "'" << name << "' = " << *x << " is out of range (" << (lo_open ? "above " : "at least ")
+      << lo << (hi < 1e300 ? ", at most " + std::to_string(hi) : std::string()) << ")";
+    fail_at(n->source(), m.str());
+    return;
+  }
+  v = *x;
+}
+
+void TomlReader::get(std::string_view section, std::string_view key, double& v, double lo,
+                     double hi, bool lo_open) {
+  std::optional<double> x;
+  get(section, key, x, lo, hi, lo_open);
+  if (x) v = *x;
+}
+
+void TomlReader::get(std::string_view section, std::string_view key, int& v, long lo, long hi) {
+  const toml::node* n = node(section, key);
+  if (n == nullptr) return;
+  const std::string name = std::string(section) + "." + std::string(key);
+  const auto* i = n->as_integer();
+  if (i == nullptr) {
+    fail_at(n->source(), "'" + name + "' must be an integer");
+    return;
+  }
+  if (i->get() < lo || i->get() > hi) {
+    fail_at(n->source(), "'" + name + "' = " + std::to_string(i->get()) + " is out of range [" +
+                             std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    return;
+  }
+  v = static_cast<int>(i->get());
+}
+
+void TomlReader::get(std::string_view section, std::string_view key, std::uint64_t& v) {
+  const toml::node* n = node(section, key);
+  if (n == nullptr) return;
+  const auto* i = n->as_integer();
+  if (i == nullptr || i->get() < 0) {
+    fail_at(n->source(), "'" + std::string(section) + "." + std::string(key) +
+                             "' must be a non-negative integer");
+    return;
+  }
+  v = static_cast<std::uint64_t>(i->get());
+}
+
+void TomlReader::get(std::string_view section, std::string_view key, bool& v) {
+  const toml::node* n = node(section, key);
+  if (n == nullptr) return;
+  const auto* b = n->as_boolean();
+  if (b == nullptr) {
+    fail_at(n->source(), "'" + std::string(section) + "." + std::string(key) +
+                             "' must be true or false");
+    return;
+  }
+  v = b->get();
+}
+
+void TomlReader::get(std::string_view section, std::string_view key, std::string& v,
+                     std::initializer_list<std::string_view> allowed) {
+  const toml::node* n = node(section, key);
+  if (n == nullptr) return;
+  const std::string name = std::string(section) + "." + std::string(key);
+  const auto* s = n->as_string();
+  if (s == nullptr) {
+    fail_at(n->source(), "'" + name + "' must be a string");
+    return;
+  }
+  if (allowed.size() > 0) {
+    bool ok = false;
+    std::string list;
+    for (auto a : allowed) {
+      ok = ok || a == s->get();
+      list += (list.empty() ? "\"" : ", \"") + std::string(a) + "\"";
+    }
+    if (!ok) {
+      fail_at(n->source(), "'" + name + "' = \"" + s->get() + "\" is not one of " + list);
+      return;
+    }
+  }
+  v = s->get();
+}
+
+void TomlReader::get(std::string_view section, std::string_view key, std::vector<double>& v) {
+  const toml::node* n = node(section, key);
+  if (n == nullptr) return;
+  const std::string name = std::string(section) + "." + std::string(key);
+  const auto* a = n->as_array();
+  if (a == nullptr) {
+    fail_at(n->source(), "'" + name + "' must be an array of numbers");
+    return;
+  }
+  std::vector<double> out;
+  for (const toml::node& e : *a) {
+    const std::optional<double> x = number(e);
+    if (!x || !std::isfinite(*x)) {
+      fail_at(e.source(), "'" + name + "' must hold only numbers");
+      return;
+    }
+    out.push_back(*x);
+  }
+  v = std::move(out);
+}
+
+void TomlReader::finish() {
+  if (error_) return;
+  for (const auto& [section, table] : root_) {
+    const toml::table* t = table.as_table();
+    if (t == nullptr) continue;
+    for (const auto& [k, value] : *t) {
+      const std::string name = std::string(section.str()) + "." + std::string(k.str());
+      if (!seen_.count(name)) {
+        fail_at(k.source(), "unknown key '" + name + "'");
+        return;
+      }
+    }
+  }
+}
+
+}  // namespace spinroll::io::detail
