@@ -1,37 +1,49 @@
 #include "spinroll/estimation/estimate_log.hpp"
 
+#include <algorithm>
 #include <vector>
 
-#include "spinroll/io/sensor_log.hpp"
-
 namespace spinroll {
+namespace {
 
-std::optional<io::Error> estimate_log(const std::string& path, const EstimatorSettings& settings,
-                                      EstimateSink& sink, EstimateSummary& summary) {
-  io::SensorLogReader reader;
-  if (auto e = reader.open(path)) return e;
-  sink.begin(reader.unknown_columns());
+class FileSource final : public RowSource {
+ public:
+  explicit FileSource(io::SensorLogReader& reader) : reader_(reader) {}
+  io::ReadStatus next(io::LogRow& row) override { return reader_.next(row); }
+  io::Error error() const override { return reader_.error(); }
+  bool has_magnetometer() const override {
+    return reader_.has_column(io::Channel::mag_y) && reader_.has_column(io::Channel::mag_z);
+  }
 
+ private:
+  io::SensorLogReader& reader_;
+};
+
+}  // namespace
+
+std::optional<io::Error> estimate_rows(RowSource& source, const EstimatorSettings& settings,
+                                       EstimateSink& sink, EstimateSummary& summary) {
   MagCalibration2D<double> cal;
   cal.offset = settings.magnetometer.offset;
   cal.soft_iron = settings.magnetometer.soft_iron;
   NoiseSurvey survey(cal);
 
-  const bool has_mag = settings.magnetometer.enabled && reader.has_column(io::Channel::mag_y) &&
-                       reader.has_column(io::Channel::mag_z);
+  const bool has_mag = settings.magnetometer.enabled && source.has_magnetometer();
   const auto enough = [&] {
     return survey.gyro_samples() >= static_cast<std::size_t>(settings.warmup.gyro_samples) &&
-           (!has_mag || survey.mag_samples() >= static_cast<std::size_t>(settings.warmup.mag_samples));
+           (!has_mag ||
+            survey.mag_samples() >= static_cast<std::size_t>(settings.warmup.mag_samples));
   };
 
   // Warm-up: hold rows back until the survey has enough samples (bounded).
+  const auto max_rows = static_cast<std::size_t>(settings.warmup.max_rows);
   std::vector<io::LogRow> held;
-  held.reserve(static_cast<std::size_t>(std::min(settings.warmup.max_rows, 1 << 16)));
+  held.reserve(std::min<std::size_t>(max_rows, std::size_t{1} << 16));
   io::LogRow row;
   bool more = true;
-  while (held.size() < static_cast<std::size_t>(settings.warmup.max_rows) && !enough()) {
-    const io::ReadStatus s = reader.next(row);
-    if (s == io::ReadStatus::error) return reader.error();
+  while (held.size() < max_rows && !enough()) {
+    const io::ReadStatus s = source.next(row);
+    if (s == io::ReadStatus::error) return source.error();
     if (s == io::ReadStatus::end) {
       more = false;
       break;
@@ -44,17 +56,16 @@ std::optional<io::Error> estimate_log(const std::string& path, const EstimatorSe
   summary.tuning = resolve_tuning(settings, summary.measured);
   RollEstimator estimator(settings, summary.tuning);
 
-  // The rows held back are valid (they were read); an error later in the file still
+  // The held rows go through the filter first; an error later in the input still
   // stops everything, and the caller discards the partial output.
   EstimateRow out;
   for (const io::LogRow& r : held)
     if (estimator.process(r, out)) sink.row(out);
-  held.clear();
-  held.shrink_to_fit();
+  held = {};
 
   while (more) {
-    const io::ReadStatus s = reader.next(row);
-    if (s == io::ReadStatus::error) return reader.error();
+    const io::ReadStatus s = source.next(row);
+    if (s == io::ReadStatus::error) return source.error();
     if (s == io::ReadStatus::end) break;
     if (estimator.process(row, out)) sink.row(out);
   }
@@ -62,7 +73,17 @@ std::optional<io::Error> estimate_log(const std::string& path, const EstimatorSe
   summary.counts = estimator.counts();
   summary.final_errors = estimator.filter().errors();
   summary.final_roll_sigma_rad = estimator.filter().roll_sigma();
+  summary.final_covariance = estimator.filter().covariance();
   return std::nullopt;
+}
+
+std::optional<io::Error> estimate_log(const std::string& path, const EstimatorSettings& settings,
+                                      EstimateSink& sink, EstimateSummary& summary) {
+  io::SensorLogReader reader;
+  if (auto e = reader.open(path)) return e;
+  sink.begin(reader.unknown_columns());
+  FileSource source(reader);
+  return estimate_rows(source, settings, sink, summary);
 }
 
 }  // namespace spinroll

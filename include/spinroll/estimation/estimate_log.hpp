@@ -11,6 +11,7 @@
 #include "spinroll/estimation/roll_estimator.hpp"
 #include "spinroll/estimation/settings.hpp"
 #include "spinroll/io/error.hpp"
+#include "spinroll/io/sensor_log.hpp"
 
 namespace spinroll {
 
@@ -29,10 +30,27 @@ struct EstimateSummary {
   EstimatorCounts counts;
   GyroErrors<double> final_errors;
   double final_roll_sigma_rad{0};
+  Eigen::Matrix3d final_covariance{Eigen::Matrix3d::Zero()};
 };
 
-/// Estimates the roll of every gyro row of the log at `path`. Returns the first error
-/// of the input (nothing was passed to the sink after it).
+/// Supplies log rows in time order (a file reader, a simulator, a buffer).
+class RowSource {
+ public:
+  virtual ~RowSource() = default;
+  /// The next row, `end` after the last, `error` on invalid input (see error()).
+  [[nodiscard]] virtual io::ReadStatus next(io::LogRow& row) = 0;
+  [[nodiscard]] virtual io::Error error() const { return {}; }
+  /// Whether the source has any magnetometer samples at all (from a header, say).
+  [[nodiscard]] virtual bool has_magnetometer() const { return true; }
+};
+
+/// Estimates the roll of every gyro row the source supplies, in order. Returns the
+/// first error of the input (nothing was passed to the sink after it).
+[[nodiscard]] std::optional<io::Error> estimate_rows(RowSource& source,
+                                                     const EstimatorSettings& settings,
+                                                     EstimateSink& sink, EstimateSummary& summary);
+
+/// estimate_rows() over the sensor log at `path`.
 [[nodiscard]] std::optional<io::Error> estimate_log(const std::string& path,
                                                     const EstimatorSettings& settings,
                                                     EstimateSink& sink, EstimateSummary& summary);

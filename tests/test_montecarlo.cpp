@@ -1,0 +1,304 @@
+// Statistical tests of the estimator on the paper's magnetometer scenario, with fixed
+// seeds: Monte Carlo consistency (NEES, NIS inside their 95 % chi-square bounds),
+// convergence of bias and scale factor, the accuracy targets, and the self-tuning
+// against a filter told the true noise levels.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numeric>
+#include <vector>
+
+#include <Eigen/Cholesky>
+
+#include "spinroll/core/angle.hpp"
+#include "spinroll/estimation/estimate_log.hpp"
+#include "spinroll/io/scenario_file.hpp"
+#include "spinroll/sim/simulator.hpp"
+
+namespace spinroll {
+namespace {
+
+using io::Channel;
+constexpr double kDeg = 180.0 / kPi<double>;
+
+sim::Scenario paper_scenario() {
+  sim::Scenario s;
+  const auto e = io::load_scenario(SPINROLL_SOURCE_DIR "/scenarios/paper-fig3-magnetometer.toml", s);
+  EXPECT_FALSE(e) << (e ? e->to_string() : "");
+  return s;
+}
+
+std::vector<io::LogRow> simulate(const sim::Scenario& s, std::uint64_t seed) {
+  sim::Simulator sim(s, seed);
+  std::vector<io::LogRow> rows;
+  io::LogRow row;
+  while (sim.next(row)) rows.push_back(row);
+  return rows;
+}
+
+class VectorSource final : public RowSource {
+ public:
+  explicit VectorSource(const std::vector<io::LogRow>& rows) : rows_(rows) {}
+  io::ReadStatus next(io::LogRow& row) override {
+    if (i_ == rows_.size()) return io::ReadStatus::end;
+    row = rows_[i_++];
+    return io::ReadStatus::row;
+  }
+
+ private:
+  const std::vector<io::LogRow>& rows_;
+  std::size_t i_{0};
+};
+
+class CollectSink final : public EstimateSink {
+ public:
+  void row(const EstimateRow& r) override { rows.push_back(r); }
+  std::vector<EstimateRow> rows;
+};
+
+struct Run {
+  std::vector<EstimateRow> est;
+  EstimateSummary summary;
+};
+
+Run estimate(const std::vector<io::LogRow>& rows, const EstimatorSettings& settings = {}) {
+  VectorSource src(rows);
+  CollectSink sink;
+  Run r;
+  const auto e = estimate_rows(src, settings, sink, r.summary);
+  EXPECT_FALSE(e);
+  r.est = std::move(sink.rows);
+  return r;
+}
+
+/// Offset-removed roll RMS error (deg) after `settle_s`, the way `spinroll evaluate` scores.
+double rms_after(const std::vector<io::LogRow>& log, const std::vector<EstimateRow>& est,
+                 double settle_s) {
+  std::vector<double> err;
+  std::size_t j = 0;
+  for (const auto& row : log) {
+    if (!row.has(Channel::gyro_x)) continue;
+    const auto& e = est[j++];
+    if (row.t_s >= log.front().t_s + settle_s) err.push_back(wrap_pi(e.roll_rad - row[Channel::roll_true]));
+  }
+  double s = 0, c = 0;
+  for (double x : err) s += std::sin(x), c += std::cos(x);
+  const double offset = std::atan2(s, c);
+  double sq = 0;
+  for (double x : err) sq += std::pow(wrap_pi(x - offset), 2);
+  return std::sqrt(sq / static_cast<double>(err.size())) * kDeg;
+}
+
+/// Two-sided 95 % bounds of the mean of n chi-square(dof) samples (Wilson-Hilferty).
+std::pair<double, double> chi2_mean_bounds(double dof, double n) {
+  const double k = dof * n;
+  const auto q = [k](double z) {
+    const double a = 2.0 / (9.0 * k);
+    return k * std::pow(1.0 - a + z * std::sqrt(a), 3) / k;
+  };
+  return {dof * q(-1.959964), dof * q(1.959964)};
+}
+
+constexpr int kSeeds = 50;
+
+// One set of runs shared by the statistical tests below. The filter measures its noise
+// levels from each log itself (nothing told); its model of the gyro errors matches the
+// simulated truth (constant bias and scale factor: no random walk), as consistency
+// requires. The default model lets them drift slowly, which makes it conservative
+// (see DefaultDriftModelIsConservative).
+EstimatorSettings matched_model() {
+  EstimatorSettings s;
+  s.gyro.scale_rw = 0.0;
+  s.gyro.bias_rw_rad_s = 0.0;
+  return s;
+}
+
+struct PaperMonteCarlo {
+  sim::Scenario scenario = paper_scenario();
+  std::vector<std::vector<io::LogRow>> logs;
+  std::vector<Run> runs;
+  std::vector<Run> default_runs;
+  PaperMonteCarlo() {
+    for (int seed = 1; seed <= kSeeds; ++seed) {
+      logs.push_back(simulate(scenario, static_cast<std::uint64_t>(seed)));
+      runs.push_back(estimate(logs.back(), matched_model()));
+      default_runs.push_back(estimate(logs.back()));
+    }
+  }
+};
+
+double final_nees(const Run& run, const io::LogRow& last) {
+  Eigen::Vector3d e;
+  e(0) = wrap_pi(run.est.back().roll_rad - last[Channel::roll_true]);
+  e(1) = last[Channel::gyro_scale_error_true] - run.summary.final_errors.scale_error;
+  e(2) = last[Channel::gyro_bias_true] - run.summary.final_errors.bias_rad_s;
+  return e.dot(run.summary.final_covariance.ldlt().solve(e));
+}
+
+const PaperMonteCarlo& paper_mc() {
+  static const PaperMonteCarlo mc;
+  return mc;
+}
+
+TEST(MonteCarlo, FinalStateNeesInsideTheChiSquareBounds) {
+  // 3-state NEES e^T P^-1 e at the end of each run; the mean of 50 independent runs of a
+  // consistent filter is chi-square(150)/50: 95 % bounds [2.36, 3.72].
+  const auto& mc = paper_mc();
+  double sum = 0.0;
+  for (std::size_t i = 0; i < kSeeds; ++i) sum += final_nees(mc.runs[i], mc.logs[i].back());
+  const double mean = sum / kSeeds;
+  const auto [lo, hi] = chi2_mean_bounds(3.0, kSeeds);
+  RecordProperty("final_nees_mean", std::to_string(mean));
+  EXPECT_GT(mean, lo);
+  EXPECT_LT(mean, hi);
+}
+
+TEST(MonteCarlo, DefaultDriftModelIsConservative) {
+  // With the default random walks of bias and scale factor the filter claims more
+  // uncertainty than the constant truth has: NEES below the upper bound, not above.
+  const auto& mc = paper_mc();
+  double sum = 0.0;
+  for (std::size_t i = 0; i < kSeeds; ++i) sum += final_nees(mc.default_runs[i], mc.logs[i].back());
+  const auto [lo, hi] = chi2_mean_bounds(3.0, kSeeds);
+  (void)lo;
+  RecordProperty("default_model_final_nees_mean", std::to_string(sum / kSeeds));
+  EXPECT_LT(sum / kSeeds, hi);
+}
+
+TEST(MonteCarlo, RollNeesAndNisInsideTheirBoundsOverTime) {
+  // At instants 1 s apart after 10 s: the mean over 50 runs of the roll NEES (1 dof)
+  // and of the magnetometer NIS (1 dof) lies inside the 95 % bounds of chi-square(50)/50
+  // at about 95 % of the instants (at least 85 %, 4 sd of the binomial below 95 %).
+  const auto& mc = paper_mc();
+  const auto [lo, hi] = chi2_mean_bounds(1.0, kSeeds);
+  const std::size_t n_rows = mc.runs[0].est.size();
+  int instants = 0, nees_inside = 0, nis_inside = 0;
+  double nees_all = 0.0, nis_all = 0.0;
+  for (std::size_t k = 10000; k < n_rows; k += 1000) {
+    double nees = 0.0, nis = 0.0;
+    for (int i = 0; i < kSeeds; ++i) {
+      const auto& e = mc.runs[static_cast<std::size_t>(i)].est[k];
+      const auto& row = mc.logs[static_cast<std::size_t>(i)][k];
+      ASSERT_EQ(e.t_s, row.t_s);
+      const double err = wrap_pi(e.roll_rad - row[Channel::roll_true]);
+      nees += err * err / (e.roll_sigma_rad * e.roll_sigma_rad);
+      ASSERT_TRUE(e.mag.accepted());
+      nis += e.mag.nis();
+    }
+    nees /= kSeeds;
+    nis /= kSeeds;
+    nees_all += nees;
+    nis_all += nis;
+    ++instants;
+    nees_inside += (nees > lo && nees < hi) ? 1 : 0;
+    nis_inside += (nis > lo && nis < hi) ? 1 : 0;
+  }
+  RecordProperty("roll_nees_mean", std::to_string(nees_all / instants));
+  RecordProperty("nis_mean", std::to_string(nis_all / instants));
+  EXPECT_GE(nees_inside, 0.85 * instants) << "mean NEES " << nees_all / instants;
+  EXPECT_GE(nis_inside, 0.85 * instants) << "mean NIS " << nis_all / instants;
+  // And the grand means: conservative bounds of 50 independent runs.
+  EXPECT_GT(nees_all / instants, lo);
+  EXPECT_LT(nees_all / instants, hi);
+  EXPECT_GT(nis_all / instants, lo);
+  EXPECT_LT(nis_all / instants, hi);
+}
+
+TEST(MonteCarlo, BiasAndScaleFactorConvergeToTheTruth) {
+  // Each run ends within 3.5 of its own sigma (a consistent filter fails that in
+  // 0.05 % of runs), and over the 50 runs the RMS errors meet the targets:
+  // bias 0.003 rad/s and scale factor 0.001. The bias is the weaker of the two: it is
+  // separable from k * omega only through the +-21 rad/s variation of the spin rate.
+  const auto& mc = paper_mc();
+  double bias_sq = 0.0, scale_sq = 0.0;
+  for (int i = 0; i < kSeeds; ++i) {
+    const auto& run = mc.runs[static_cast<std::size_t>(i)];
+    const auto& P = run.summary.final_covariance;
+    const double db = run.summary.final_errors.bias_rad_s - mc.scenario.gyro.bias_rad_s;
+    const double dk = run.summary.final_errors.scale_error - mc.scenario.gyro.scale_error;
+    EXPECT_LT(std::fabs(db), 3.5 * std::sqrt(P(2, 2))) << "seed " << i + 1;
+    EXPECT_LT(std::fabs(dk), 3.5 * std::sqrt(P(1, 1))) << "seed " << i + 1;
+    bias_sq += db * db;
+    scale_sq += dk * dk;
+  }
+  const double bias_rms = std::sqrt(bias_sq / kSeeds);
+  const double scale_rms = std::sqrt(scale_sq / kSeeds);
+  RecordProperty("bias_error_rms", std::to_string(bias_rms));
+  RecordProperty("scale_error_rms", std::to_string(scale_rms));
+  EXPECT_LT(bias_rms, 0.003);
+  EXPECT_LT(scale_rms, 0.001);
+}
+
+TEST(MonteCarlo, PaperAccuracyTarget) {
+  // Offset-removed roll RMS after 10 s at most 0.05 deg (the paper reaches ~0.036).
+  const auto& mc = paper_mc();
+  double worst = 0.0, sum = 0.0;
+  for (int i = 0; i < kSeeds; ++i) {
+    const double rms = rms_after(mc.logs[static_cast<std::size_t>(i)],
+                                 mc.default_runs[static_cast<std::size_t>(i)].est, 10.0);
+    worst = std::max(worst, rms);
+    sum += rms;
+  }
+  RecordProperty("roll_rms_deg_mean", std::to_string(sum / kSeeds));
+  EXPECT_LT(worst, 0.05);
+}
+
+// Self-tuning: on scenarios unlike the paper's (rates, noise levels, irregular time
+// stamps, a slower magnetometer) the estimator, told nothing, comes within 10 % of the
+// same filter told the true noise levels.
+struct Variant {
+  const char* name;
+  double rate_hz;
+  double mag_rate_hz;
+  double gyro_sigma;
+  double mag_noise;
+  double keep_fraction;  // < 1: rows dropped at random, so time steps are irregular
+};
+
+class SelfTuning : public ::testing::TestWithParam<Variant> {};
+
+TEST_P(SelfTuning, WithinTenPercentOfTheTrueNoiseFilter) {
+  const Variant v = GetParam();
+  sim::Scenario s = paper_scenario();
+  s.duration_s = 40.0;
+  s.rate_hz = v.rate_hz;
+  s.gyro.rate_hz = v.rate_hz;
+  s.magnetometer.rate_hz = v.mag_rate_hz;
+  s.gyro.noise_sigma_rad_s = v.gyro_sigma;
+  s.magnetometer.noise_relative = v.mag_noise;
+  ASSERT_FALSE(s.validate());
+  double auto_sum = 0.0, true_sum = 0.0;
+  for (std::uint64_t seed = 100; seed < 106; ++seed) {
+    std::vector<io::LogRow> log = simulate(s, seed);
+    if (v.keep_fraction < 1.0) {
+      sim::Random pick(seed, 99);
+      std::vector<io::LogRow> kept;
+      for (const auto& r : log)
+        if (pick.uniform() < v.keep_fraction) kept.push_back(r);
+      log = std::move(kept);
+    }
+    EstimatorSettings told;
+    // The truth is the per-sample sigma; with rows dropped at random the gyro is still
+    // sampled at the true instants, so the per-sample sigma is unchanged.
+    told.gyro.noise_sigma_rad_s = v.gyro_sigma;
+    told.magnetometer.noise_sigma = v.mag_noise * std::hypot(s.magnetometer.field[0], s.magnetometer.field[1]);
+    auto_sum += rms_after(log, estimate(log).est, 10.0);
+    true_sum += rms_after(log, estimate(log, told).est, 10.0);
+  }
+  RecordProperty("auto_rms_deg", std::to_string(auto_sum / 6));
+  RecordProperty("true_rms_deg", std::to_string(true_sum / 6));
+  EXPECT_LT(auto_sum, 1.10 * true_sum) << v.name << ": auto " << auto_sum / 6 << " deg, told "
+                                       << true_sum / 6 << " deg";
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Variants, SelfTuning,
+    ::testing::Values(Variant{"paper", 1000.0, 1000.0, 0.0316, 0.01, 1.0},
+                      Variant{"fast_low_noise", 2000.0, 2000.0, 0.005, 0.002, 1.0},
+                      Variant{"slow_noisy", 500.0, 500.0, 0.1, 0.05, 1.0},
+                      Variant{"mag_100hz", 1000.0, 100.0, 0.0316, 0.01, 1.0},
+                      Variant{"irregular", 4000.0, 4000.0, 0.0316, 0.01, 0.25}),
+    [](const ::testing::TestParamInfo<Variant>& p) { return std::string(p.param.name); });
+
+}  // namespace
+}  // namespace spinroll
