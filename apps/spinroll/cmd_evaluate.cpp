@@ -1,5 +1,8 @@
 // spinroll evaluate EST.csv --truth LOG.csv [--json] [--settle S]
+#include <algorithm>
 #include <cstdio>
+#include <string>
+#include <vector>
 
 #include "common.hpp"
 #include "spinroll/eval/evaluate.hpp"
@@ -8,14 +11,35 @@ namespace spinroll::cli {
 namespace {
 
 struct EvaluateOptions {
-  std::string estimate;
+  std::vector<std::string> estimates;
+  std::vector<std::string> labels;
   std::string truth;
   bool json{false};
   eval::EvaluationOptions eval;
 };
 
-void print_json(const eval::Evaluation& r) {
-  std::printf("{\"reference\": \"%s\", \"settle_s\": %.17g, \"samples\": %zu, ", r.reference.c_str(),
+ // JSON string escaping for file names and labels.
+std::string quoted(const std::string& s) {
+  std::string out = "\"";
+  for (const char c : s) {
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += c;
+    } else if (static_cast<unsigned char>(c) < 0x20) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\u%04x", c);
+      out += buf;
+    } else {
+      out += c;
+    }
+  }
+  return out + '"';
+}
+
+void print_json(const eval::Evaluation& r, const std::string* estimate) {
+  if (estimate) std::printf("{\"estimate\": %s, ", quoted(*estimate).c_str());
+  else std::printf("{");
+  std::printf("\"reference\": \"%s\", \"settle_s\": %.17g, \"samples\": %zu, ", r.reference.c_str(),
               r.settle_s, r.samples);
   std::printf("\"offset_deg\": %.17g, \"rms_deg\": %.17g, \"max_deg\": %.17g, ", r.offset_deg,
               r.rms_deg, r.max_deg);
@@ -31,6 +55,23 @@ void print_json(const eval::Evaluation& r) {
   opt("edge_uncertainty_deg", r.edge_uncertainty_deg);
   if (r.reference == "encoder") std::printf(", \"encoder_anomalies\": %zu", r.encoder_anomalies);
   std::printf("}\n");
+}
+
+/// One line per estimate, for comparing sources on the same log.
+void print_table(const std::vector<std::string>& labels, const std::vector<eval::Evaluation>& rs) {
+  std::size_t w = 6;
+  for (const auto& l : labels) w = std::max(w, l.size());
+  const int iw = static_cast<int>(w);
+  std::printf("%-*s  %12s  %12s  %12s  %14s  %14s\n", iw, "source", "rms [deg]", "max [deg]",
+              "offset [deg]", "bias err", "scale err");
+  for (std::size_t i = 0; i < rs.size(); ++i) {
+    const auto& r = rs[i];
+    char bias[32] = "-", scale[32] = "-";
+    if (r.gyro_bias_error) std::snprintf(bias, sizeof bias, "%+.2e", *r.gyro_bias_error);
+    if (r.gyro_scale_error_error) std::snprintf(scale, sizeof scale, "%+.2e", *r.gyro_scale_error_error);
+    std::printf("%-*s  %12.4f  %12.4f  %12.4f  %14s  %14s\n", iw, labels[i].c_str(), r.rms_deg,
+                r.max_deg, r.offset_deg, bias, scale);
+  }
 }
 
 void print_text(const eval::Evaluation& r) {
@@ -56,7 +97,10 @@ void print_text(const eval::Evaluation& r) {
 void add_evaluate(CLI::App& app, int& exit_code) {
   auto o = std::make_shared<EvaluateOptions>();
   CLI::App* cmd = app.add_subcommand("evaluate", "Score an estimate against the truth or the encoder");
-  cmd->add_option("ESTIMATE", o->estimate, "Estimate (CSV) written by spinroll estimate")->required();
+  cmd->add_option("ESTIMATE", o->estimates,
+                  "Estimate (CSV) written by spinroll estimate; several give a comparison table")
+      ->required();
+  cmd->add_option("--label", o->labels, "Name of each estimate in the table (in order)");
   cmd->add_option("--truth", o->truth, "The sensor log: roll_true when simulated, else encoder")
       ->required();
   cmd->add_flag("--json", o->json, "Print one JSON object (CONTRACT.md section 5)");
@@ -67,15 +111,30 @@ void add_evaluate(CLI::App& app, int& exit_code) {
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   cmd->callback([o, &exit_code] {
-    eval::Evaluation r;
-    if (auto e = eval::evaluate(o->estimate, o->truth, o->eval, r)) {
-      exit_code = report(*e);
+    if (!o->labels.empty() && o->labels.size() != o->estimates.size()) {
+      print_error("evaluate: " + std::to_string(o->labels.size()) + " labels for " +
+                  std::to_string(o->estimates.size()) + " estimates");
+      exit_code = kUsage;
       return;
     }
-    if (o->json)
-      print_json(r);
-    else
-      print_text(r);
+    std::vector<eval::Evaluation> results;
+    for (const auto& est : o->estimates) {
+      eval::Evaluation r;
+      if (auto e = eval::evaluate(est, o->truth, o->eval, r)) {
+        exit_code = report(*e);
+        return;
+      }
+      results.push_back(r);
+    }
+    const bool single = results.size() == 1;
+    if (o->json) {
+      for (std::size_t i = 0; i < results.size(); ++i)
+        print_json(results[i], single ? nullptr : &o->estimates[i]);
+    } else if (single) {
+      print_text(results.front());
+    } else {
+      print_table(o->labels.empty() ? o->estimates : o->labels, results);
+    }
     exit_code = kOk;
   });
 }
