@@ -45,10 +45,8 @@ std::optional<Error> load_estimator_config(const std::string& path, EstimatorSet
   if (!r.ok()) return r.error();
 
   if (auto msg = s.validate()) {
-    Error e;
-    e.file = path;
-    e.message = *msg;
-    return e;
+    r.fail_check(*msg);
+    return r.error();
   }
   return std::nullopt;
 }

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "spinroll/io/number_format.hpp"
+
 namespace spinroll::io {
 namespace {
 
@@ -72,9 +74,13 @@ ReadStatus SensorLogReader::next(LogRow& row) {
   }
   const double t = csv_.value(t_column_);
   if (last_t_ && !(t > *last_t_)) {
-    error_ = csv_.error_at(t_column_, "time stamp " + std::to_string(t) +
-                                          " s is not after the previous one (" +
-                                          std::to_string(*last_t_) + " s)");
+    // Shortest round-trip text: 6 fixed decimals would show 1e-7 and 2e-7 both as 0.
+    std::string message = "time stamp ";
+    append_shortest(message, t);
+    message += " s is not after the previous one (";
+    append_shortest(message, *last_t_);
+    message += " s)";
+    error_ = csv_.error_at(t_column_, std::move(message));
     return ReadStatus::error;
   }
   last_t_ = t;

@@ -55,6 +55,38 @@ void TomlReader::fail(std::string_view section, std::string_view key, const std:
   }
 }
 
+void TomlReader::fail_check(const std::string& message) {
+  if (error_) return;
+  const auto is_name_char = [](char c) {
+    return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' ||
+           c == '.';
+  };
+  for (std::size_t i = 0; i < message.size();) {
+    if (!is_name_char(message[i])) {
+      ++i;
+      continue;
+    }
+    std::size_t j = i;
+    while (j < message.size() && is_name_char(message[j])) ++j;
+    std::string word = message.substr(i, j - i);
+    while (!word.empty() && word.back() == '.') word.pop_back();  // end of a sentence
+    i = j;
+    const std::size_t dot = word.find('.');
+    if (dot == std::string::npos || dot == 0 || word.find('.', dot + 1) != std::string::npos)
+      continue;
+    const toml::table* t = root_.get_as<toml::table>(word.substr(0, dot));
+    if (t == nullptr) continue;
+    if (const toml::node* n = t->get(word.substr(dot + 1))) {
+      fail_at(n->source(), message);
+      return;
+    }
+  }
+  Error e;
+  e.file = path_;
+  e.message = message;
+  error_ = e;
+}
+
 void TomlReader::sections(std::initializer_list<std::string_view> names) {
   for (auto n : names) sections_.emplace_back(n);
   for (const auto& [k, v] : root_) {
@@ -77,14 +109,20 @@ bool TomlReader::has(std::string_view section) const {
 }
 
 bool TomlReader::has(std::string_view section, std::string_view key) const {
-  const toml::table* t = root_.get_as<toml::table>(section);
+  const toml::table* t = table(section);
   return t != nullptr && t->get(key) != nullptr;
+}
+
+const toml::table* TomlReader::table(std::string_view section) const {
+  for (const auto& [name, t] : nested_)
+    if (name == section) return t;
+  return root_.get_as<toml::table>(section);
 }
 
 const toml::node* TomlReader::node(std::string_view section, std::string_view key) {
   seen_.insert(std::string(section) + "." + std::string(key));
   if (error_) return nullptr;
-  const toml::table* t = root_.get_as<toml::table>(section);
+  const toml::table* t = table(section);
   return t == nullptr ? nullptr : t->get(key);
 }
 
@@ -210,6 +248,15 @@ void TomlReader::get(std::string_view section, std::string_view key, std::vector
 
 void TomlReader::finish() {
   if (error_) return;
+  for (const auto& [prefix, t] : nested_) {
+    for (const auto& [k, value] : *t) {
+      const std::string name = prefix + "." + std::string(k.str());
+      if (!seen_.count(name)) {
+        fail_at(k.source(), "unknown key '" + name + "'");
+        return;
+      }
+    }
+  }
   for (const auto& [section, table] : root_) {
     const toml::table* t = table.as_table();
     if (t == nullptr) continue;

@@ -6,6 +6,8 @@
 #include <toml++/toml.h>
 
 #include <array>
+#include <cmath>
+#include <utility>
 #include <optional>
 #include <set>
 #include <string>
@@ -43,15 +45,27 @@ class TomlReader {
   template <std::size_t N>
   void get(std::string_view section, std::string_view key, std::array<double, N>& v);
   void get(std::string_view section, std::string_view key, std::vector<double>& v);
+  /// An array of N-number arrays, e.g. [[0.0, 1.0], [5.0, 6.0]].
+  template <std::size_t N>
+  void get(std::string_view section, std::string_view key, std::vector<std::array<double, N>>& v);
+  /// An array of inline tables; each is read by `read(TomlReader&, prefix)` where the
+  /// table's keys are reachable as section `prefix` (e.g. "magnetometer.disturbances[0]").
+  template <typename Fn>
+  void each_table(std::string_view section, std::string_view key, const Fn& read);
 
   /// After all getters: reports the first key that no getter asked for.
   void finish();
 
   /// An error located at `section.key` (or the file when not found).
   void fail(std::string_view section, std::string_view key, const std::string& message);
+  /// A cross-key check that failed, e.g. a settings struct's validate(): `message` names
+  /// the keys it is about as "section.key". Located at the first of those keys that the
+  /// file holds (so the message has a line and column), else at the file.
+  void fail_check(const std::string& message);
 
  private:
   const toml::node* node(std::string_view section, std::string_view key);
+  [[nodiscard]] const toml::table* table(std::string_view section) const;
   [[nodiscard]] std::optional<double> number(const toml::node& n) const;
   void fail_at(const toml::source_region& where, const std::string& message);
 
@@ -60,6 +74,7 @@ class TomlReader {
   std::optional<Error> error_;
   std::set<std::string> seen_;
   std::vector<std::string> sections_;
+  std::vector<std::pair<std::string, const toml::table*>> nested_;  // tables of each_table()
 };
 
 template <std::size_t N>
@@ -73,6 +88,60 @@ void TomlReader::get(std::string_view section, std::string_view key, std::array<
     return;
   }
   for (std::size_t i = 0; i < N; ++i) v[i] = tmp[i];
+}
+
+template <std::size_t N>
+void TomlReader::get(std::string_view section, std::string_view key,
+                     std::vector<std::array<double, N>>& v) {
+  const toml::node* n = node(section, key);
+  if (n == nullptr) return;
+  const std::string name = std::string(section) + "." + std::string(key);
+  const auto* outer = n->as_array();
+  if (outer == nullptr) {
+    fail_at(n->source(), "'" + name + "' must be an array of arrays of " + std::to_string(N) + " numbers");
+    return;
+  }
+  std::vector<std::array<double, N>> out;
+  for (const toml::node& e : *outer) {
+    const auto* inner = e.as_array();
+    if (inner == nullptr || inner->size() != N) {
+      fail_at(e.source(), "'" + name + "' must hold arrays of " + std::to_string(N) + " numbers");
+      return;
+    }
+    std::array<double, N> row{};
+    for (std::size_t i = 0; i < N; ++i) {
+      const std::optional<double> x = number(*inner->get(i));
+      if (!x || !std::isfinite(*x)) {
+        fail_at(inner->get(i)->source(), "'" + name + "' must hold only numbers");
+        return;
+      }
+      row[i] = *x;
+    }
+    out.push_back(row);
+  }
+  v = std::move(out);
+}
+
+template <typename Fn>
+void TomlReader::each_table(std::string_view section, std::string_view key, const Fn& read) {
+  const toml::node* n = node(section, key);
+  if (n == nullptr) return;
+  const std::string name = std::string(section) + "." + std::string(key);
+  const auto* a = n->as_array();
+  if (a == nullptr) {
+    fail_at(n->source(), "'" + name + "' must be an array of tables, e.g. [{ ... }, { ... }]");
+    return;
+  }
+  for (std::size_t i = 0; i < a->size() && ok(); ++i) {
+    const toml::table* t = a->get(i)->as_table();
+    if (t == nullptr) {
+      fail_at(a->get(i)->source(), "'" + name + "' must hold tables { key = value, ... }");
+      return;
+    }
+    const std::string prefix = name + "[" + std::to_string(i) + "]";
+    nested_.emplace_back(prefix, t);
+    read(*this, prefix);
+  }
 }
 
 }  // namespace spinroll::io::detail
