@@ -29,6 +29,7 @@ int main(int argc, char** argv) {
   add_simulate(app, exit_code);
   add_estimate(app, exit_code);
   add_evaluate(app, exit_code);
+  add_plot(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
