@@ -4,4 +4,6 @@ foreach(src ${SPINROLL_BENCH_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE spinroll::spinroll benchmark::benchmark spinroll_warnings)
+  # Benchmarks read their inputs (scenarios/) from the source tree.
+  target_compile_definitions(${name} PRIVATE SPINROLL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()

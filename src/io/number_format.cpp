@@ -4,12 +4,64 @@
 #include <charconv>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 
 namespace spinroll::io {
 namespace {
 constexpr std::array<double, 16> kPow10 = {1e0, 1e1, 1e2,  1e3,  1e4,  1e5,  1e6,  1e7,
                                            1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15};
+
+// The same powers as integers, for splitting a count of 10^-decimals.
+constexpr std::array<std::uint64_t, 16> kPow10Int = [] {
+  std::array<std::uint64_t, 16> t{};
+  std::uint64_t p = 1;
+  for (auto& x : t) {
+    x = p;
+    p *= 10;
+  }
+  return t;
+}();
+
+// "00" "01" ... "99": two digits per table lookup.
+constexpr std::array<char, 200> kDigitPairs = [] {
+  std::array<char, 200> t{};
+  for (int i = 0; i < 100; ++i) {
+    t[static_cast<std::size_t>(2 * i)] = static_cast<char>('0' + i / 10);
+    t[static_cast<std::size_t>(2 * i + 1)] = static_cast<char>('0' + i % 10);
+  }
+  return t;
+}();
+
+// Writes the last `count` decimal digits of u (leading zeros included) so that they end
+// at `end`; returns their start.
+char* write_digits(std::uint64_t u, int count, char* end) noexcept {
+  char* p = end;
+  for (; count >= 2; count -= 2) {
+    p -= 2;
+    std::memcpy(p, &kDigitPairs[static_cast<std::size_t>(u % 100) * 2], 2);
+    u /= 100;
+  }
+  if (count == 1) *--p = static_cast<char>('0' + u % 10);
+  return p;
 }
+
+// Writes all decimal digits of u (one "0" for zero) so that they end at `end`.
+char* write_digits(std::uint64_t u, char* end) noexcept {
+  char* p = end;
+  while (u >= 100) {
+    p -= 2;
+    std::memcpy(p, &kDigitPairs[static_cast<std::size_t>(u % 100) * 2], 2);
+    u /= 100;
+  }
+  if (u >= 10) {
+    p -= 2;
+    std::memcpy(p, &kDigitPairs[static_cast<std::size_t>(u) * 2], 2);
+  } else {
+    *--p = static_cast<char>('0' + u);
+  }
+  return p;
+}
+}  // namespace
 
 void append_shortest(std::string& out, double v) {
   char buf[32];
@@ -17,6 +69,9 @@ void append_shortest(std::string& out, double v) {
   out.append(buf, r.ptr);
 }
 
+// The value is rounded once, to an integer count of 10^-decimals (half away from
+// zero), and that integer is written with the point inserted, right to left into a
+// local buffer that is appended in one piece.
 void append_fixed(std::string& out, double v, int decimals) {
   if (decimals < 0) decimals = 0;
   if (decimals > 15) decimals = 15;
@@ -25,38 +80,26 @@ void append_fixed(std::string& out, double v, int decimals) {
     append_shortest(out, v);
     return;
   }
-  std::int64_t n = std::llround(scaled);
+  const std::int64_t n = std::llround(scaled);
   if (n == 0) {
     out += '0';
     return;
   }
-  if (n < 0) {
-    out += '-';
-    n = -n;
+  std::uint64_t u = n < 0 ? 0 - static_cast<std::uint64_t>(n) : static_cast<std::uint64_t>(n);
+  char text[40];  // sign, 19 digits and the point
+  char* end = text + sizeof text;
+  char* p = end;
+  if (decimals > 0) {
+    const std::uint64_t unit = kPow10Int[static_cast<std::size_t>(decimals)];
+    p = write_digits(u % unit, decimals, p);
+    u /= unit;
+    // Drop trailing zeros of the fraction, and the point when nothing is left of it.
+    while (end > p && end[-1] == '0') --end;
+    if (end > p) *--p = '.';
   }
-  char digits[24];
-  int len = 0;
-  while (n > 0) {
-    digits[len++] = static_cast<char>('0' + n % 10);
-    n /= 10;
-  }
-  // Drop trailing zeros of the fraction.
-  int first = 0;
-  int frac = decimals;
-  while (frac > 0 && first < len && digits[first] == '0') {
-    ++first;
-    --frac;
-  }
-  // Integer part.
-  if (len - first <= frac) {
-    out += '0';
-  } else {
-    for (int i = len - 1; i >= first + frac; --i) out += digits[i];
-  }
-  if (frac > 0) {
-    out += '.';
-    for (int i = first + frac - 1; i >= first; --i) out += i < len ? digits[i] : '0';
-  }
+  p = write_digits(u, p);
+  if (n < 0) *--p = '-';
+  out.append(p, end);
 }
 
 }  // namespace spinroll::io
