@@ -32,10 +32,13 @@ spinroll_library(spinroll_estimation
   estimation/estimate_log.cpp)
 target_link_libraries(spinroll_estimation PUBLIC spinroll_io spinroll_estimation_settings)
 
-spinroll_library(spinroll_sim sim/simulator.cpp)
+spinroll_library(spinroll_sim sim/simulator.cpp sim/rigid_body.cpp sim/sensors.cpp sim/fields.cpp
+  sim/earth.cpp)
 target_link_libraries(spinroll_sim PUBLIC spinroll_io spinroll_sim_model)
+target_link_libraries(spinroll_sim PRIVATE ${GeographicLib_LIBRARIES})
+target_include_directories(spinroll_sim SYSTEM PRIVATE ${GeographicLib_INCLUDE_DIRS})
 
-spinroll_library(spinroll_eval eval/evaluate.cpp)
+spinroll_library(spinroll_eval eval/evaluate.cpp eval/plot_data.cpp)
 target_link_libraries(spinroll_eval PUBLIC spinroll_io)
 
 add_library(spinroll INTERFACE)

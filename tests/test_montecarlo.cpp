@@ -262,8 +262,8 @@ TEST_P(SelfTuning, WithinTenPercentOfTheTrueNoiseFilter) {
   sim::Scenario s = paper_scenario();
   s.duration_s = 40.0;
   s.rate_hz = v.rate_hz;
-  s.gyro.rate_hz = v.rate_hz;
-  s.magnetometer.rate_hz = v.mag_rate_hz;
+  s.gyro.chain.rate_hz = v.rate_hz;
+  s.magnetometer.chain.rate_hz = v.mag_rate_hz;
   s.gyro.noise_sigma_rad_s = v.gyro_sigma;
   s.magnetometer.noise_relative = v.mag_noise;
   ASSERT_FALSE(s.validate());
@@ -281,7 +281,7 @@ TEST_P(SelfTuning, WithinTenPercentOfTheTrueNoiseFilter) {
     // The truth is the per-sample sigma; with rows dropped at random the gyro is still
     // sampled at the true instants, so the per-sample sigma is unchanged.
     told.gyro.noise_sigma_rad_s = v.gyro_sigma;
-    told.magnetometer.noise_sigma = v.mag_noise * std::hypot(s.magnetometer.field[0], s.magnetometer.field[1]);
+    told.magnetometer.noise_sigma = v.mag_noise * std::hypot(s.magnetometer.field[1], s.magnetometer.field[2]);
     auto_sum += rms_after(log, estimate(log).est, 10.0);
     true_sum += rms_after(log, estimate(log, told).est, 10.0);
   }

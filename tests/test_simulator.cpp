@@ -26,17 +26,17 @@ TEST(Simulator, ConstantTorqueSpinUpMatchesTheClosedForm) {
   sim::Scenario s;
   s.duration_s = 10.0;
   s.rate_hz = 1000.0;
-  s.torque.kind = sim::TorqueProfile::Kind::constant;
-  s.torque.mean_n_m = 0.2;
-  s.body.inertia_kg_m2 = 1e-3;
+  s.torque.spin.kind = sim::TorqueProfile::Kind::constant;
+  s.torque.spin.mean_n_m = 0.2;
+  s.body.inertia_kg_m2 = {1e-3, 2e-3, 2e-3};
   s.body.friction_n_m_s = 1e-3;
   s.body.initial_rate_rad_s = 20.0;
   s.body.initial_roll_rad = 0.3;
   s.gyro.noise_sigma_rad_s = 0.0;
   s.magnetometer.noise_relative = 0.0;
   ASSERT_FALSE(s.validate());
-  const double w_inf = s.torque.mean_n_m / s.body.friction_n_m_s;  // 200 rad/s
-  const double tau = s.body.inertia_kg_m2 / s.body.friction_n_m_s;
+  const double w_inf = s.torque.spin.mean_n_m / s.body.friction_n_m_s;  // 200 rad/s
+  const double tau = s.body.inertia_kg_m2[0] / s.body.friction_n_m_s;
   sim::Simulator sim(s, 1);
   io::LogRow row;
   double max_roll_err = 0.0, max_rate_err = 0.0;
@@ -48,10 +48,23 @@ TEST(Simulator, ConstantTorqueSpinUpMatchesTheClosedForm) {
     max_roll_err = std::max(max_roll_err, std::fabs(row[Channel::roll_true] - a));
     max_rate_err = std::max(max_rate_err, std::fabs(row[Channel::rate_true] - w));
   }
-  // Far below any sensor noise (a 1 % magnetometer is 1e-2 rad).
-  EXPECT_LT(max_roll_err, 1e-9);
+  // Far below any sensor noise: a 1 % magnetometer is 1e-2 rad, a gyro's integrated
+  // noise over one sample 3e-5 rad; this is 2000 rad of roll in 10 s.
+  EXPECT_LT(max_roll_err, 1e-6);
   EXPECT_LT(max_rate_err, 1e-9);
   RecordProperty("max_roll_integration_error_rad", std::to_string(max_roll_err));
+
+  // RK4 is fourth order: halving the step divides the error by about 16.
+  s.body.max_step_rad *= 0.5;
+  sim::Simulator finer(s, 1);
+  double finer_err = 0.0;
+  while (finer.next(row)) {
+    const double t = row.t_s;
+    const double decay = std::exp(-t / tau);
+    const double a = 0.3 + w_inf * t + (20.0 - w_inf) * tau * (1.0 - decay);
+    finer_err = std::max(finer_err, std::fabs(row[Channel::roll_true] - a));
+  }
+  EXPECT_LT(finer_err, max_roll_err / 8.0) << finer_err << " vs " << max_roll_err;
 }
 
 TEST(Simulator, SameSeedSameRowsOtherSeedOtherNoise) {
@@ -84,7 +97,7 @@ TEST(Simulator, GyroAndMagnetometerNoiseHaveTheirConfiguredVariance) {
     gyro_sum += g;
     gyro_sq += g * g;
     const double a = row[Channel::roll_true];
-    const double my = row[Channel::mag_y] - std::cos(a) * s.magnetometer.field[0];
+    const double my = row[Channel::mag_y] - std::cos(a) * s.magnetometer.field[1];
     mag_sq += my * my;
     ++n;
   }
@@ -103,7 +116,7 @@ TEST(SignConvention, PositiveSpinTurnsTheMagnetometerRollPositive) {
   s.duration_s = 0.05;
   s.magnetometer.noise_relative = 0.0;
   for (const double beta : {0.0, 0.7, -2.0}) {  // field direction in the reference frame
-    s.magnetometer.field = {20.0 * std::cos(beta), 20.0 * std::sin(beta)};
+    s.magnetometer.field = {3.0, 20.0 * std::cos(beta), 20.0 * std::sin(beta)};
     sim::Simulator sim(s, 1);
     io::LogRow row;
     double last = 0.0;

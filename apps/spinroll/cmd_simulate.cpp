@@ -1,4 +1,7 @@
 // spinroll simulate SCENARIO.toml -o LOG.csv [--seed N]
+#include <cstdlib>
+#include <filesystem>
+
 #include "common.hpp"
 #include "spinroll/io/atomic_file.hpp"
 #include "spinroll/io/log_writer.hpp"
@@ -14,11 +17,27 @@ struct SimulateOptions {
   std::optional<std::uint64_t> seed;
 };
 
+/// The WMM2025 coefficients shipped with spinroll: $SPINROLL_DATA_DIR, the installed
+/// share folder next to the command, or the source tree it was built from.
+std::string default_wmm_file() {
+  const std::string rel = "/wmm2025/WMM.COF";
+  if (const char* env = std::getenv("SPINROLL_DATA_DIR")) return env + rel;
+  std::error_code ec;
+  const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    const auto installed = exe.parent_path().parent_path() / "share" / "spinroll";
+    if (std::filesystem::exists(installed / "wmm2025" / "WMM.COF", ec)) return installed.string() + rel;
+  }
+  return std::string(SPINROLL_DATA_DIR) + rel;
+}
+
 int run(const SimulateOptions& o) {
   sim::Scenario scenario;
   if (auto e = io::load_scenario(o.scenario, scenario)) return report(*e);
   const std::uint64_t seed = o.seed.value_or(scenario.seed);
-  sim::Simulator simulator(scenario, seed);
+  sim::ReferenceFields fields;
+  if (auto e = sim::reference_fields(scenario, default_wmm_file(), fields)) return report(*e);
+  sim::Simulator simulator(scenario, seed, fields);
   const auto columns = simulator.columns();
 
   io::AtomicFile file;

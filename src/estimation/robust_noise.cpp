@@ -22,6 +22,8 @@ void RobustNoise::add(double t_s, double y) {
     y_[3] = y;
   }
   if (count_ < 4 || residuals_.size() >= kMaxResiduals) return;
+  // Four equal values are a flat top (a saturated or stuck sensor), not noise.
+  if (y_[0] == y_[1] && y_[1] == y_[2] && y_[2] == y_[3]) return;
   // Third divided difference: w_i = 1 / prod_{j != i} (t_i - t_j), normalised by the
   // first time step so that the weights stay of order one.
   const double scale = t_[1] - t_[0];

@@ -5,65 +5,186 @@
 #include "io/toml_reader.hpp"
 
 namespace spinroll::io {
+namespace {
+
+using detail::TomlReader;
+
+void read_chain(TomlReader& r, std::string_view section, sim::SensorChain& c) {
+  r.get(section, "enabled", c.enabled);
+  r.get(section, "rate_hz", c.rate_hz, 0.0, 1e7, true);
+  r.get(section, "latency_s", c.latency_s, 0.0, 1.0);
+  r.get(section, "lowpass_hz", c.lowpass_hz, 0.0);
+  r.get(section, "range", c.range, 0.0, 1e300, true);
+  r.get(section, "lsb", c.lsb, 0.0);
+}
+
+void read_torque(TomlReader& r, sim::TorqueProfile& t) {
+  std::string kind = "sine";
+  r.get("torque", "kind", kind, {"constant", "sine", "steps", "ramp", "table"});
+  using K = sim::TorqueProfile::Kind;
+  t.kind = kind == "constant" ? K::constant
+           : kind == "steps"  ? K::steps
+           : kind == "ramp"   ? K::ramp
+           : kind == "table"  ? K::table
+                              : K::sine;
+  r.get("torque", "mean_n_m", t.mean_n_m);
+  r.get("torque", "amplitude_n_m", t.amplitude_n_m);
+  r.get("torque", "frequency_hz", t.frequency_hz, 0.0);
+  r.get("torque", "phase_rad", t.phase_rad);
+  r.get("torque", "points", t.points);
+}
+
+}  // namespace
 
 std::optional<Error> load_scenario(const std::string& path, sim::Scenario& s) {
-  detail::TomlReader r(path);
+  TomlReader r(path);
   if (!r.ok()) return r.error();
-  r.sections({"simulation", "body", "torque", "gyro", "magnetometer", "output"});
+  r.sections({"simulation", "body", "torque", "site", "gyro", "accelerometer", "magnetometer",
+              "light", "encoder", "output"});
 
   r.get("simulation", "name", s.name);
   r.get("simulation", "duration_s", s.duration_s, 0.0, 1e7, true);
   r.get("simulation", "rate_hz", s.rate_hz, 0.0, 1e7, true);
+  r.get("simulation", "timestamp_jitter_s", s.timestamp_jitter_s, 0.0);
   r.get("simulation", "seed", s.seed);
-
-  r.get("body", "inertia_kg_m2", s.body.inertia_kg_m2, 0.0, 1e300, true);
-  r.get("body", "friction_n_m_s", s.body.friction_n_m_s, 0.0);
-  r.get("body", "initial_rate_rad_s", s.body.initial_rate_rad_s);
-  r.get("body", "initial_roll_rad", s.body.initial_roll_rad);
-  r.get("body", "substeps", s.body.substeps, 1, 10000);
-
-  std::string kind = "sine";
-  r.get("torque", "kind", kind, {"constant", "sine", "steps"});
-  s.torque.kind = kind == "constant" ? sim::TorqueProfile::Kind::constant
-                  : kind == "steps"  ? sim::TorqueProfile::Kind::steps
-                                     : sim::TorqueProfile::Kind::sine;
-  r.get("torque", "mean_n_m", s.torque.mean_n_m);
-  r.get("torque", "amplitude_n_m", s.torque.amplitude_n_m);
-  r.get("torque", "frequency_hz", s.torque.frequency_hz, 0.0);
-  r.get("torque", "phase_rad", s.torque.phase_rad);
-  std::vector<double> steps;
-  r.get("torque", "steps", steps);
-  if (r.ok() && r.has("torque", "steps")) {
-    if (steps.size() % 2 != 0) r.fail("torque", "steps", "expects [time_s, torque_n_m] pairs");
-    s.torque.steps.clear();
-    for (std::size_t i = 0; i + 1 < steps.size(); i += 2) s.torque.steps.push_back({steps[i], steps[i + 1]});
+  std::uint64_t seed = 0;
+  if (r.has("simulation", "parameter_seed")) {
+    r.get("simulation", "parameter_seed", seed);
+    s.parameter_seed = seed;
+  }
+  if (r.has("simulation", "truth_seed")) {
+    r.get("simulation", "truth_seed", seed);
+    s.truth_seed = seed;
   }
 
-  r.get("gyro", "rate_hz", s.gyro.rate_hz, 0.0, 1e7, true);
-  r.get("gyro", "bias_rad_s", s.gyro.bias_rad_s);
-  r.get("gyro", "scale_error", s.gyro.scale_error, -0.99, 10.0);
-  r.get("gyro", "noise_sigma_rad_s", s.gyro.noise_sigma_rad_s, 0.0);
-  std::optional<double> variance;
+  auto& b = s.body;
+  r.get("body", "inertia_kg_m2", b.inertia_kg_m2);
+  r.get("body", "friction_n_m_s", b.friction_n_m_s, 0.0);
+  r.get("body", "transverse_damping_n_m_s", b.transverse_damping_n_m_s, 0.0);
+  r.get("body", "initial_rate_rad_s", b.initial_rate_rad_s);
+  r.get("body", "initial_transverse_rate_rad_s", b.initial_transverse_rate_rad_s);
+  r.get("body", "initial_roll_rad", b.initial_roll_rad);
+  r.get("body", "max_step_rad", b.max_step_rad, 0.0, 0.5, true);
+
+  read_torque(r, s.torque.spin);
+  r.get("torque", "transverse_amplitude_n_m", s.torque.transverse_amplitude_n_m);
+  r.get("torque", "transverse_frequency_hz", s.torque.transverse_frequency_hz);
+  r.get("torque", "noise_n_m", s.torque.noise_n_m, 0.0);
+  r.get("torque", "noise_corner_hz", s.torque.noise_corner_hz, 0.0, 1e300, true);
+
+  r.get("site", "latitude_deg", s.site.latitude_deg, -90.0, 90.0);
+  r.get("site", "longitude_deg", s.site.longitude_deg, -360.0, 360.0);
+  r.get("site", "height_m", s.site.height_m, -1e4, 1e6);
+  r.get("site", "decimal_year", s.site.decimal_year, 1900.0, 2100.0);
+  r.get("site", "axis_azimuth_deg", s.site.axis_azimuth_deg, -360.0, 360.0);
+  r.get("site", "axis_elevation_deg", s.site.axis_elevation_deg, -90.0, 90.0);
+  r.get("site", "gravity", s.gravity);
+
+  auto& g = s.gyro;
+  read_chain(r, "gyro", g.chain);
+  r.get("gyro", "bias_rad_s", g.bias_rad_s);
+  r.get("gyro", "bias_sigma_rad_s", g.bias_sigma_rad_s, 0.0);
+  r.get("gyro", "scale_error", g.scale_error, -0.99, 10.0);
+  r.get("gyro", "scale_sigma", g.scale_sigma, 0.0);
+  r.get("gyro", "noise_sigma_rad_s", g.noise_sigma_rad_s, 0.0);
+  std::optional<double> variance, arw;
   r.get("gyro", "noise_variance", variance, 0.0);
-  if (variance) {
-    if (r.has("gyro", "noise_sigma_rad_s"))
-      r.fail("gyro", "noise_variance", "and gyro.noise_sigma_rad_s are both given; keep one");
-    s.gyro.noise_sigma_rad_s = std::sqrt(*variance);
-  }
+  r.get("gyro", "arw_rad_s_sqrt_hz", arw, 0.0);
+  if ((variance.has_value() + arw.has_value() + r.has("gyro", "noise_sigma_rad_s")) > 1)
+    r.fail("gyro", variance ? "noise_variance" : "arw_rad_s_sqrt_hz",
+           "and the other gyro noise keys are exclusive: give one of noise_sigma_rad_s, "
+           "noise_variance, arw_rad_s_sqrt_hz");
+  if (variance) g.noise_sigma_rad_s = std::sqrt(*variance);
+  // Angle random walk N: the per-sample sigma at rate f is N sqrt(f) (Allan deviation N/sqrt(tau)).
+  if (arw) g.noise_sigma_rad_s = *arw * std::sqrt(g.chain.rate_hz);
+  r.get("gyro", "rate_random_walk", g.rate_random_walk, 0.0);
+  r.get("gyro", "bias_instability_rad_s", g.bias_instability_rad_s, 0.0);
+  r.get("gyro", "bias_correlation_s", g.bias_correlation_s, 0.0, 1e300, true);
+  r.get("gyro", "misalignment_rad", g.misalignment_rad);
 
-  r.get("magnetometer", "enabled", s.magnetometer.enabled);
-  r.get("magnetometer", "rate_hz", s.magnetometer.rate_hz, 0.0, 1e7, true);
-  r.get("magnetometer", "field", s.magnetometer.field);
-  r.get("magnetometer", "noise_relative", s.magnetometer.noise_relative, 0.0);
+  auto& a = s.accelerometer;
+  read_chain(r, "accelerometer", a.chain);
+  if (!r.has("accelerometer", "enabled")) a.chain.enabled = r.has("accelerometer");
+  r.get("accelerometer", "position_m", a.position_m);
+  std::optional<double> radius;
+  r.get("accelerometer", "radius_m", radius, 0.0);
+  if (radius) {
+    if (r.has("accelerometer", "position_m"))
+      r.fail("accelerometer", "radius_m", "and accelerometer.position_m are exclusive");
+    a.position_m = {0.0, *radius, 0.0};
+  }
+  r.get("accelerometer", "bias_m_s2", a.bias_m_s2);
+  r.get("accelerometer", "scale_error", a.scale_error);
+  r.get("accelerometer", "noise_sigma_m_s2", a.noise_sigma_m_s2, 0.0);
+
+  auto& m = s.magnetometer;
+  read_chain(r, "magnetometer", m.chain);
+  r.get("magnetometer", "axial", m.axial);
+  std::string source = "explicit";
+  r.get("magnetometer", "field_source", source, {"explicit", "wmm"});
+  m.field_source = source == "wmm" ? sim::MagnetometerModel::FieldSource::wmm
+                                   : sim::MagnetometerModel::FieldSource::explicit_vector;
+  r.get("magnetometer", "field", m.field);
+  r.get("magnetometer", "wmm_file", m.wmm_file);
+  if (!m.wmm_file.empty() && m.wmm_file.front() != '/') {
+    // Relative to the scenario file's folder.
+    const auto slash = path.find_last_of('/');
+    if (slash != std::string::npos) m.wmm_file = path.substr(0, slash + 1) + m.wmm_file;
+  }
+  r.get("magnetometer", "unit_per_nT", m.unit_per_nT, 0.0, 1e300, true);
+  r.get("magnetometer", "hard_iron", m.hard_iron);
+  r.get("magnetometer", "soft_iron", m.soft_iron);
+  r.get("magnetometer", "noise_relative", m.noise_relative, 0.0);
+  r.get("magnetometer", "motor_field_per_n_m", m.motor_field_per_n_m);
+  r.each_table("magnetometer", "disturbances", [&m](TomlReader& t, const std::string& p) {
+    sim::FieldDisturbance d;
+    std::string frame = "reference";
+    t.get(p, "frame", frame, {"reference", "body"});
+    d.body_fixed = frame == "body";
+    t.get(p, "field", d.field);
+    t.get(p, "start_s", d.start_s);
+    t.get(p, "end_s", d.end_s);
+    t.get(p, "period_s", d.period_s, 0.0);
+    t.get(p, "duty", d.duty, 0.0, 1.0);
+    m.disturbances.push_back(d);
+  });
+
+  auto& l = s.light;
+  read_chain(r, "light", l.chain);
+  if (!r.has("light", "enabled")) l.chain.enabled = r.has("light");
+  r.get("light", "source_angle_deg", l.source_angle_deg);
+  r.get("light", "source_elevation_deg", l.source_elevation_deg, -90.0, 90.0);
+  r.get("light", "sensor_angles_deg", l.sensor_angles_deg);
+  std::string response = "sinusoid";
+  r.get("light", "response", response, {"sinusoid", "cosine", "pulse"});
+  l.response = response == "cosine"  ? sim::LightModel::Response::cosine
+               : response == "pulse" ? sim::LightModel::Response::pulse
+                                     : sim::LightModel::Response::sinusoid;
+  r.get("light", "amplitude", l.amplitude, 0.0);
+  r.get("light", "ambient", l.ambient);
+  r.get("light", "fov_deg", l.fov_deg, 0.0, 360.0, true);
+  r.get("light", "pulse_width_deg", l.pulse_width_deg, 0.0, 180.0, true);
+  r.get("light", "noise_relative", l.noise_relative, 0.0);
+  r.get("light", "occlusions", l.occlusions);
+  r.get("light", "glare", l.glare);
+
+  auto& e = s.encoder;
+  e.enabled = r.has("encoder");
+  r.get("encoder", "enabled", e.enabled);
+  r.get("encoder", "counts_per_rev", e.counts_per_rev, 1, 1000000);
+  r.get("encoder", "zero_deg", e.zero_deg);
+  std::string mode = "sampled";
+  r.get("encoder", "mode", mode, {"sampled", "edges"});
+  e.edges = mode == "edges";
+  r.get("encoder", "rate_hz", e.rate_hz, 0.0, 1e7, true);
+  r.get("encoder", "edge_jitter_s", e.edge_jitter_s, 0.0);
 
   r.get("output", "truth", s.write_truth);
   r.finish();
   if (!r.ok()) return r.error();
   if (auto msg = s.validate()) {
-    Error e;
-    e.file = path;
-    e.message = *msg;
-    return e;
+    r.fail_check(*msg);
+    return r.error();
   }
   return std::nullopt;
 }

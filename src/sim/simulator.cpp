@@ -1,52 +1,142 @@
 #include "spinroll/sim/simulator.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <numbers>
+
+#include "spinroll/core/angle.hpp"
 
 namespace spinroll::sim {
 
 using io::Channel;
 
 namespace {
-// Noise streams: separate generators so that enabling one sensor never changes another.
-enum Stream : std::uint64_t { kGyroNoise = 1, kMagNoise = 2 };
+
+// Random streams: truth, parameters and each sensor's noise are separate, so switching
+// one sensor on or off never changes the noise of another.
+enum Stream : std::uint64_t {
+  kTruth = 1,
+  kParameters = 2,
+  kGyro = 10,
+  kAccelerometer = 11,
+  kMagnetometer = 12,
+  kLight = 13,
+  kEncoder = 14,
+  kStamps = 15,
+};
+
+std::uint64_t every(double base_hz, double rate_hz) {
+  return std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::llround(base_hz / rate_hz)));
+}
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+bool disturbance_on(const FieldDisturbance& d, double t) {
+  if (t < d.start_s || t >= d.end_s) return false;
+  if (d.period_s <= 0.0) return true;
+  const double phase = std::fmod(t - d.start_s, d.period_s) / d.period_s;
+  return phase < d.duty;
+}
+
 }  // namespace
 
-SpinState spin_derivative(const Scenario& s, double t_s, const SpinState& x) noexcept {
-  const double torque = s.torque.at(t_s) - s.body.friction_n_m_s * x.rate_rad_s;
-  return {x.rate_rad_s, torque / s.body.inertia_kg_m2};
-}
-
-SpinState rk4_step(const Scenario& s, double t, const SpinState& x, double h) noexcept {
-  const auto add = [](const SpinState& a, const SpinState& d, double f) {
-    return SpinState{a.roll_rad + f * d.roll_rad, a.rate_rad_s + f * d.rate_rad_s};
-  };
-  const SpinState k1 = spin_derivative(s, t, x);
-  const SpinState k2 = spin_derivative(s, t + 0.5 * h, add(x, k1, 0.5 * h));
-  const SpinState k3 = spin_derivative(s, t + 0.5 * h, add(x, k2, 0.5 * h));
-  const SpinState k4 = spin_derivative(s, t + h, add(x, k3, h));
-  return {x.roll_rad + h / 6.0 * (k1.roll_rad + 2.0 * k2.roll_rad + 2.0 * k3.roll_rad + k4.roll_rad),
-          x.rate_rad_s +
-              h / 6.0 * (k1.rate_rad_s + 2.0 * k2.rate_rad_s + 2.0 * k3.rate_rad_s + k4.rate_rad_s)};
-}
-
 Simulator::Simulator(const Scenario& scenario, std::uint64_t seed)
+    : Simulator(scenario, seed, [&] {
+        ReferenceFields f;
+        Scenario explicit_field = scenario;
+        explicit_field.magnetometer.field_source = MagnetometerModel::FieldSource::explicit_vector;
+        (void)reference_fields(explicit_field, std::string(), f);  // cannot fail without a file
+        return f;
+      }()) {}
+
+Simulator::Simulator(const Scenario& scenario, std::uint64_t seed, const ReferenceFields& fields)
     : s_(scenario),
-      gyro_noise_(seed, kGyroNoise),
-      mag_noise_(seed, kMagNoise),
-      x_{scenario.body.initial_roll_rad, scenario.body.initial_rate_rad_s} {
-  gyro_every_ = static_cast<std::uint64_t>(std::llround(s_.rate_hz / s_.gyro.rate_hz));
-  mag_every_ = static_cast<std::uint64_t>(std::llround(s_.rate_hz / s_.magnetometer.rate_hz));
-  rows_ = static_cast<std::uint64_t>(std::floor(s_.duration_s * s_.rate_hz + 1e-9)) + 1;
-  const auto& f = s_.magnetometer.field;
-  mag_sigma_ = s_.magnetometer.noise_relative * std::hypot(f[0], f[1]);
+      fields_(fields),
+      truth_rng_(scenario.truth_seed.value_or(seed), kTruth),
+      gyro_noise_(seed, kGyro),
+      acc_noise_(seed, kAccelerometer),
+      mag_noise_(seed, kMagnetometer),
+      light_noise_(seed, kLight),
+      encoder_noise_(seed, kEncoder),
+      stamp_noise_(seed, kStamps) {
+  inertia_ = Eigen::Vector3d(s_.body.inertia_kg_m2[0], s_.body.inertia_kg_m2[1],
+                             s_.body.inertia_kg_m2[2]);
+  body_.attitude = Eigen::Quaterniond(Eigen::AngleAxisd(s_.body.initial_roll_rad, Eigen::Vector3d::UnitX()));
+  body_.rate_rad_s = Eigen::Vector3d(s_.body.initial_rate_rad_s, s_.body.initial_transverse_rate_rad_s[0],
+                                     s_.body.initial_transverse_rate_rad_s[1]);
+  roll_unwrapped_ = s_.body.initial_roll_rad;
+  last_twist_ = twist_about_x(body_.attitude);
+
+  // Sensor parameters, perturbed with the parameter seed.
+  Random params(scenario.parameter_seed.value_or(seed), kParameters);
+  gyro_bias_ = s_.gyro.bias_rad_s + s_.gyro.bias_sigma_rad_s * params.gaussian();
+  gyro_scale_ = s_.gyro.scale_error + s_.gyro.scale_sigma * params.gaussian();
+  if (s_.gyro.bias_instability_rad_s > 0.0) gyro_gm_ = s_.gyro.bias_instability_rad_s * params.gaussian();
+
+  gyro_chain_.configure(s_.gyro.chain);
+  acc_chain_.configure(s_.accelerometer.chain);
+  mag_chain_.configure(s_.magnetometer.chain);
+  light_chain_.configure(s_.light.chain);
+
+  gyro_every_ = every(s_.rate_hz, s_.gyro.chain.rate_hz);
+  acc_every_ = every(s_.rate_hz, s_.accelerometer.chain.rate_hz);
+  mag_every_ = every(s_.rate_hz, s_.magnetometer.chain.rate_hz);
+  light_every_ = every(s_.rate_hz, s_.light.chain.rate_hz);
+  encoder_every_ = every(s_.rate_hz, s_.encoder.rate_hz);
+  ticks_ = static_cast<std::uint64_t>(std::floor(s_.duration_s * s_.rate_hz + 1e-9)) + 1;
+
+  const Eigen::Vector3d& b = fields_.magnetic;
+  mag_sigma_ = s_.magnetometer.noise_relative * std::hypot(b.y(), b.z());
+
+  const double step = 2.0 * std::numbers::pi / s_.encoder.counts_per_rev;
+  encoder_prev_roll_ = roll_unwrapped_;
+  encoder_count_ = static_cast<std::int64_t>(std::floor((roll_unwrapped_ - s_.encoder.zero_deg * kDeg) / step));
+
+  // The analogue chains start from the signals at t = 0.
+  TruthSample truth;
+  truth.t_s = 0.0;
+  truth.attitude = body_.attitude;
+  truth.rate_rad_s = body_.rate_rad_s;
+  truth.rate_dot_rad_s2 = rigid_body_derivative(body_, inertia_, body_torque(0.0, body_)).rate_dot;
+  truth.roll_rad = roll_unwrapped_;
+  truth.spin_torque_n_m = spin_torque(0.0);
+  rate_dot_ = truth.rate_dot_rad_s2;
+  sense(truth, 0.0);
+}
+
+double Simulator::spin_torque(double t) const { return s_.torque.spin.at(t) + torque_noise_; }
+
+Eigen::Vector3d Simulator::body_torque(double t, const RigidBodyState& x) const {
+  const auto& w = x.rate_rad_s;
+  const auto& tq = s_.torque;
+  Eigen::Vector3d torque(spin_torque(t) - s_.body.friction_n_m_s * w.x(),
+                         -s_.body.transverse_damping_n_m_s * w.y(),
+                         -s_.body.transverse_damping_n_m_s * w.z());
+  if (tq.transverse_amplitude_n_m != 0.0) {
+    const double phase = 2.0 * std::numbers::pi * tq.transverse_frequency_hz * t;
+    torque.y() += tq.transverse_amplitude_n_m * std::cos(phase);
+    torque.z() += tq.transverse_amplitude_n_m * std::sin(phase);
+  }
+  return torque;
 }
 
 std::vector<Channel> Simulator::columns() const {
-  std::vector<Channel> c{Channel::gyro_x};
-  if (s_.magnetometer.enabled) {
+  std::vector<Channel> c;
+  if (s_.gyro.chain.enabled) c.push_back(Channel::gyro_x);
+  if (s_.accelerometer.chain.enabled) {
+    c.push_back(Channel::acc_y);
+    c.push_back(Channel::acc_z);
+  }
+  if (s_.magnetometer.chain.enabled) {
+    if (s_.magnetometer.axial) c.push_back(Channel::mag_x);
     c.push_back(Channel::mag_y);
     c.push_back(Channel::mag_z);
   }
+  if (s_.light.chain.enabled) {
+    c.push_back(Channel::light_1);
+    c.push_back(Channel::light_2);
+  }
+  if (s_.encoder.enabled) c.push_back(Channel::encoder);
   if (s_.write_truth) {
     c.push_back(Channel::roll_true);
     c.push_back(Channel::rate_true);
@@ -56,40 +146,183 @@ std::vector<Channel> Simulator::columns() const {
   return c;
 }
 
-bool Simulator::next(io::LogRow& row) {
-  if (index_ >= rows_) return false;
+void Simulator::sense(const TruthSample& x, double h) {
+  const Eigen::Matrix3d R = x.attitude.toRotationMatrix();  // body -> reference
+  const Eigen::Vector3d& w = x.rate_rad_s;
+  if (s_.gyro.chain.enabled) {
+    const auto& m = s_.gyro.misalignment_rad;
+    gyro_chain_.push(x.t_s, Eigen::Matrix<double, 1, 1>(w.x() + m[0] * w.y() + m[1] * w.z()), h);
+  }
+  if (s_.accelerometer.chain.enabled) {
+    const auto& p = s_.accelerometer.position_m;
+    const Eigen::Vector3d r(p[0], p[1], p[2]);
+    Eigen::Vector3d f = x.rate_dot_rad_s2.cross(r) + w.cross(w.cross(r));
+    if (s_.gravity) f -= R.transpose() * fields_.gravity_m_s2;  // specific force
+    acc_chain_.push(x.t_s, Eigen::Vector2d(f.y(), f.z()), h);
+  }
+  if (s_.magnetometer.chain.enabled) {
+    const auto& mm = s_.magnetometer;
+    Eigen::Vector3d ref = fields_.magnetic;
+    ref += x.spin_torque_n_m *
+           Eigen::Vector3d(mm.motor_field_per_n_m[0], mm.motor_field_per_n_m[1], mm.motor_field_per_n_m[2]);
+    Eigen::Vector3d body = Eigen::Vector3d::Zero();
+    for (const auto& d : mm.disturbances) {
+      if (!disturbance_on(d, x.t_s)) continue;
+      const Eigen::Vector3d v(d.field[0], d.field[1], d.field[2]);
+      (d.body_fixed ? body : ref) += v;
+    }
+    body += R.transpose() * ref;
+    const Eigen::Matrix3d soft = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(mm.soft_iron.data());
+    const Eigen::Vector3d measured =
+        soft * body + Eigen::Vector3d(mm.hard_iron[0], mm.hard_iron[1], mm.hard_iron[2]);
+    mag_chain_.push(x.t_s, measured, h);
+  }
+  if (s_.light.chain.enabled) {
+    const auto& lm = s_.light;
+    const double el = lm.source_elevation_deg * kDeg;
+    const double az = lm.source_angle_deg * kDeg;
+    const Eigen::Vector3d source_b =
+        R.transpose() * Eigen::Vector3d(std::sin(el), std::cos(el) * std::cos(az), std::cos(el) * std::sin(az));
+    bool occluded = false;
+    for (const auto& o : lm.occlusions) occluded = occluded || (x.t_s >= o[0] && x.t_s < o[1]);
+    double glare = 0.0;
+    for (const auto& g : lm.glare)
+      if (x.t_s >= g[0] && x.t_s < g[1]) glare += g[2];
+    Eigen::Vector2d level;
+    for (int i = 0; i < 2; ++i) {
+      const double phi = lm.sensor_angles_deg[static_cast<std::size_t>(i)] * kDeg;
+      const Eigen::Vector3d normal_b(0.0, std::cos(phi), std::sin(phi));
+      level(i) = lm.ambient + glare + (occluded ? 0.0 : light_response(lm, normal_b, source_b));
+    }
+    light_chain_.push(x.t_s, level, h);
+  }
+}
+
+void Simulator::advance_to(double t_end) {
+  const double dt = t_end - t_;
+  if (dt <= 0.0) return;
+  // Random torque: first-order low-passed white noise, held over the tick (truth seed).
+  if (s_.torque.noise_n_m > 0.0) {
+    const double a = std::exp(-2.0 * std::numbers::pi * s_.torque.noise_corner_hz * dt);
+    torque_noise_ = a * torque_noise_ + std::sqrt(1.0 - a * a) * s_.torque.noise_n_m * truth_rng_.gaussian();
+  }
+  const double w = body_.rate_rad_s.norm() + rate_dot_.norm() * dt;
+  const int n = std::max(1, static_cast<int>(std::ceil(w * dt / s_.body.max_step_rad)));
+  const double h = dt / n;
+  const double step = 2.0 * std::numbers::pi / s_.encoder.counts_per_rev;
+  const double zero = s_.encoder.zero_deg * kDeg;
+  const auto torque = [this](double t, const RigidBodyState& x) { return body_torque(t, x); };
+  for (int i = 0; i < n; ++i) {
+    const double t0 = t_;
+    body_ = rk4_step(body_, t0, h, inertia_, torque);
+    t_ = (i + 1 == n) ? t_end : t0 + h;
+    const double twist = twist_about_x(body_.attitude);
+    const double roll_prev = roll_unwrapped_;
+    roll_unwrapped_ += wrap_pi(twist - last_twist_);
+    last_twist_ = twist;
+
+    TruthSample truth;
+    truth.t_s = t_;
+    truth.attitude = body_.attitude;
+    truth.rate_rad_s = body_.rate_rad_s;
+    rate_dot_ = rigid_body_derivative(body_, inertia_, body_torque(t_, body_)).rate_dot;
+    truth.rate_dot_rad_s2 = rate_dot_;
+    truth.roll_rad = roll_unwrapped_;
+    truth.spin_torque_n_m = spin_torque(t_);
+    sense(truth, h);
+
+    // Encoder edges crossed during this step.
+    if (s_.encoder.enabled) {
+      const auto count = static_cast<std::int64_t>(std::floor((roll_unwrapped_ - zero) / step));
+      while (count != encoder_count_) {
+        const bool up = count > encoder_count_;
+        const double edge_angle = zero + static_cast<double>(up ? encoder_count_ + 1 : encoder_count_) * step;
+        encoder_count_ += up ? 1 : -1;
+        if (!s_.encoder.edges) continue;
+        const double f = (edge_angle - roll_prev) / (roll_unwrapped_ - roll_prev);
+        double te = t0 + std::clamp(f, 0.0, 1.0) * (t_ - t0);
+        te += s_.encoder.edge_jitter_s * encoder_noise_.gaussian();
+        io::LogRow edge;
+        edge.t_s = te;
+        edge.set(Channel::encoder, static_cast<double>(encoder_count_));
+        pending_.push_back(edge);
+      }
+    }
+  }
+}
+
+void Simulator::emit_tick(io::LogRow& row) {
   const double dt = 1.0 / s_.rate_hz;
-  const double t = static_cast<double>(index_) * dt;
-  if (index_ > 0) {
-    // Integrate from the previous sample time to this one.
-    const double t0 = static_cast<double>(index_ - 1) * dt;
-    const double h = dt / s_.body.substeps;
-    for (int i = 0; i < s_.body.substeps; ++i) x_ = rk4_step(s_, t0 + i * h, x_, h);
-  }
-  row.t_s = t;
+  const double t = static_cast<double>(tick_) * dt;
   row.mask = 0;
-  const double omega = x_.rate_rad_s;
-  const double alpha = x_.roll_rad;
-  if (index_ % gyro_every_ == 0) {
-    const auto& g = s_.gyro;
-    row.set(Channel::gyro_x, (1.0 + g.scale_error) * omega + g.bias_rad_s +
-                                 g.noise_sigma_rad_s * gyro_noise_.gaussian());
+  row.t_s = t + s_.timestamp_jitter_s * stamp_noise_.gaussian();
+  const auto& g = s_.gyro;
+  if (g.chain.enabled && tick_ % gyro_every_ == 0) {
+    const double dt_g = static_cast<double>(gyro_every_) * dt;
+    if (tick_ > 0) {
+      gyro_rrw_ += g.rate_random_walk * std::sqrt(dt_g) * gyro_noise_.gaussian();
+      if (g.bias_instability_rad_s > 0.0) {
+        const double a = std::exp(-dt_g / g.bias_correlation_s);
+        gyro_gm_ = a * gyro_gm_ + std::sqrt(1.0 - a * a) * g.bias_instability_rad_s * gyro_noise_.gaussian();
+      }
+    }
+    const double signal = gyro_chain_.at(t)(0);
+    const double bias = gyro_bias_ + gyro_rrw_ + gyro_gm_;
+    row.set(Channel::gyro_x,
+            digitise((1.0 + gyro_scale_) * signal + bias + g.noise_sigma_rad_s * gyro_noise_.gaussian(), g.chain));
   }
-  if (s_.magnetometer.enabled && index_ % mag_every_ == 0) {
-    // A field fixed in the reference frame seen in the body (CONTRACT.md section 1).
-    const auto& f = s_.magnetometer.field;
-    const double c = std::cos(alpha);
-    const double sn = std::sin(alpha);
-    row.set(Channel::mag_y, c * f[0] + sn * f[1] + mag_sigma_ * mag_noise_.gaussian());
-    row.set(Channel::mag_z, -sn * f[0] + c * f[1] + mag_sigma_ * mag_noise_.gaussian());
+  const auto& a = s_.accelerometer;
+  if (a.chain.enabled && tick_ % acc_every_ == 0) {
+    const Eigen::Vector2d f = acc_chain_.at(t);
+    for (int i = 0; i < 2; ++i) {
+      const auto k = static_cast<std::size_t>(i);
+      const double v = (1.0 + a.scale_error[k]) * f(i) + a.bias_m_s2[k] + a.noise_sigma_m_s2 * acc_noise_.gaussian();
+      row.set(i == 0 ? Channel::acc_y : Channel::acc_z, digitise(v, a.chain));
+    }
   }
+  const auto& m = s_.magnetometer;
+  if (m.chain.enabled && tick_ % mag_every_ == 0) {
+    const Eigen::Vector3d b = mag_chain_.at(t);
+    const double nx = mag_sigma_ * mag_noise_.gaussian();
+    const double ny = mag_sigma_ * mag_noise_.gaussian();
+    const double nz = mag_sigma_ * mag_noise_.gaussian();
+    if (m.axial) row.set(Channel::mag_x, digitise(b.x() + nx, m.chain));
+    row.set(Channel::mag_y, digitise(b.y() + ny, m.chain));
+    row.set(Channel::mag_z, digitise(b.z() + nz, m.chain));
+  }
+  const auto& l = s_.light;
+  if (l.chain.enabled && tick_ % light_every_ == 0) {
+    const Eigen::Vector2d v = light_chain_.at(t);
+    const double sigma = l.noise_relative * l.amplitude;
+    row.set(Channel::light_1, digitise(v(0) + sigma * light_noise_.gaussian(), l.chain));
+    row.set(Channel::light_2, digitise(v(1) + sigma * light_noise_.gaussian(), l.chain));
+  }
+  if (s_.encoder.enabled && !s_.encoder.edges && tick_ % encoder_every_ == 0)
+    row.set(Channel::encoder, static_cast<double>(encoder_count_));
   if (s_.write_truth) {
-    row.set(Channel::roll_true, alpha);
-    row.set(Channel::rate_true, omega);
-    row.set(Channel::gyro_bias_true, s_.gyro.bias_rad_s);
-    row.set(Channel::gyro_scale_error_true, s_.gyro.scale_error);
+    row.set(Channel::roll_true, roll_unwrapped_);
+    row.set(Channel::rate_true, body_.rate_rad_s.x());
+    row.set(Channel::gyro_bias_true, gyro_bias_ + gyro_rrw_ + gyro_gm_);
+    row.set(Channel::gyro_scale_error_true, gyro_scale_);
   }
-  ++index_;
+}
+
+bool Simulator::next(io::LogRow& row) {
+  if (pending_.empty()) {
+    if (tick_ >= ticks_) return false;
+    const double t = static_cast<double>(tick_) / s_.rate_hz;
+    advance_to(t);
+    io::LogRow tick_row;
+    emit_tick(tick_row);
+    if (tick_row.mask != 0) pending_.push_back(tick_row);
+    ++tick_;
+    if (pending_.empty()) return next(row);
+  }
+  row = pending_.front();
+  pending_.pop_front();
+  // Written time stamps stay strictly increasing whatever the jitter.
+  if (!(row.t_s > last_stamp_)) row.t_s = std::nextafter(last_stamp_, 1e300);
+  last_stamp_ = row.t_s;
   return true;
 }
 

@@ -1,64 +1,174 @@
-// A simulation scenario: the body's spin dynamics, the torque that drives it, the
-// Earth's (or a bench's) field and the sensors with their error models. Read from
-// TOML by io/scenario_file.hpp; every key is documented in docs/scenario.md.
+// A simulation scenario (the paper's "trajectory conditions builder"): the rigid body
+// and the torques that drive it, where it is on Earth and how its spin axis points,
+// the field it sits in, and the sensors with their error models. Read from TOML by
+// io/scenario_file.hpp; every key is documented in docs/scenario.md.
 #pragma once
 
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
 
 namespace spinroll::sim {
 
-/// Torque about the spin axis, N m, as a function of time.
+inline constexpr double kInf = std::numeric_limits<double>::infinity();
+
+/// A scalar function of time: the torque about an axis, N m.
 struct TorqueProfile {
-  enum class Kind { constant, sine, steps };
+  enum class Kind { constant, sine, steps, ramp, table };
   Kind kind{Kind::sine};
   double mean_n_m{0.15};
-  double amplitude_n_m{0.03};  ///< sine: amplitude; steps: ignored
+  double amplitude_n_m{0.03};  ///< sine amplitude
   double frequency_hz{0.1};    ///< sine frequency
   double phase_rad{0.0};
-  /// steps: [time_s, torque_n_m] pairs, each torque held from its time on.
-  std::vector<std::array<double, 2>> steps;
+  /// steps: [time_s, torque] pairs, each torque held from its time on (mean before the first);
+  /// ramp and table: [time_s, torque] points joined by straight lines, held at the ends.
+  std::vector<std::array<double, 2>> points;
 
   [[nodiscard]] double at(double t_s) const noexcept;
 };
 
-/// Rigid-body spin about x: J domega/dt = torque(t) - c omega.
-struct SpinDynamics {
-  double inertia_kg_m2{1e-3};     ///< J, moment of inertia about the spin axis
-  double friction_n_m_s{1e-3};    ///< c, viscous friction and drag coefficient
-  double initial_rate_rad_s{150.0};
+/// Rigid body: Euler's equations J w' = tau - w x (J w) with a diagonal inertia tensor in
+/// body axes, spin axis x.
+struct Body {
+  std::array<double, 3> inertia_kg_m2{1e-3, 2e-3, 2e-3};  ///< [Jxx, Jyy, Jzz]
+  double friction_n_m_s{1e-3};           ///< viscous friction/drag about the spin axis
+  double transverse_damping_n_m_s{0.0};  ///< viscous damping of the transverse rates
+  double initial_rate_rad_s{150.0};      ///< spin rate at t = 0
+  std::array<double, 2> initial_transverse_rate_rad_s{0.0, 0.0};  ///< [w_y, w_z] at t = 0
   double initial_roll_rad{0.0};
-  int substeps{4};                ///< RK4 steps per output sample
+  /// Rotation per integration step at most this (RK4 sub-steps chosen per sample).
+  double max_step_rad{0.02};
+};
+
+struct Torques {
+  TorqueProfile spin{};  ///< about body x
+  /// Transverse torques about body y and z (nutation, coning): amplitude of a sine at
+  /// `transverse_frequency_hz`, 90 degrees apart, so a constant torque rotates with the body.
+  double transverse_amplitude_n_m{0.0};
+  double transverse_frequency_hz{0.0};
+  /// Random torque about the spin axis (truth seed): white noise of this 1-sigma per
+  /// sample, low-passed at `noise_corner_hz`.
+  double noise_n_m{0.0};
+  double noise_corner_hz{1.0};
+};
+
+/// Where the body is and how its spin axis points.
+struct Site {
+  double latitude_deg{48.0};
+  double longitude_deg{11.0};
+  double height_m{500.0};
+  double decimal_year{2026.5};
+  double axis_azimuth_deg{0.0};     ///< spin axis direction, clockwise from north
+  double axis_elevation_deg{0.0};   ///< up from the horizon (0: horizontal axis)
+};
+
+/// What every sensor shares: sampling and the analogue/digital chain.
+struct SensorChain {
+  bool enabled{true};
+  double rate_hz{1000.0};   ///< must divide the logger rate
+  double latency_s{0.0};    ///< the sample reports the signal this long before its time stamp
+  double lowpass_hz{0.0};   ///< first-order anti-alias filter corner, 0: none
+  double range{kInf};       ///< saturation at +-range (sensor units)
+  double lsb{0.0};          ///< quantisation step, 0: none
 };
 
 struct GyroModel {
-  double rate_hz{1000.0};
-  double bias_rad_s{0.01};          ///< zero bias b
-  double scale_error{-0.05};        ///< scale-factor error k
-  double noise_sigma_rad_s{0.0316227766016838};  ///< per-sample white noise 1-sigma
+  SensorChain chain{};
+  double bias_rad_s{0.01};           ///< zero bias b
+  double bias_sigma_rad_s{0.0};      ///< parameter perturbation of b (parameter seed)
+  double scale_error{-0.05};         ///< scale-factor error k
+  double scale_sigma{0.0};           ///< parameter perturbation of k
+  double noise_sigma_rad_s{0.0316227766016838};  ///< per-sample white noise (angle random walk)
+  double rate_random_walk{0.0};      ///< bias random walk, rad/s/sqrt(s)
+  double bias_instability_rad_s{0.0};  ///< first-order Gauss-Markov bias, 1-sigma
+  double bias_correlation_s{100.0};  ///< ... and its correlation time
+  std::array<double, 2> misalignment_rad{0.0, 0.0};  ///< sensitivity to w_y, w_z
+};
+
+struct AccelerometerModel {
+  SensorChain chain{.enabled = false};
+  std::array<double, 3> position_m{0.0, 0.01, 0.0};  ///< sensitive point in body axes
+  std::array<double, 2> bias_m_s2{0.0, 0.0};         ///< [y, z]
+  std::array<double, 2> scale_error{0.0, 0.0};
+  double noise_sigma_m_s2{0.05};                     ///< per-sample white noise
+};
+
+/// A field added to the magnetometer's, fixed in the reference or the body frame,
+/// switched on in a time window or periodically.
+struct FieldDisturbance {
+  bool body_fixed{false};
+  std::array<double, 3> field{0.0, 0.0, 0.0};
+  double start_s{0.0};
+  double end_s{kInf};
+  double period_s{0.0};  ///< > 0: on for `duty` of every period within [start, end)
+  double duty{0.5};
 };
 
 struct MagnetometerModel {
-  bool enabled{true};
+  SensorChain chain{};
+  bool axial{false};            ///< also write mag_x
+  /// "explicit": the field below, in the reference frame; "wmm": the Earth's field
+  /// from the WMM coefficients at the site, rotated into the reference frame.
+  enum class FieldSource { explicit_vector, wmm };
+  FieldSource field_source{FieldSource::explicit_vector};
+  std::array<double, 3> field{0.0, 1.0, 0.0};  ///< explicit field [x, y, z], reference frame
+  std::string wmm_file{};       ///< WMM.COF path for "wmm" (default: data/wmm2025/WMM.COF)
+  double unit_per_nT{1e-3};     ///< "wmm": output unit per nT (1e-3: microtesla)
+  std::array<double, 3> hard_iron{0.0, 0.0, 0.0};             ///< body-fixed offset
+  std::array<double, 9> soft_iron{1, 0, 0, 0, 1, 0, 0, 0, 1};  ///< body-frame map, row-major
+  double noise_relative{0.01};  ///< per-component noise, fraction of the transverse field
+  std::vector<FieldDisturbance> disturbances;
+  std::array<double, 3> motor_field_per_n_m{0.0, 0.0, 0.0};  ///< reference-fixed, x spin torque
+};
+
+struct LightModel {
+  SensorChain chain{.enabled = false};
+  double source_angle_deg{0.0};      ///< source direction in the reference transverse plane
+  double source_elevation_deg{0.0};  ///< out of the transverse plane, toward +x
+  std::array<double, 2> sensor_angles_deg{0.0, 90.0};  ///< body angles of light_1, light_2
+  /// "sinusoid": offset + amplitude (1 + cos theta) / 2 (a broad source);
+  /// "cosine": amplitude max(0, cos theta) within the field of view;
+  /// "pulse": amplitude exp(-theta^2 / (2 width^2)) (a narrow source, a slit).
+  enum class Response { sinusoid, cosine, pulse };
+  Response response{Response::sinusoid};
+  double amplitude{1.0};
+  double ambient{0.1};               ///< constant light level added to both sensors
+  double fov_deg{180.0};
+  double pulse_width_deg{10.0};
+  double noise_relative{0.01};       ///< per-sample noise, fraction of the amplitude
+  std::vector<std::array<double, 2>> occlusions;  ///< [start_s, end_s]: the source is hidden
+  std::vector<std::array<double, 3>> glare;       ///< [start_s, end_s, level]: extra light
+};
+
+struct EncoderModel {
+  bool enabled{false};
+  int counts_per_rev{24};
+  double zero_deg{0.0};        ///< the encoder's zero relative to the roll zero
+  bool edges{false};           ///< false: count sampled at `rate_hz`; true: a row at each edge
   double rate_hz{1000.0};
-  /// Transverse field in the reference frame [y, z], any unit (uT for a real field).
-  std::array<double, 2> field{1.0, 0.0};
-  /// Per-component white noise 1-sigma, as a fraction of the transverse field strength.
-  double noise_relative{0.01};
+  double edge_jitter_s{0.0};   ///< edge time-stamp noise (edge rows)
 };
 
 struct Scenario {
   std::string name;
   double duration_s{60.0};
-  double rate_hz{1000.0};  ///< base sample rate: every sensor rate divides it
-  std::uint64_t seed{0};
-  SpinDynamics body;
-  TorqueProfile torque;
+  double rate_hz{1000.0};          ///< logger tick rate: every sensor's rate divides it
+  double timestamp_jitter_s{0.0};  ///< noise on the written time stamps (sampling stays regular)
+  std::uint64_t seed{0};           ///< noise seed (--seed overrides)
+  std::optional<std::uint64_t> parameter_seed;  ///< default: derived from the seed
+  std::optional<std::uint64_t> truth_seed;      ///< default: derived from the seed
+  Body body;
+  Torques torque;
+  Site site;
   GyroModel gyro;
+  AccelerometerModel accelerometer;
   MagnetometerModel magnetometer;
+  LightModel light;
+  EncoderModel encoder;
+  bool gravity{true};      ///< accelerometers see gravity (WGS84 normal gravity at the site)
   bool write_truth{true};
 
   [[nodiscard]] std::optional<std::string> validate() const;

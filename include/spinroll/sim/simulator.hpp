@@ -1,48 +1,90 @@
-// The trajectory-conditions builder: integrates the spin dynamics and produces the
-// sensor samples of a scenario, one log row at a time (constant memory).
+// The trajectory-conditions builder: integrates the rigid body under its torques and
+// produces the sensor samples of a scenario, one log row at a time (constant memory).
 #pragma once
 
+#include <Eigen/Core>
 #include <cstdint>
+#include <deque>
+#include <optional>
+#include <vector>
 
+#include "spinroll/io/error.hpp"
 #include "spinroll/io/sensor_log.hpp"
 #include "spinroll/sim/random.hpp"
+#include "spinroll/sim/rigid_body.hpp"
 #include "spinroll/sim/scenario.hpp"
+#include "spinroll/sim/sensors.hpp"
 
 namespace spinroll::sim {
 
-/// The true state of the body.
-struct SpinState {
-  double roll_rad{0};
-  double rate_rad_s{0};
+/// The fields the body sits in, in the reference frame of CONTRACT.md section 1.
+struct ReferenceFields {
+  Eigen::Vector3d gravity_m_s2{0.0, 0.0, -9.80665};  ///< gravity acceleration (points down)
+  Eigen::Vector3d magnetic{0.0, 1.0, 0.0};           ///< magnetic field, output unit
 };
 
-/// Derivative of the spin state at time t (the right-hand side of the dynamics).
-[[nodiscard]] SpinState spin_derivative(const Scenario& s, double t_s, const SpinState& x) noexcept;
-/// One classical Runge-Kutta step of length h.
-[[nodiscard]] SpinState rk4_step(const Scenario& s, double t_s, const SpinState& x, double h) noexcept;
+/// The scenario's fields: WGS84 normal gravity at the site and the magnetic field (the
+/// explicit vector, or the WMM at the site for `field_source = wmm`, read from the file
+/// the scenario names or from `default_wmm_file`).
+[[nodiscard]] std::optional<io::Error> reference_fields(const Scenario& scenario,
+                                                        const std::string& default_wmm_file,
+                                                        ReferenceFields& fields);
 
 class Simulator {
  public:
-  /// `seed` chooses the noise; the scenario (validated) is copied.
+  /// `seed` chooses the noise (and, unless the scenario sets them, the parameter and
+  /// truth seeds); the scenario must be valid (Scenario::validate()).
+  Simulator(const Scenario& scenario, std::uint64_t seed, const ReferenceFields& fields);
+  /// With the scenario's explicit magnetic field and gravity at the site.
   Simulator(const Scenario& scenario, std::uint64_t seed);
 
-  /// The next row; false after the last one.
+  /// The next row in time order; false after the last one.
   bool next(io::LogRow& row);
 
   /// Columns this simulator writes, in order.
   [[nodiscard]] std::vector<io::Channel> columns() const;
-  [[nodiscard]] std::uint64_t row_count() const noexcept { return rows_; }
+  /// The sensor parameters drawn for this run (parameter seed).
+  [[nodiscard]] double gyro_bias_rad_s() const noexcept { return gyro_bias_; }
+  [[nodiscard]] double gyro_scale_error() const noexcept { return gyro_scale_; }
+  [[nodiscard]] const RigidBodyState& state() const noexcept { return body_; }
+  [[nodiscard]] const ReferenceFields& fields() const noexcept { return fields_; }
 
  private:
+  void advance_to(double t_end);
+  void sense(const TruthSample& truth, double h);
+  void emit_tick(io::LogRow& row);
+  [[nodiscard]] Eigen::Vector3d body_torque(double t, const RigidBodyState& x) const;
+  [[nodiscard]] double spin_torque(double t) const;
+
   Scenario s_;
-  Random gyro_noise_;
-  Random mag_noise_;
-  SpinState x_;
-  std::uint64_t index_{0};
-  std::uint64_t rows_{0};
-  std::uint64_t gyro_every_{1};
-  std::uint64_t mag_every_{1};
+  ReferenceFields fields_;
+  Random truth_rng_;
+  Random gyro_noise_, acc_noise_, mag_noise_, light_noise_, encoder_noise_, stamp_noise_;
+
+  // truth
+  RigidBodyState body_;
+  Eigen::Vector3d inertia_;
+  double t_{0};
+  double roll_unwrapped_{0};
+  double last_twist_{0};
+  double torque_noise_{0};  // low-passed random torque, held over a tick
+  Eigen::Vector3d rate_dot_{Eigen::Vector3d::Zero()};
+
+  // sensors
+  double gyro_bias_{0}, gyro_scale_{0}, gyro_rrw_{0}, gyro_gm_{0};
+  AnalogueChain<1> gyro_chain_;
+  AnalogueChain<2> acc_chain_;
+  AnalogueChain<3> mag_chain_;
+  AnalogueChain<2> light_chain_;
   double mag_sigma_{0};
+  std::int64_t encoder_count_{0};
+  double encoder_prev_roll_{0};
+
+  std::uint64_t tick_{0};
+  std::uint64_t ticks_{0};
+  std::uint64_t gyro_every_{1}, acc_every_{1}, mag_every_{1}, light_every_{1}, encoder_every_{1};
+  double last_stamp_{-1e300};
+  std::deque<io::LogRow> pending_;  // encoder edge rows before the next tick
 };
 
 }  // namespace spinroll::sim

@@ -1,0 +1,95 @@
+// Sensor models of the simulator. Each sensor turns the truth into an ideal signal at
+// every integration step, passes it through its analogue chain (first-order anti-alias
+// filter, latency) and, at its sample instants, through its error model (scale factor,
+// bias, noise, saturation, quantisation).
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <cmath>
+#include <deque>
+
+#include "spinroll/sim/scenario.hpp"
+
+namespace spinroll::sim {
+
+/// The truth at one instant, as the sensors see it.
+struct TruthSample {
+  double t_s{0};
+  Eigen::Quaterniond attitude{Eigen::Quaterniond::Identity()};  ///< body -> reference
+  Eigen::Vector3d rate_rad_s{Eigen::Vector3d::Zero()};
+  Eigen::Vector3d rate_dot_rad_s2{Eigen::Vector3d::Zero()};
+  double roll_rad{0};  ///< unwrapped
+  double spin_torque_n_m{0};
+};
+
+/// The analogue part of a sensor with N outputs: a first-order low-pass filter and a
+/// latency, evaluated by linear interpolation between integration steps.
+template <int N>
+class AnalogueChain {
+ public:
+  using Vec = Eigen::Matrix<double, N, 1>;
+
+  void configure(const SensorChain& c) {
+    corner_hz_ = c.lowpass_hz;
+    latency_s_ = c.latency_s;
+  }
+
+  /// Advances the filter by one step of length h to time t with the input x.
+  void push(double t, const Vec& x, double h) {
+    if (!started_) {
+      y_ = x;
+      started_ = true;
+    } else if (corner_hz_ > 0.0) {
+      y_ += (x - y_) * (1.0 - std::exp(-2.0 * 3.14159265358979323846 * corner_hz_ * h));
+    } else {
+      y_ = x;
+    }
+    if (latency_s_ > 0.0) {
+      history_.push_back({t, y_});
+      while (history_.size() > 2 && history_[1].t < t - latency_s_ - h) history_.pop_front();
+    }
+  }
+
+  /// The chain's output for a sample stamped at time t (the filtered signal at t - latency).
+  [[nodiscard]] Vec at(double t) const {
+    if (latency_s_ <= 0.0 || history_.empty()) return y_;
+    const double tq = t - latency_s_;
+    if (tq <= history_.front().t) return history_.front().y;
+    for (std::size_t i = 1; i < history_.size(); ++i) {
+      if (history_[i].t >= tq) {
+        const auto& a = history_[i - 1];
+        const auto& b = history_[i];
+        const double w = (tq - a.t) / (b.t - a.t);
+        return a.y + w * (b.y - a.y);
+      }
+    }
+    return history_.back().y;
+  }
+
+ private:
+  struct Entry {
+    double t;
+    Vec y;
+  };
+  double corner_hz_{0};
+  double latency_s_{0};
+  bool started_{false};
+  Vec y_{Vec::Zero()};
+  std::deque<Entry> history_;
+};
+
+/// Saturation at +-range and quantisation to the step lsb.
+[[nodiscard]] inline double digitise(double v, const SensorChain& c) noexcept {
+  if (v > c.range) v = c.range;
+  if (v < -c.range) v = -c.range;
+  if (c.lsb > 0.0) v = std::round(v / c.lsb) * c.lsb;
+  return v;
+}
+
+/// Ideal light level of a sensor whose normal points along `normal_b` (body frame)
+/// when the source lies along `source_b` (body frame), without ambient light and noise.
+[[nodiscard]] double light_response(const LightModel& m, const Eigen::Vector3d& normal_b,
+                                    const Eigen::Vector3d& source_b) noexcept;
+
+}  // namespace spinroll::sim
