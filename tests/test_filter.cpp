@@ -202,3 +202,29 @@ TEST(RollFilterSettings, ValidateNamesTheBadValue) {
 
 }  // namespace
 }  // namespace spinroll
+
+namespace spinroll {
+namespace {
+
+TEST(RollFilterModel, PredictEqualsTheDenseCovarianceProduct) {
+  // predict() uses the structure of F; it must equal F P F^T + Q computed densely.
+  RollFilter<double> f(strong_noise());
+  f.initialise(0.3, GyroErrors<double>{-0.05, 0.01}, 150.0);
+  // A full, correlated P from a few updates.
+  for (int i = 0; i < 20; ++i) {
+    f.predict(150.0 + i, 1e-3);
+    (void)f.update_roll(0.3, 1e-4, 0.0);
+  }
+  for (const double dt : {1e-4, 1e-3, 0.05}) {
+    const Eigen::Matrix3d P = f.covariance();
+    const double rate_mid = 0.5 * (f.rate() + correct_rate(160.0, f.errors()));
+    const Eigen::Matrix3d F = f.transition(rate_mid, dt);
+    const Eigen::Matrix3d expected = F * P * F.transpose() + f.process_noise(rate_mid, dt);
+    f.predict(160.0, dt);
+    EXPECT_LT((f.covariance() - expected).cwiseAbs().maxCoeff(), 1e-14 * expected.cwiseAbs().maxCoeff());
+    EXPECT_EQ(f.covariance(), f.covariance().transpose());
+  }
+}
+
+}  // namespace
+}  // namespace spinroll

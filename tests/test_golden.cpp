@@ -34,12 +34,12 @@ namespace {
 const std::string kGoldenLog = source_dir() + "/tests/data/golden-log.csv";
 const std::string kGoldenEstimate = source_dir() + "/tests/data/golden-estimate.csv";
 
-/// Absolute tolerance per column. The estimate is written with 9 decimals for angles
-/// and rates (more for bias, scale and sigma), so 1e-9 plus a rounding margin accepts a
-/// last-digit flip and nothing more. The test ratio is written with 6 decimals.
+/// Absolute tolerance per column. The estimate is written with 9 decimals for angles,
+/// bias and scale (12 for sigma), 6 for the rate and the test ratios, so the last
+/// decimal plus a rounding margin accepts a last-digit flip and nothing more.
 double tolerance(const std::string& column) {
-  if (column == "t" || column == "mag_used") return 0.0;
-  if (column == "mag_test_ratio") return 1e-6 + 1e-9;
+  if (column == "t" || column == "sources") return 0.0;
+  if (column == "rate" || column.ends_with("test_ratio")) return 1e-6 + 1e-9;  // 6 decimals
   return 1e-9 + 1e-12;
 }
 

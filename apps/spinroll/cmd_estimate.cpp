@@ -1,6 +1,10 @@
 // spinroll estimate LOG.csv -o EST.csv [--config FILTER.toml]
+#include <condition_variable>
 #include <cstdio>
+#include <deque>
 #include <iostream>
+#include <mutex>
+#include <thread>
 
 #include "common.hpp"
 #include "spinroll/estimation/estimate_log.hpp"
@@ -16,15 +20,22 @@ struct EstimateOptions {
   std::string output;
   std::string config;
   std::string baseline;
+  bool diagnostics{false};
   bool verbose{false};
 };
 
-/// Writes estimate rows to the atomic output file.
+/// Writes estimate rows to the atomic output file. Formatting and writing run on a
+/// thread of their own, fed with batches of rows through a short bounded queue, so the
+/// estimator keeps reading while the previous rows are written.
 class FileSink final : public EstimateSink {
  public:
-  FileSink(io::AtomicFile& file, std::string log) : file_(file), log_(std::move(log)) {
-    io::append_estimate_header(buffer_);
+  FileSink(io::AtomicFile& file, std::string log, bool diagnostics)
+      : file_(file), log_(std::move(log)), diagnostics_(diagnostics) {
+    batch_.reserve(kBatch);
+    writer_ = std::thread([this] { write_loop(); });
   }
+  ~FileSink() override { finish(); }
+
   void begin(const std::vector<std::string>& unknown) override {
     if (unknown.empty()) return;
     std::string list;
@@ -32,37 +43,85 @@ class FileSink final : public EstimateSink {
     print_warning(log_ + ": ignoring unknown column" + (unknown.size() > 1 ? "s: " : ": ") + list);
   }
   void row(const EstimateRow& r) override {
-    io::append_estimate_row(buffer_, r);
-    if (buffer_.size() >= (std::size_t{1} << 16)) flush();
+    batch_.push_back(r);
+    if (batch_.size() == kBatch) hand_over();
   }
-  void flush() {
-    file_.write(buffer_);
-    buffer_.clear();
+  /// Writes what is left and stops the writer thread.
+  void finish() {
+    if (!writer_.joinable()) return;
+    hand_over();
+    {
+      std::lock_guard lock(mutex_);
+      done_ = true;
+    }
+    ready_.notify_one();
+    writer_.join();
   }
 
  private:
+  static constexpr std::size_t kBatch = 512;
+  static constexpr std::size_t kQueued = 8;
+
+  void hand_over() {
+    if (batch_.empty()) return;
+    std::unique_lock lock(mutex_);
+    space_.wait(lock, [this] { return queue_.size() < kQueued; });
+    queue_.push_back(std::move(batch_));
+    lock.unlock();
+    ready_.notify_one();
+    batch_ = {};
+    batch_.reserve(kBatch);
+  }
+
+  void write_loop() {
+    io::append_estimate_header(file_.buffer(), diagnostics_);
+    for (;;) {
+      std::vector<EstimateRow> rows;
+      {
+        std::unique_lock lock(mutex_);
+        ready_.wait(lock, [this] { return !queue_.empty() || done_; });
+        if (queue_.empty()) break;
+        rows = std::move(queue_.front());
+        queue_.pop_front();
+      }
+      space_.notify_one();
+      for (const EstimateRow& r : rows) {
+        io::append_estimate_row(file_.buffer(), r, diagnostics_);
+        file_.written();
+      }
+    }
+  }
+
   io::AtomicFile& file_;
   std::string log_;
-  std::string buffer_;
+  bool diagnostics_;
+  std::vector<EstimateRow> batch_;
+  std::deque<std::vector<EstimateRow>> queue_;
+  std::mutex mutex_;
+  std::condition_variable ready_, space_;
+  bool done_{false};
+  std::thread writer_;
 };
 
 void print_summary(const EstimateSummary& s) {
   const auto& t = s.tuning;
+  const auto& c = s.counts;
+  const auto u = [](std::uint64_t v) { return static_cast<unsigned long long>(v); };
   std::fprintf(stderr,
                "spinroll: gyro noise %.4g rad/s per sample (%s), dt %.4g s\n"
                "spinroll: magnetometer noise %.4g per component (%s), field %.4g\n"
-               "spinroll: %llu gyro rows, %llu magnetometer samples: %llu used, %llu rejected, "
+               "spinroll: light noise %.4g, %.4g (%s)\n"
+               "spinroll: %llu gyro rows; magnetometer: %llu samples, %llu used, %llu rejected, "
                "%llu weak, %llu re-acquisitions\n"
+               "spinroll: optical: %llu events, %llu resolver samples, %llu used, %llu rejected\n"
                "spinroll: final bias %.6g rad/s, scale-factor error %.6g, roll sigma %.3g rad\n",
                t.gyro_sigma_rad_s, to_string(t.gyro_sigma_source), t.gyro_dt_s, t.mag_sigma,
-               to_string(t.mag_sigma_source), t.mag_field_strength,
-               static_cast<unsigned long long>(s.counts.gyro_rows),
-               static_cast<unsigned long long>(s.counts.mag_samples),
-               static_cast<unsigned long long>(s.counts.mag_accepted),
-               static_cast<unsigned long long>(s.counts.mag_rejected),
-               static_cast<unsigned long long>(s.counts.mag_weak),
-               static_cast<unsigned long long>(s.counts.reacquisitions), s.final_errors.bias_rad_s,
-               s.final_errors.scale_error, s.final_roll_sigma_rad);
+               to_string(t.mag_sigma_source), t.mag_field_strength, t.light_sigma[0],
+               t.light_sigma[1], to_string(t.light_sigma_source), u(c.gyro_rows), u(c.mag_samples),
+               u(c.mag_accepted), u(c.mag_rejected), u(c.mag_weak), u(c.reacquisitions),
+               u(c.optical_events), u(c.resolver_updates), u(c.optical_accepted),
+               u(c.optical_rejected), s.final_errors.bias_rad_s, s.final_errors.scale_error,
+               s.final_roll_sigma_rad);
 }
 
 int run(const EstimateOptions& o) {
@@ -74,13 +133,17 @@ int run(const EstimateOptions& o) {
 
   io::AtomicFile file;
   if (auto e = file.open(o.output)) return report(*e);
-  FileSink sink(file, o.log);
   EstimateSummary summary;
-  if (auto e = estimate_log(o.log, settings, sink, summary)) {
-    file.discard();
-    return report(*e);
+  std::optional<io::Error> error;
+  {
+    FileSink sink(file, o.log, o.diagnostics);
+    error = estimate_log(o.log, settings, sink, summary);
+    sink.finish();
   }
-  sink.flush();
+  if (error) {
+    file.discard();
+    return report(*error);
+  }
   if (auto e = file.commit()) return report(*e);
   if (o.verbose) print_summary(summary);
   return kOk;
@@ -98,6 +161,8 @@ void add_estimate(CLI::App& app, int& exit_code) {
                   "Write a single-source baseline instead of the filter: 'gyro' (raw integration) "
                   "or 'magnetometer' (magnetometer roll alone)")
       ->check(CLI::IsMember({"gyro", "magnetometer"}));
+  cmd->add_flag("--diagnostics", opts->diagnostics,
+                "Add each source's innovation and test ratio to every row");
   cmd->add_flag("-v,--verbose", opts->verbose, "Print the tuning and counts to stderr");
   cmd->callback([opts, &exit_code] { exit_code = run(*opts); });
 }

@@ -80,7 +80,7 @@ std::optional<io::Error> estimate_rows(RowSource& source, const EstimatorSetting
 std::optional<io::Error> estimate_log(const std::string& path, const EstimatorSettings& settings,
                                       EstimateSink& sink, EstimateSummary& summary) {
   io::SensorLogReader reader;
-  if (auto e = reader.open(path)) return e;
+  if (auto e = reader.open(path, /*read_truth=*/false)) return e;
   sink.begin(reader.unknown_columns());
   FileSource source(reader);
   return estimate_rows(source, settings, sink, summary);

@@ -1,5 +1,6 @@
 #include "spinroll/estimation/roll_estimator.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace spinroll {
@@ -39,6 +40,16 @@ Tuning resolve_tuning(const EstimatorSettings& s, const NoiseLevels& m) {
     t.mag_sigma = 0.01 * t.mag_field_strength;
   }
 
+  for (std::size_t i = 0; i < 2; ++i) {
+    if (s.optical.noise_sigma) {
+      t.light_sigma[i] = *s.optical.noise_sigma;
+      t.light_sigma_source = TuningSource::configured;
+    } else if (m.light_sigma[i] && *m.light_sigma[i] > 0.0) {
+      t.light_sigma[i] = *m.light_sigma[i];
+      t.light_sigma_source = TuningSource::measured;
+    }
+  }
+
   // Per-sample variance sigma^2 at interval dt is a white-noise intensity sigma^2 dt.
   t.filter.gyro_noise_psd = t.gyro_sigma_rad_s * t.gyro_sigma_rad_s * t.gyro_dt_s;
   t.filter.scale_rw_psd = s.gyro.scale_rw * s.gyro.scale_rw;
@@ -58,6 +69,17 @@ RollEstimator::RollEstimator(const EstimatorSettings& settings, const Tuning& tu
   ms.field_strength = tuning.mag_field_strength;
   ms.min_field_fraction = settings.magnetometer.min_field_fraction;
   mag_ = MagnetometerSource<double>(ms);
+
+  OpticalSettings os;
+  os.max_offset_rad = settings.optical.max_offset_rad;
+  constexpr double kDeg = kPi<double> / 180.0;
+  for (std::size_t i = 0; i < 2; ++i) {
+    detectors_[i] = OpticalEventDetector(os, tuning.light_sigma[i]);
+    phi_rad_[i] = settings.geometry.light_sensor_angles_deg[i] * kDeg;
+  }
+  resolver_ = OpticalResolver(phi_rad_[0], phi_rad_[1]);
+  if (settings.geometry.light_source_angle_deg)
+    source_rad_ = *settings.geometry.light_source_angle_deg * kDeg;
 }
 
 bool RollEstimator::process(const io::LogRow& row, EstimateRow& out) {
@@ -65,6 +87,9 @@ bool RollEstimator::process(const io::LogRow& row, EstimateRow& out) {
   const bool has_gyro = row.has(Channel::gyro_x);
   out = EstimateRow{};
   out.t_s = row.t_s;
+  out.t_text = row.t_text;
+  out.t_text_size = row.t_text_size;
+  double dt = 0.0;
 
   if (!started_) {
     if (!has_gyro) {
@@ -84,13 +109,18 @@ bool RollEstimator::process(const io::LogRow& row, EstimateRow& out) {
     }
     started_ = true;
   } else {
-    const double dt = row.t_s - last_t_;
+    dt = row.t_s - last_t_;
+    const double before = filter_.roll_unwrapped();
     filter_.predict(has_gyro ? row[Channel::gyro_x] : filter_.last_gyro(), dt);
+    psi_ += filter_.roll_unwrapped() - before;
   }
   last_t_ = row.t_s;
 
   if (settings_.magnetometer.enabled && row.has(Channel::mag_y) && row.has(Channel::mag_z))
     handle_magnetometer(row, out);
+  if (settings_.optical.enabled && settings_.mode == EstimatorMode::filter &&
+      (row.has(Channel::light_1) || row.has(Channel::light_2)))
+    handle_optical(row, dt, out);
 
   if (!has_gyro) return false;
   ++counts_.gyro_rows;
@@ -139,6 +169,7 @@ void RollEstimator::handle_magnetometer(const io::LogRow& row, EstimateRow& out)
   out.mag = filter_.update_roll(m->roll_rad, m->variance_rad2, settings_.gate.sigma);
   if (out.mag.accepted()) {
     ++counts_.mag_accepted;
+    out.sources |= io::kSourceMagnetometer;
     consecutive_rejections_ = 0;
     return;
   }
@@ -148,6 +179,85 @@ void RollEstimator::handle_magnetometer(const io::LogRow& row, EstimateRow& out)
     filter_.reset_roll(m->roll_rad, m->variance_rad2);
     consecutive_rejections_ = 0;
     ++counts_.reacquisitions;
+  }
+}
+
+// The resolver's offsets and amplitudes average over this many seconds, and revolutions.
+constexpr double kResolverWindowS = 5.0;
+constexpr double kResolverWindowRevs = 100.0;
+
+void RollEstimator::handle_optical(const io::LogRow& row, double dt_s, EstimateRow& out) {
+  using Mode = OpticalSourceSettings::Mode;
+  const Mode mode = settings_.optical.mode;
+  const bool both = row.has(Channel::light_1) && row.has(Channel::light_2);
+  bool resolver_used = false;
+  if (both && mode != Mode::events) {
+    // Offsets and amplitudes average over ten revolutions, half a second at least.
+    const double rate = std::fabs(filter_.rate());
+    const double window_s = std::max(kResolverWindowS, rate > 0.0 ? kResolverWindowRevs * kTwoPi<double> / rate : kResolverWindowS);
+    const double weight = std::clamp(dt_s / window_s, 1e-6, 1.0);
+    const auto r = resolver_.add(row[Channel::light_1], row[Channel::light_2], weight,
+                                 tuning_.light_sigma[0], tuning_.light_sigma[1]);
+    if (r && (resolver_.adequate() || mode == Mode::resolver)) {
+      resolver_used = true;
+      // The source angle is configured, or was fixed by the first event, or is fixed
+      // now: the first resolver sample keeps the roll where it is (a standard angle).
+      if (!optical_source_rad_)
+        optical_source_rad_ = source_rad_ ? *source_rad_ : wrap_pi(filter_.roll() - r->theta);
+      out.optical = filter_.update_roll(wrap_pi(r->theta + *optical_source_rad_), r->variance,
+                                        settings_.gate.sigma);
+      ++counts_.resolver_updates;
+      if (out.optical.accepted()) {
+        ++counts_.optical_accepted;
+        out.sources |= io::kSourceOptical;
+      } else {
+        ++counts_.optical_rejected;
+      }
+    }
+  }
+  // The event detectors follow the signals all the time, so that they are ready when
+  // the resolver fails its adequacy test.
+  for (int i = 0; i < 2; ++i) {
+    const Channel c = i == 0 ? Channel::light_1 : Channel::light_2;
+    if (!row.has(c)) continue;
+    const auto event = detectors_[static_cast<std::size_t>(i)].add(psi_, row[c]);
+    if (!event) continue;
+    ++counts_.optical_events;
+    if (event->status != OpticalEventStatus::valid) {
+      ++counts_.optical_rejected;
+      continue;
+    }
+    if (!resolver_used && mode != Mode::resolver) apply_event(i, *event, out);
+  }
+}
+
+void RollEstimator::apply_event(int sensor, const OpticalEvent& event, EstimateRow& out) {
+  const auto k = static_cast<std::size_t>(sensor);
+  // Corrections applied so far: the filter's roll is psi plus these.
+  const double corrections = filter_.roll_unwrapped() - psi_;
+  const double roll_at_peak = event.psi_peak + corrections;
+  // All sensors see one source: sensor k peaks where roll + phi_k = source angle. With
+  // no configured source angle the first peak of any sensor fixes it (the paper's
+  // standard angle: the gyro roll at that peak), and that first event is itself a
+  // measurement with zero innovation, which makes the roll relative to it.
+  if (!optical_source_rad_)
+    optical_source_rad_ = source_rad_ ? *source_rad_ : roll_at_peak + phi_rad_[k];
+  const double standard = *optical_source_rad_ - phi_rad_[k];
+  // The roll error at the peak, taken back from now: d_alpha(peak) = d_alpha(now) -
+  // c (omega dk + db) (t_now - t_peak).
+  const double rate = filter_.rate();
+  const double since_s = rate != 0.0 ? std::max(0.0, (psi_ - event.psi_peak) / rate) : 0.0;
+  const double c = 1.0 / (1.0 + filter_.errors().scale_error);
+  const RollFilter<double>::Row3 H(1.0, -c * rate * since_s, -c * since_s);
+  const double z = wrap_pi(roll_at_peak - standard);
+  // The gyro noise between the peak and now is not in the error state: add it to R.
+  const double R = event.variance + tuning_.filter.gyro_noise_psd * c * c * since_s;
+  out.optical = filter_.update(H, z, R, settings_.gate.sigma);
+  if (out.optical.accepted()) {
+    ++counts_.optical_accepted;
+    out.sources |= io::kSourceOptical;
+  } else {
+    ++counts_.optical_rejected;
   }
 }
 

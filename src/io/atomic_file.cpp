@@ -11,7 +11,6 @@
 
 namespace spinroll::io {
 namespace {
-constexpr std::size_t kBufferSize = std::size_t{1} << 20;
 
 Error io_error(const std::string& path, const std::string& what, int err) {
   Error e;
@@ -36,18 +35,24 @@ std::optional<Error> AtomicFile::open(const std::string& path) {
   const mode_t mask = ::umask(0);
   ::umask(mask);
   ::fchmod(fd_, 0666 & ~mask);
-  buffer_.reserve(kBufferSize);
+  buffer_.reserve(kBufferSize + (kBufferSize >> 4));
   return std::nullopt;
 }
 
 void AtomicFile::write(std::string_view data) {
+  if (data.size() >= kBufferSize / 4) {
+    // Large pieces go straight to the file, after what is buffered: no extra copy.
+    (void)flush_buffer();
+    write_all(data);
+    return;
+  }
   buffer_.append(data);
   if (buffer_.size() >= kBufferSize) (void)flush_buffer();
 }
 
-bool AtomicFile::flush_buffer() {
-  const char* p = buffer_.data();
-  std::size_t left = buffer_.size();
+void AtomicFile::write_all(std::string_view data) {
+  const char* p = data.data();
+  std::size_t left = data.size();
   while (left > 0 && write_errno_ == 0) {
     const ssize_t n = ::write(fd_, p, left);
     if (n < 0) {
@@ -58,6 +63,10 @@ bool AtomicFile::flush_buffer() {
     p += n;
     left -= static_cast<std::size_t>(n);
   }
+}
+
+bool AtomicFile::flush_buffer() {
+  write_all(buffer_);
   buffer_.clear();
   return write_errno_ == 0;
 }

@@ -174,6 +174,7 @@ std::optional<Error> CsvReader::open(const std::string& path) {
   selected_.assign(header_.size(), 0);
   present_.assign(header_.size(), 0);
   values_.assign(header_.size(), 0.0);
+  texts_.assign(header_.size(), std::string_view());
   return std::nullopt;
 }
 
@@ -258,6 +259,7 @@ bool CsvReader::parse_row(std::string_view line) {
       if (bad) return fail(col, "not a decimal number: " + quote(cell));
       present_[col] = v.has_value() ? 1 : 0;
       values_[col] = v.value_or(0.0);
+      texts_[col] = trim(cell);
     }
     p = stop + 1;
     if (comma != nullptr && col + 1 == n) {

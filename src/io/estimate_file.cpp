@@ -1,44 +1,62 @@
 #include "spinroll/io/estimate_file.hpp"
 
+#include <charconv>
+#include <cstring>
+
 #include "spinroll/io/number_format.hpp"
 
 namespace spinroll::io {
+namespace {
 
-void append_estimate_header(std::string& out) {
-  out +=
-      "t,roll,roll_unwrapped,rate,gyro_bias,gyro_scale_error,roll_sigma,"
-      "mag_used,mag_innovation,mag_test_ratio\n";
+char* format_update(char* p, const UpdateDiagnostics<double>& d) noexcept {
+  *p++ = ',';
+  if (d.status == UpdateStatus::skipped) {
+    *p++ = ',';
+    return p;
+  }
+  p = format_fixed(p, d.innovation, 9);
+  *p++ = ',';
+  return format_fixed(p, d.test_ratio, 6);
 }
 
-void append_estimate_row(std::string& out, const EstimateRow& r) {
-  append_shortest(out, r.t_s);
-  out += ',';
-  append_fixed(out, r.roll_rad, 9);
-  out += ',';
-  append_fixed(out, r.roll_unwrapped_rad, 9);
-  out += ',';
-  append_fixed(out, r.rate_rad_s, 9);
-  out += ',';
-  append_fixed(out, r.gyro_bias_rad_s, 10);
-  out += ',';
-  append_fixed(out, r.gyro_scale_error, 10);
-  out += ',';
-  append_fixed(out, r.roll_sigma_rad, 12);
-  out += ',';
-  if (r.mag_sample) {
-    out += r.mag.accepted() ? '1' : '0';
-    out += ',';
-    if (r.mag.status != UpdateStatus::skipped) {
-      append_fixed(out, r.mag.innovation, 9);
-      out += ',';
-      append_fixed(out, r.mag.test_ratio, 6);
-    } else {
-      out += ',';
-    }
-  } else {
-    out += ",,";
-  }
+}  // namespace
+
+void append_estimate_header(std::string& out, bool diagnostics) {
+  out += "t,roll,roll_unwrapped,rate,gyro_bias,gyro_scale_error,roll_sigma,sources";
+  if (diagnostics) out += ",mag_innovation,mag_test_ratio,optical_innovation,optical_test_ratio";
   out += '\n';
+}
+
+void append_estimate_row(std::string& out, const EstimateRow& r, bool diagnostics) {
+  // Formatted into a local buffer (12 numbers at most) and appended in one piece.
+  char buf[16 * kMaxNumberChars];
+  char* p = buf;
+  if (r.t_text_size == 0) {
+    p = format_shortest(p, r.t_s);
+  } else {
+    std::memcpy(p, r.t_text.data(), r.t_text_size);
+    p += r.t_text_size;
+  }
+  *p++ = ',';
+  p = format_fixed(p, r.roll_rad, 9);
+  *p++ = ',';
+  p = format_fixed(p, r.roll_unwrapped_rad, 9);
+  *p++ = ',';
+  p = format_fixed(p, r.rate_rad_s, 6);
+  *p++ = ',';
+  p = format_fixed(p, r.gyro_bias_rad_s, 9);
+  *p++ = ',';
+  p = format_fixed(p, r.gyro_scale_error, 9);
+  *p++ = ',';
+  p = format_fixed(p, r.roll_sigma_rad, 12);
+  *p++ = ',';
+  p = std::to_chars(p, p + 4, unsigned{r.sources}).ptr;
+  if (diagnostics) {
+    p = format_update(p, r.mag);
+    p = format_update(p, r.optical);
+  }
+  *p++ = '\n';
+  out.append(buf, p);
 }
 
 }  // namespace spinroll::io

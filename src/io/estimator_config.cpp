@@ -39,6 +39,14 @@ std::optional<Error> load_estimator_config(const std::string& path, EstimatorSet
 
   r.get("accelerometer", "radius_m", s.geometry.accelerometer_radius_m, 0.0);
   r.get("optical", "sensor_angles_deg", s.geometry.light_sensor_angles_deg);
+  r.get("optical", "enabled", s.optical.enabled);
+  std::string optical_mode = "auto";
+  r.get("optical", "mode", optical_mode, {"auto", "events", "resolver"});
+  s.optical.mode = optical_mode == "events"     ? OpticalSourceSettings::Mode::events
+                   : optical_mode == "resolver" ? OpticalSourceSettings::Mode::resolver
+                                                : OpticalSourceSettings::Mode::automatic;
+  r.get("optical", "noise_sigma", s.optical.noise_sigma, 0.0, 1e300, true);
+  r.get("optical", "max_offset_rad", s.optical.max_offset_rad, 0.0, 3.0, true);
   r.get("optical", "source_angle_deg", s.geometry.light_source_angle_deg);
   r.get("encoder", "counts_per_rev", s.geometry.encoder_counts_per_rev, 1, 1000000000L);
   r.finish();

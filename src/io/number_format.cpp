@@ -1,6 +1,8 @@
 #include "spinroll/io/number_format.hpp"
 
+#include <algorithm>
 #include <array>
+#include <utility>
 #include <charconv>
 #include <cmath>
 #include <cstdint>
@@ -61,37 +63,30 @@ char* write_digits(std::uint64_t u, char* end) noexcept {
   }
   return p;
 }
-}  // namespace
 
-void append_shortest(std::string& out, double v) {
-  char buf[32];
-  const auto r = std::to_chars(buf, buf + sizeof buf, v);
-  out.append(buf, r.ptr);
-}
+char* shortest(char* p, double v) noexcept { return std::to_chars(p, p + 32, v).ptr; }
 
 // The value is rounded once, to an integer count of 10^-decimals (half away from
-// zero), and that integer is written with the point inserted, right to left into a
-// local buffer that is appended in one piece.
-void append_fixed(std::string& out, double v, int decimals) {
-  if (decimals < 0) decimals = 0;
-  if (decimals > 15) decimals = 15;
-  const double scaled = v * kPow10[static_cast<std::size_t>(decimals)];
-  if (!std::isfinite(scaled) || std::fabs(scaled) >= 9.0e18) {
-    append_shortest(out, v);
-    return;
-  }
+// zero), and that integer is written with the point inserted, right to left. The number
+// of decimals is a template parameter so that the divisions are by constants.
+template <int D>
+char* format_fixed_n(char* out, double v) noexcept {
+  constexpr std::uint64_t unit = kPow10Int[D];
+  const double scaled = v * kPow10[D];
+  if (!std::isfinite(scaled) || std::fabs(scaled) >= 9.0e18) return shortest(out, v);
   const std::int64_t n = std::llround(scaled);
   if (n == 0) {
-    out += '0';
-    return;
+    *out = '0';
+    return out + 1;
   }
   std::uint64_t u = n < 0 ? 0 - static_cast<std::uint64_t>(n) : static_cast<std::uint64_t>(n);
-  char text[40];  // sign, 19 digits and the point
-  char* end = text + sizeof text;
+  // Right-aligned at text + 40 (sign, 19 digits and the point fit in front); the 32
+  // bytes copied out below stay inside the array.
+  char text[72];
+  char* end = text + 40;
   char* p = end;
-  if (decimals > 0) {
-    const std::uint64_t unit = kPow10Int[static_cast<std::size_t>(decimals)];
-    p = write_digits(u % unit, decimals, p);
+  if constexpr (D > 0) {
+    p = write_digits(u % unit, D, p);
     u /= unit;
     // Drop trailing zeros of the fraction, and the point when nothing is left of it.
     while (end > p && end[-1] == '0') --end;
@@ -99,7 +94,34 @@ void append_fixed(std::string& out, double v, int decimals) {
   }
   p = write_digits(u, p);
   if (n < 0) *--p = '-';
-  out.append(p, end);
+  // A fixed-size copy is a few register moves; the caller's room is kMaxNumberChars.
+  static_assert(kMaxNumberChars >= 32);
+  std::memcpy(out, p, 32);
+  return out + (end - p);
+}
+
+template <std::size_t... D>
+constexpr auto make_fixed_table(std::index_sequence<D...>) {
+  return std::array<char* (*)(char*, double) noexcept, sizeof...(D)>{&format_fixed_n<static_cast<int>(D)>...};
+}
+constexpr auto kFixed = make_fixed_table(std::make_index_sequence<16>{});
+
+}  // namespace
+
+char* format_shortest(char* out, double v) noexcept { return shortest(out, v); }
+
+void append_shortest(std::string& out, double v) {
+  char buf[32];
+  out.append(buf, shortest(buf, v));
+}
+
+char* format_fixed(char* out, double v, int decimals) noexcept {
+  return kFixed[static_cast<std::size_t>(std::clamp(decimals, 0, 15))](out, v);
+}
+
+void append_fixed(std::string& out, double v, int decimals) {
+  char buf[kMaxNumberChars];
+  out.append(buf, format_fixed(buf, v, decimals));
 }
 
 }  // namespace spinroll::io

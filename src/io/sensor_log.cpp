@@ -1,6 +1,7 @@
 #include "spinroll/io/sensor_log.hpp"
 
 #include <cmath>
+#include <cstring>
 
 #include "spinroll/io/number_format.hpp"
 
@@ -23,7 +24,7 @@ std::optional<Channel> channel_from_name(std::string_view name) noexcept {
   return std::nullopt;
 }
 
-std::optional<Error> SensorLogReader::open(const std::string& path) {
+std::optional<Error> SensorLogReader::open(const std::string& path, bool read_truth) {
   if (auto e = csv_.open(path)) return e;
   column_.fill(-1);
   const auto& header = csv_.header();
@@ -42,6 +43,7 @@ std::optional<Error> SensorLogReader::open(const std::string& path) {
   for (std::size_t i = 0; i < header.size(); ++i) {
     if (i == t_column_) continue;
     if (const auto c = channel_from_name(header[i])) {
+      if (!read_truth && is_truth(*c)) continue;
       column_[static_cast<std::size_t>(*c)] = static_cast<int>(i);
       csv_.select(i);
     } else {
@@ -85,6 +87,12 @@ ReadStatus SensorLogReader::next(LogRow& row) {
   }
   last_t_ = t;
   row.t_s = t;
+  const std::string_view text = csv_.text(t_column_);
+  row.t_text_size = 0;
+  if (text.size() <= row.t_text.size()) {
+    std::memcpy(row.t_text.data(), text.data(), text.size());
+    row.t_text_size = static_cast<std::uint8_t>(text.size());
+  }
   row.mask = 0;
   for (std::size_t i = 0; i < kChannelCount; ++i) {
     const int col = column_[i];

@@ -17,6 +17,7 @@ inline constexpr T kTwoPi = T(2) * std::numbers::pi_v<T>;
 /// Wraps an angle to (-pi, pi] (CONTRACT.md section 1).
 template <typename T>
 [[nodiscard]] inline T wrap_pi(T angle_rad) noexcept {
+  if (angle_rad > -kPi<T> && angle_rad <= kPi<T>) return angle_rad;  // the common case
   T a = std::remainder(angle_rad, kTwoPi<T>);  // [-pi, pi]
   if (a <= -kPi<T>) a += kTwoPi<T>;
   if (a > kPi<T>) a -= kTwoPi<T>;

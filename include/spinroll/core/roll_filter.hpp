@@ -102,9 +102,21 @@ class RollFilter {
     roll_.add(rate_mid * dt_s);
     last_gyro_ = gyro_rad_s;
 
+    // F P F^T + Q with F = I + row 0 [0, f1, f2] (eq. 9): rows and columns 1, 2 of P
+    // stay, row and column 0 become f P. Equal to the dense product (tested).
     const Mat3 F = transition(rate_mid, dt_s);
-    P_ = F * P_ * F.transpose() + process_noise(rate_mid, dt_s);
-    symmetrise();
+    const T f1 = F(kRoll, kScale);
+    const T f2 = F(kRoll, kBias);
+    const T p01 = P_(0, 1) + f1 * P_(1, 1) + f2 * P_(2, 1);
+    const T p02 = P_(0, 2) + f1 * P_(1, 2) + f2 * P_(2, 2);
+    const T p00 = P_(0, 0) + f1 * (P_(1, 0) + p01) + f2 * (P_(2, 0) + p02);
+    const Mat3 Q = process_noise(rate_mid, dt_s);
+    P_(0, 0) = p00 + Q(0, 0);
+    P_(0, 1) = P_(1, 0) = p01 + Q(0, 1);
+    P_(0, 2) = P_(2, 0) = p02 + Q(0, 2);
+    P_(1, 1) += Q(1, 1);
+    P_(2, 2) += Q(2, 2);
+    P_(1, 2) = P_(2, 1) = P_(1, 2) + Q(1, 2);
   }
 
   /// Roll measurement (magnetometer eq. 11-13, optical eq. 14): z = roll - measured,

@@ -2,6 +2,7 @@
 // filters them, so that it tunes itself from the data rather than from defaults.
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <optional>
 #include <vector>
@@ -18,6 +19,7 @@ struct NoiseLevels {
   std::optional<double> mag_angle_sigma_rad;   ///< tangential noise of the magnetometer roll
   std::optional<double> mag_radial_sigma;      ///< radial noise, log units (after calibration)
   std::optional<double> mag_field_strength;    ///< mean transverse field, log units
+  std::array<std::optional<double>, 2> light_sigma;  ///< per-sample noise of light_1, light_2
   std::size_t gyro_samples{0};
   std::size_t mag_samples{0};
 };
@@ -36,6 +38,7 @@ class NoiseSurvey {
   RobustNoise gyro_;
   RobustNoise mag_angle_;
   RobustNoise mag_radius_;
+  std::array<RobustNoise, 2> light_;
   std::vector<double> gyro_dt_;
   double radius_sum_{0.0};
   std::size_t radius_count_{0};

@@ -2,6 +2,7 @@
 // correction sources attached. It is the streaming engine behind `spinroll estimate`.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -13,6 +14,7 @@
 #include "spinroll/io/estimate_file.hpp"
 #include "spinroll/io/sensor_log.hpp"
 #include "spinroll/sources/magnetometer.hpp"
+#include "spinroll/sources/optical.hpp"
 
 namespace spinroll {
 
@@ -28,6 +30,8 @@ struct Tuning {
   double mag_sigma{0};  ///< per component, log units after calibration
   TuningSource mag_sigma_source{TuningSource::fallback};
   double mag_field_strength{1};
+  std::array<double, 2> light_sigma{0.0, 0.0};  ///< per-sample noise of light_1, light_2
+  TuningSource light_sigma_source{TuningSource::fallback};
   RollFilterSettings<double> filter{};
 };
 
@@ -42,6 +46,10 @@ struct EstimatorCounts {
   std::uint64_t mag_rejected{0};
   std::uint64_t mag_weak{0};
   std::uint64_t reacquisitions{0};
+  std::uint64_t optical_events{0};     ///< events located (valid or not)
+  std::uint64_t optical_rejected{0};   ///< events invalid or gated out
+  std::uint64_t optical_accepted{0};   ///< updates from events and the resolver
+  std::uint64_t resolver_updates{0};
 };
 
 using io::EstimateRow;
@@ -60,6 +68,8 @@ class RollEstimator {
 
  private:
   void handle_magnetometer(const io::LogRow& row, EstimateRow& out);
+  void handle_optical(const io::LogRow& row, double dt_s, EstimateRow& out);
+  void apply_event(int sensor, const OpticalEvent& event, EstimateRow& out);
 
   EstimatorSettings settings_;
   Tuning tuning_;
@@ -73,6 +83,15 @@ class RollEstimator {
   int consecutive_rejections_{0};
   // magnetometer-only baseline
   UnwrappedAngle<double> mag_roll_{};
+  // optical
+  double psi_{0};  // the roll propagated by the gyro alone, without corrections
+  std::array<OpticalEventDetector, 2> detectors_{};
+  OpticalResolver resolver_{0.0, 1.5707963267948966};
+  // The source angle that events and resolver refer to: configured, or fixed by the
+  // first optical measurement (the roll is then relative to it).
+  std::optional<double> optical_source_rad_;
+  std::array<double, 2> phi_rad_{0.0, 1.5707963267948966};
+  std::optional<double> source_rad_;
 };
 
 }  // namespace spinroll

@@ -41,6 +41,18 @@ struct MagnetometerSettings {
   double min_field_fraction = 0.25;
 };
 
+struct OpticalSourceSettings {
+  bool enabled = true;
+  /// "auto": the resolver while two sinusoidal sensors pass its adequacy test, the
+  /// once-per-revolution events otherwise; "events" or "resolver" to force one.
+  enum class Mode { automatic, events, resolver };
+  Mode mode = Mode::automatic;
+  /// Per-sample white noise of the light signals, log units. Measured when absent.
+  std::optional<double> noise_sigma;
+  /// Largest distance of an event from the gyro's prediction, rad.
+  double max_offset_rad = 0.6;
+};
+
 struct GateSettings {
   /// Chi-square gate in standard deviations (0 disables the gate).
   double sigma = 5.0;
@@ -70,6 +82,7 @@ struct EstimatorSettings {
   EstimatorMode mode = EstimatorMode::filter;
   GyroSettings gyro;
   MagnetometerSettings magnetometer;
+  OpticalSourceSettings optical;
   GateSettings gate;
   WarmupSettings warmup;
   Geometry geometry;

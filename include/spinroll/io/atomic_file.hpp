@@ -21,6 +21,12 @@ class AtomicFile {
   [[nodiscard]] std::optional<Error> open(const std::string& path);
   /// Buffered write; errors are reported by flush() or commit().
   void write(std::string_view data);
+  /// The write buffer itself, to format into without a copy; call written() after.
+  [[nodiscard]] std::string& buffer() noexcept { return buffer_; }
+  /// Writes the buffer out when it is full.
+  void written() {
+    if (buffer_.size() >= kBufferSize) (void)flush_buffer();
+  }
   [[nodiscard]] std::optional<Error> commit();
   /// Removes the temporary file; the target is untouched.
   void discard() noexcept;
@@ -29,6 +35,9 @@ class AtomicFile {
 
  private:
   [[nodiscard]] bool flush_buffer();
+  void write_all(std::string_view data);
+
+  static constexpr std::size_t kBufferSize = std::size_t{1} << 20;
 
   std::string path_;
   std::string temp_path_;

@@ -38,6 +38,8 @@ class CsvReader {
   /// Values of the selected columns of the current row.
   [[nodiscard]] bool present(std::size_t column) const noexcept { return present_[column] != 0; }
   [[nodiscard]] double value(std::size_t column) const noexcept { return values_[column]; }
+  /// The cell's text without surrounding blanks; valid until the next call to next().
+  [[nodiscard]] std::string_view text(std::size_t column) const noexcept { return texts_[column]; }
 
   [[nodiscard]] const Error& error() const noexcept { return error_; }
   [[nodiscard]] const std::string& path() const noexcept { return path_; }
@@ -68,6 +70,7 @@ class CsvReader {
   std::vector<std::uint8_t> selected_;
   std::vector<std::uint8_t> present_;
   std::vector<double> values_;
+  std::vector<std::string_view> texts_;
   Error error_;
 };
 

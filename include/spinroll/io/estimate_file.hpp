@@ -1,32 +1,49 @@
-// The estimate file of CONTRACT.md section 3: seven contract columns, then
-// spinroll's diagnostics columns.
+// The estimate file of CONTRACT.md section 3: seven contract columns, then spinroll's
+// `sources` column and, on request, the innovation diagnostics of each source.
 #pragma once
 
+#include <array>
+#include <cstdint>
 #include <string>
+#include <string_view>
 
 #include "spinroll/core/diagnostics.hpp"
 
 namespace spinroll::io {
 
+/// Bits of the `sources` column: which corrections were applied at this row.
+enum SourceBits : std::uint8_t {
+  kSourceMagnetometer = 1,
+  kSourceOptical = 2,
+  kSourceAccelerometer = 4,
+};
+
 /// One row of the estimate and the diagnostics behind it.
 struct EstimateRow {
   double t_s{0};
+  /// The input's time-stamp text, echoed when not empty (a copy: rows may outlive
+  /// the input line).
+  std::array<char, 31> t_text{};
+  std::uint8_t t_text_size{0};
   double roll_rad{0};
   double roll_unwrapped_rad{0};
   double rate_rad_s{0};
   double gyro_bias_rad_s{0};
   double gyro_scale_error{0};
   double roll_sigma_rad{0};
-  /// The magnetometer update of this row (status `skipped` when it had no sample).
+  /// Sources whose update was accepted at this row (SourceBits).
+  std::uint8_t sources{0};
+  /// The updates attempted at this row (status `skipped` when none).
   bool mag_sample{false};
   UpdateDiagnostics<double> mag{};
+  UpdateDiagnostics<double> optical{};
 };
 
 /// The header line, newline included:
-/// t,roll,roll_unwrapped,rate,gyro_bias,gyro_scale_error,roll_sigma,mag_used,mag_innovation,mag_test_ratio
-void append_estimate_header(std::string& out);
-/// One row, newline included. `mag_used` is 1 (accepted), 0 (a sample not used) or
-/// empty (no magnetometer sample at this row), like the innovation columns.
-void append_estimate_row(std::string& out, const EstimateRow& row);
+/// t,roll,roll_unwrapped,rate,gyro_bias,gyro_scale_error,roll_sigma,sources
+/// and with `diagnostics` also mag_innovation,mag_test_ratio,optical_innovation,optical_test_ratio.
+void append_estimate_header(std::string& out, bool diagnostics = false);
+/// One row, newline included. Diagnostics cells are empty where no update was attempted.
+void append_estimate_row(std::string& out, const EstimateRow& row, bool diagnostics = false);
 
 }  // namespace spinroll::io

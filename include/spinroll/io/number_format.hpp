@@ -1,9 +1,17 @@
 // Fast, locale-free number formatting for the CSV writers.
 #pragma once
 
+#include <cstddef>
 #include <string>
 
 namespace spinroll::io {
+
+/// The most characters one number takes in either format.
+inline constexpr std::size_t kMaxNumberChars = 40;
+
+/// The formatters below write at `out` (room for kMaxNumberChars) and return the end.
+char* format_shortest(char* out, double v) noexcept;
+char* format_fixed(char* out, double v, int decimals) noexcept;
 
 /// Shortest text that reads back as exactly `v` (std::to_chars).
 void append_shortest(std::string& out, double v);

@@ -9,6 +9,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <cstring>
 #include <vector>
 
 #include "spinroll/io/csv_reader.hpp"
@@ -40,11 +41,18 @@ inline constexpr std::size_t kChannelCount = static_cast<std::size_t>(Channel::c
 /// One time instant of the log. Absent cells are "no sample at this instant".
 struct LogRow {
   double t_s{0.0};
+  /// The time stamp as written in the log (empty when the row was not read from text, or
+  /// the text was longer than the buffer): writers echo it so that it reads back the same.
+  std::array<char, 31> t_text{};
+  std::uint8_t t_text_size{0};
   std::array<double, kChannelCount> value{};
   std::uint32_t mask{0};
 
   [[nodiscard]] bool has(Channel c) const noexcept {
     return (mask >> static_cast<unsigned>(c)) & 1u;
+  }
+  [[nodiscard]] std::string_view t_string() const noexcept {
+    return {t_text.data(), t_text_size};
   }
   [[nodiscard]] double operator[](Channel c) const noexcept {
     return value[static_cast<std::size_t>(c)];
@@ -55,10 +63,18 @@ struct LogRow {
   }
 };
 
+/// Whether a channel is a simulation truth column (CONTRACT.md section 2).
+[[nodiscard]] constexpr bool is_truth(Channel c) noexcept {
+  return c == Channel::roll_true || c == Channel::rate_true || c == Channel::gyro_bias_true ||
+         c == Channel::gyro_scale_error_true;
+}
+
 class SensorLogReader {
  public:
-  /// Opens the log and checks its header (a `t` column is required).
-  [[nodiscard]] std::optional<Error> open(const std::string& path);
+  /// Opens the log and checks its header (a `t` column is required). With
+  /// `read_truth = false` the truth columns are known but not read (`spinroll estimate`
+  /// never reads them, CONTRACT.md section 2): their cells are only counted.
+  [[nodiscard]] std::optional<Error> open(const std::string& path, bool read_truth = true);
 
   /// Reads the next row; on `error`, error() says where and what.
   [[nodiscard]] ReadStatus next(LogRow& row);

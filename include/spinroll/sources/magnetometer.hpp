@@ -54,7 +54,7 @@ class MagnetometerSource {
   /// The roll measurement of one sample, or nothing when the field is too weak.
   [[nodiscard]] std::optional<RollMeasurement<T>> measure(T mag_y, T mag_z) noexcept {
     const auto m = s_.calibration.apply(mag_y, mag_z);
-    const T r = std::hypot(m[0], m[1]);
+    const T r = std::sqrt(m[0] * m[0] + m[1] * m[1]);  // field values: no overflow to fear
     if (!std::isfinite(r) || !(r > s_.min_field_fraction * strength_)) return std::nullopt;
     strength_ += s_.strength_smoothing * (r - strength_);
     const T sigma_angle = s_.noise_sigma / strength_;
