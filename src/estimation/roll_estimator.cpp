@@ -189,7 +189,8 @@ constexpr double kResolverWindowRevs = 100.0;
 void RollEstimator::handle_optical(const io::LogRow& row, double dt_s, EstimateRow& out) {
   using Mode = OpticalSourceSettings::Mode;
   const Mode mode = settings_.optical.mode;
-  const bool both = row.has(Channel::light_1) && row.has(Channel::light_2);
+  const auto& use = settings_.optical.use_sensor;
+  const bool both = use[0] && use[1] && row.has(Channel::light_1) && row.has(Channel::light_2);
   bool resolver_used = false;
   if (both && mode != Mode::events) {
     // Offsets and amplitudes average over ten revolutions, half a second at least.
@@ -219,7 +220,7 @@ void RollEstimator::handle_optical(const io::LogRow& row, double dt_s, EstimateR
   // the resolver fails its adequacy test.
   for (int i = 0; i < 2; ++i) {
     const Channel c = i == 0 ? Channel::light_1 : Channel::light_2;
-    if (!row.has(c)) continue;
+    if (!use[static_cast<std::size_t>(i)] || !row.has(c)) continue;
     const auto event = detectors_[static_cast<std::size_t>(i)].add(psi_, row[c]);
     if (!event) continue;
     ++counts_.optical_events;

@@ -47,6 +47,18 @@ std::optional<Error> load_estimator_config(const std::string& path, EstimatorSet
                                                 : OpticalSourceSettings::Mode::automatic;
   r.get("optical", "noise_sigma", s.optical.noise_sigma, 0.0, 1e300, true);
   r.get("optical", "max_offset_rad", s.optical.max_offset_rad, 0.0, 3.0, true);
+  std::vector<double> sensors;
+  r.get("optical", "sensors", sensors);
+  if (r.ok() && r.has("optical", "sensors")) {
+    s.optical.use_sensor = {false, false};
+    for (const double v : sensors) {
+      if (v != 1.0 && v != 2.0) {
+        r.fail("optical", "sensors", "lists light sensors by number: [1], [2] or [1, 2]");
+        break;
+      }
+      s.optical.use_sensor[v == 1.0 ? 0 : 1] = true;
+    }
+  }
   r.get("optical", "source_angle_deg", s.geometry.light_source_angle_deg);
   r.get("encoder", "counts_per_rev", s.geometry.encoder_counts_per_rev, 1, 1000000000L);
   r.finish();

@@ -51,6 +51,8 @@ struct OpticalSourceSettings {
   std::optional<double> noise_sigma;
   /// Largest distance of an event from the gyro's prediction, rad.
   double max_offset_rad = 0.6;
+  /// Which light columns to use: light_1, light_2.
+  std::array<bool, 2> use_sensor{true, true};
 };
 
 struct GateSettings {
