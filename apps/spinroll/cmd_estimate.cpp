@@ -112,16 +112,34 @@ void print_summary(const EstimateSummary& s) {
                "spinroll: magnetometer noise %.4g per component (%s), field %.4g\n"
                "spinroll: light noise %.4g, %.4g (%s)\n"
                "spinroll: %llu gyro rows; magnetometer: %llu samples, %llu used, %llu rejected, "
-               "%llu weak, %llu re-acquisitions\n"
+               "%llu weak, %llu disturbed, %llu re-acquisitions, %llu re-calibrations\n"
                "spinroll: optical: %llu events, %llu resolver samples, %llu used, %llu rejected\n"
                "spinroll: final bias %.6g rad/s, scale-factor error %.6g, roll sigma %.3g rad\n",
                t.gyro_sigma_rad_s, to_string(t.gyro_sigma_source), t.gyro_dt_s, t.mag_sigma,
                to_string(t.mag_sigma_source), t.mag_field_strength, t.light_sigma[0],
                t.light_sigma[1], to_string(t.light_sigma_source), u(c.gyro_rows), u(c.mag_samples),
-               u(c.mag_accepted), u(c.mag_rejected), u(c.mag_weak), u(c.reacquisitions),
+               u(c.mag_accepted), u(c.mag_rejected), u(c.mag_weak), u(c.mag_disturbed), u(c.reacquisitions), u(c.mag_recalibrations),
                u(c.optical_events), u(c.resolver_updates), u(c.optical_accepted),
                u(c.optical_rejected), s.final_errors.bias_rad_s, s.final_errors.scale_error,
                s.final_roll_sigma_rad);
+}
+
+void print_calibration(const EstimateSummary& s) {
+  const auto& p = s.tuning.mag_picture;
+  if (!p) return;
+  const auto& a = p->adequacy;
+  if (p->calibration) {
+    const auto& c = *p->calibration;
+    std::fprintf(stderr,
+                 "spinroll: magnetometer calibration: offset [%.4g, %.4g], soft iron [%.4g %.4g; %.4g %.4g], "
+                 "axes %.4g/%.4g (ratio %.3f, tilt %.1f deg)\n",
+                 c.offset[0], c.offset[1], c.soft_iron[0], c.soft_iron[1], c.soft_iron[2], c.soft_iron[3],
+                 c.semi_major, c.semi_minor, c.axis_ratio(), c.tilt_deg);
+  }
+  std::fprintf(stderr,
+               "spinroll: magnetometer %s (score %.2f): %s; radius rms %.4f (noise %.4f), coverage %.0f %%%s\n",
+               to_string(a.verdict), a.score, a.reason.c_str(), a.radius_rms, a.noise_radius_rms,
+               100.0 * a.coverage, s.tuning.mag_variance_scale > 1.0 ? ", down-weighted" : "");
 }
 
 int run(const EstimateOptions& o) {
@@ -145,7 +163,10 @@ int run(const EstimateOptions& o) {
     return report(*error);
   }
   if (auto e = file.commit()) return report(*e);
-  if (o.verbose) print_summary(summary);
+  if (o.verbose) {
+    print_summary(summary);
+    print_calibration(summary);
+  }
   return kOk;
 }
 

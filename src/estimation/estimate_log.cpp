@@ -1,6 +1,7 @@
 #include "spinroll/estimation/estimate_log.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <vector>
 
 namespace spinroll {
@@ -52,8 +53,49 @@ std::optional<io::Error> estimate_rows(RowSource& source, const EstimatorSetting
     held.push_back(row);
   }
 
+  // The magnetometer's calibration: fitted to the held rows (or configured), then its
+  // picture decides whether and how much to trust it; the noise levels are measured again
+  // on the calibrated samples.
+  MagCalibration2D<double> calibration = cal;
+  std::optional<CalibrationPicture> picture;
+  if (has_mag) {
+    std::vector<std::array<double, 2>> raw;
+    raw.reserve(survey.mag_samples() + 8);
+    for (const io::LogRow& r : held)
+      if (r.has(io::Channel::mag_y) && r.has(io::Channel::mag_z))
+        raw.push_back({r[io::Channel::mag_y], r[io::Channel::mag_z]});
+    EllipseCalibration configured;
+    configured.offset = cal.offset;
+    configured.soft_iron = cal.soft_iron;
+    const bool fit = settings.magnetometer.calibration == MagnetometerSettings::Calibration::automatic;
+    const CalibrationPicture first =
+        calibrate(raw, 0.0, settings.magnetometer.expected_strength, fit ? nullptr : &configured);
+    if (first.calibration) {
+      calibration.offset = first.calibration->offset;
+      calibration.soft_iron = first.calibration->soft_iron;
+      NoiseSurvey calibrated(calibration);
+      for (const io::LogRow& r : held) calibrated.add(r);
+      survey = calibrated;
+      const NoiseLevels n = survey.result();
+      const double noise_radius =
+          n.mag_radial_sigma && n.mag_field_strength ? *n.mag_radial_sigma / *n.mag_field_strength : 0.0;
+      picture = calibrate(raw, noise_radius, settings.magnetometer.expected_strength, &*first.calibration);
+    } else {
+      picture = first;
+    }
+  }
+
   summary.measured = survey.result();
   summary.tuning = resolve_tuning(settings, summary.measured);
+  summary.tuning.mag_calibration = calibration;
+  summary.tuning.mag_picture = picture;
+  if (picture) {
+    const auto& a = picture->adequacy;
+    summary.tuning.mag_usable = a.verdict != MagVerdict::not_usable;
+    if (a.verdict == MagVerdict::degraded && a.noise_radius_rms > 0.0)
+      summary.tuning.mag_variance_scale =
+          std::clamp(std::pow(a.radius_rms / a.noise_radius_rms, 2), 1.0, 1e4);
+  }
   RollEstimator estimator(settings, summary.tuning);
 
   // The held rows go through the filter first; an error later in the input still

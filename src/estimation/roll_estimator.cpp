@@ -63,8 +63,9 @@ Tuning resolve_tuning(const EstimatorSettings& s, const NoiseLevels& m) {
 RollEstimator::RollEstimator(const EstimatorSettings& settings, const Tuning& tuning)
     : settings_(settings), tuning_(tuning), filter_(tuning.filter) {
   MagnetometerSource<double>::Settings ms;
-  ms.calibration.offset = settings.magnetometer.offset;
-  ms.calibration.soft_iron = settings.magnetometer.soft_iron;
+  ms.calibration = tuning.mag_calibration;
+  ms.variance_scale = tuning.mag_variance_scale;
+  ms.disturbance_fraction = settings.magnetometer.disturbance_fraction;
   ms.noise_sigma = tuning.mag_sigma;
   ms.field_strength = tuning.mag_field_strength;
   ms.min_field_fraction = settings.magnetometer.min_field_fraction;
@@ -96,7 +97,8 @@ bool RollEstimator::process(const io::LogRow& row, EstimateRow& out) {
       // Before the first gyro sample only an absolute roll can be kept for the start.
       if (settings_.magnetometer.enabled && row.has(Channel::mag_y) && row.has(Channel::mag_z)) {
         ++counts_.mag_samples;
-        if (auto m = mag_.measure(row[Channel::mag_y], row[Channel::mag_z])) pending_mag_ = m;
+        const auto m = mag_.measure(row[Channel::mag_y], row[Channel::mag_z]);
+        if (m.status == MagSampleStatus::ok && tuning_.mag_usable) pending_mag_ = m.measurement;
       }
       return false;
     }
@@ -144,42 +146,103 @@ bool RollEstimator::process(const io::LogRow& row, EstimateRow& out) {
 void RollEstimator::handle_magnetometer(const io::LogRow& row, EstimateRow& out) {
   ++counts_.mag_samples;
   out.mag_sample = true;
-  const auto m = mag_.measure(row[Channel::mag_y], row[Channel::mag_z]);
-  if (!m) {
-    ++counts_.mag_weak;
+  if (!tuning_.mag_usable) return;  // the calibration picture said: do not use it
+  const auto sample = mag_.measure(row[Channel::mag_y], row[Channel::mag_z]);
+  if (sample.status != MagSampleStatus::ok) {
+    // A weak or disturbed field: the gyro, with the latest bias and scale factor,
+    // carries the roll until the field is steady again.
+    ++(sample.status == MagSampleStatus::weak ? counts_.mag_weak : counts_.mag_disturbed);
+    rejecting_ = false;
+    if (sample.status == MagSampleStatus::disturbed) follow_disturbance(row);
+    return;
+  }
+  disturbed_ = false;
+  RollMeasurement<double> m = sample.measurement;
+  m.roll_rad = wrap_pi(m.roll_rad + mag_zero_rad_);
+  if (aligning_ > 0) {
+    // After a fresh calibration: the new zero is where the filter's roll is.
+    const double d = wrap_pi(filter_.roll() - m.roll_rad);
+    align_sin_ += std::sin(d);
+    align_cos_ += std::cos(d);
+    if (--aligning_ == 0) mag_zero_rad_ = wrap_pi(mag_zero_rad_ + std::atan2(align_sin_, align_cos_));
     return;
   }
   switch (settings_.mode) {
     case EstimatorMode::gyro_only:
       if (!absolute_set_) {
-        filter_.reset_roll(m->roll_rad, m->variance_rad2);
+        filter_.reset_roll(m.roll_rad, m.variance_rad2);
         absolute_set_ = true;
       }
       return;
     case EstimatorMode::magnetometer_only: {
       // The filter, reset to every sample, carries the gyro's prediction between
       // samples; that follows the magnetometer roll across revolutions.
-      filter_.reset_roll(m->roll_rad, m->variance_rad2);
+      filter_.reset_roll(m.roll_rad, m.variance_rad2);
       mag_roll_ = filter_.roll_angle();
       return;
     }
     case EstimatorMode::filter:
       break;
   }
-  out.mag = filter_.update_roll(m->roll_rad, m->variance_rad2, settings_.gate.sigma);
+  out.mag = filter_.update_roll(m.roll_rad, m.variance_rad2, settings_.gate.sigma);
   if (out.mag.accepted()) {
     ++counts_.mag_accepted;
     out.sources |= io::kSourceMagnetometer;
-    consecutive_rejections_ = 0;
+    rejecting_ = false;
     return;
   }
   ++counts_.mag_rejected;
-  if (out.mag.status == UpdateStatus::rejected_gate &&
-      ++consecutive_rejections_ >= settings_.gate.reacquire_after && settings_.gate.reacquire_after > 0) {
-    filter_.reset_roll(m->roll_rad, m->variance_rad2);
-    consecutive_rejections_ = 0;
+  if (out.mag.status != UpdateStatus::rejected_gate || !(settings_.gate.reacquire_after_s > 0.0)) return;
+  // Lost lock, or a field turned for good? Re-acquire when the magnetometer has disagreed
+  // with the filter for a while, steadily (a disturbance makes the disagreement wander).
+  if (!rejecting_) {
+    rejecting_ = true;
+    rejected_since_ = row.t_s;
+    disagreement_sin_ = disagreement_cos_ = 0.0;
+    disagreement_n_ = 0;
+  }
+  disagreement_sin_ += std::sin(out.mag.innovation);
+  disagreement_cos_ += std::cos(out.mag.innovation);
+  ++disagreement_n_;
+  if (row.t_s - rejected_since_ < settings_.gate.reacquire_after_s || disagreement_n_ < 10) return;
+  // Circular spread of the disagreement over the run.
+  const double resultant = std::hypot(disagreement_sin_, disagreement_cos_) / static_cast<double>(disagreement_n_);
+  const double spread = std::sqrt(std::max(0.0, -2.0 * std::log(std::max(resultant, 1e-12))));
+  if (spread < std::max(0.05, 5.0 * std::sqrt(m.variance_rad2))) {
+    filter_.reset_roll(m.roll_rad, m.variance_rad2);
     ++counts_.reacquisitions;
   }
+  rejecting_ = false;
+}
+
+void RollEstimator::follow_disturbance(const io::LogRow& row) {
+  const double after = settings_.magnetometer.recalibrate_after_s;
+  if (!(after > 0.0)) return;
+  const auto& cal = mag_.settings().calibration;
+  if (!disturbed_) {
+    disturbed_ = true;
+    disturbed_since_ = row.t_s;
+    // Normalise around the old centre with the old field strength (raw units).
+    const double det = cal.soft_iron[0] * cal.soft_iron[3] - cal.soft_iron[1] * cal.soft_iron[2];
+    recalibration_.set_normalisation(cal.offset[0], cal.offset[1], 1.0 / std::sqrt(std::fabs(det)));
+  }
+  // Keep the most recent samples only: the field may have settled after a transition.
+  recalibration_.decay(1.0 - 1.0 / 4096.0);
+  recalibration_.add(row[Channel::mag_y], row[Channel::mag_z]);
+  if (row.t_s - disturbed_since_ < after) return;
+  const auto fit = recalibration_.fit();
+  if (!fit.calibration || recalibration_.coverage() < 0.9) return;
+  // The field changed for good: calibrate afresh and align the new zero.
+  auto ms = mag_.settings();
+  ms.calibration.offset = fit.calibration->offset;
+  ms.calibration.soft_iron = fit.calibration->soft_iron;
+  ms.field_strength = 1.0;
+  mag_ = MagnetometerSource<double>(ms);
+  ++counts_.mag_recalibrations;
+  disturbed_ = false;
+  aligning_ = 256;
+  align_sin_ = align_cos_ = 0.0;
+  mag_zero_rad_ = 0.0;
 }
 
 // The resolver's offsets and amplitudes average over this many seconds, and revolutions.

@@ -28,10 +28,18 @@ std::optional<Error> load_estimator_config(const std::string& path, EstimatorSet
   r.get("magnetometer", "noise_sigma", s.magnetometer.noise_sigma, 0.0, 1e300, true);
   r.get("magnetometer", "offset", s.magnetometer.offset);
   r.get("magnetometer", "soft_iron", s.magnetometer.soft_iron);
+  std::string calibration = (r.has("magnetometer", "offset") || r.has("magnetometer", "soft_iron")) ? "fixed" : "auto";
+  r.get("magnetometer", "calibration", calibration, {"auto", "fixed", "none"});
+  s.magnetometer.calibration = calibration == "fixed" ? MagnetometerSettings::Calibration::fixed
+                               : calibration == "none" ? MagnetometerSettings::Calibration::none
+                                                       : MagnetometerSettings::Calibration::automatic;
+  r.get("magnetometer", "expected_strength", s.magnetometer.expected_strength, 0.0, 1e300, true);
+  r.get("magnetometer", "disturbance_fraction", s.magnetometer.disturbance_fraction, 0.0, 10.0, true);
+  r.get("magnetometer", "recalibrate_after_s", s.magnetometer.recalibrate_after_s, 0.0);
   r.get("magnetometer", "min_field_fraction", s.magnetometer.min_field_fraction, 0.0, 1.0);
 
   r.get("gate", "sigma", s.gate.sigma, 0.0);
-  r.get("gate", "reacquire_after", s.gate.reacquire_after, 0, 1000000000L);
+  r.get("gate", "reacquire_after_s", s.gate.reacquire_after_s, 0.0);
 
   r.get("warmup", "gyro_samples", s.warmup.gyro_samples, 0, 10000000L);
   r.get("warmup", "mag_samples", s.warmup.mag_samples, 0, 10000000L);

@@ -7,6 +7,7 @@
 #include <optional>
 #include <string>
 
+#include "spinroll/calibration/ellipse_fit.hpp"
 #include "spinroll/core/diagnostics.hpp"
 #include "spinroll/core/roll_filter.hpp"
 #include "spinroll/estimation/noise_survey.hpp"
@@ -30,6 +31,11 @@ struct Tuning {
   double mag_sigma{0};  ///< per component, log units after calibration
   TuningSource mag_sigma_source{TuningSource::fallback};
   double mag_field_strength{1};
+  /// The magnetometer's calibration (fitted, configured or identity) and its picture.
+  MagCalibration2D<double> mag_calibration{};
+  std::optional<CalibrationPicture> mag_picture;
+  bool mag_usable{true};          ///< false: the adequacy verdict is "not usable"
+  double mag_variance_scale{1};   ///< above 1 for a degraded calibration
   std::array<double, 2> light_sigma{0.0, 0.0};  ///< per-sample noise of light_1, light_2
   TuningSource light_sigma_source{TuningSource::fallback};
   RollFilterSettings<double> filter{};
@@ -45,6 +51,8 @@ struct EstimatorCounts {
   std::uint64_t mag_accepted{0};
   std::uint64_t mag_rejected{0};
   std::uint64_t mag_weak{0};
+  std::uint64_t mag_disturbed{0};      ///< samples flagged by the field-strength check
+  std::uint64_t mag_recalibrations{0}; ///< lasting field changes calibrated afresh
   std::uint64_t reacquisitions{0};
   std::uint64_t optical_events{0};     ///< events located (valid or not)
   std::uint64_t optical_rejected{0};   ///< events invalid or gated out
@@ -68,6 +76,8 @@ class RollEstimator {
 
  private:
   void handle_magnetometer(const io::LogRow& row, EstimateRow& out);
+  /// During a disturbance: collects the new field, and calibrates afresh when it lasts.
+  void follow_disturbance(const io::LogRow& row);
   void handle_optical(const io::LogRow& row, double dt_s, EstimateRow& out);
   void apply_event(int sensor, const OpticalEvent& event, EstimateRow& out);
 
@@ -80,7 +90,19 @@ class RollEstimator {
   double last_t_{0};
   std::optional<RollMeasurement<double>> pending_mag_;  // a sample seen before the first gyro
   bool absolute_set_{false};
-  int consecutive_rejections_{0};
+  // A lasting disturbance: its start, the new field's samples, and after a fresh
+  // calibration the alignment of the new zero (mean disagreement over some samples).
+  bool disturbed_{false};
+  double disturbed_since_{0};
+  EllipseFitter recalibration_;
+  double mag_zero_rad_{0};
+  int aligning_{0};
+  double align_sin_{0}, align_cos_{0};
+  // Re-acquisition: a run of consecutive gate rejections of undisturbed samples.
+  double rejected_since_{0};
+  bool rejecting_{false};
+  double disagreement_sin_{0}, disagreement_cos_{0};
+  std::uint64_t disagreement_n_{0};
   // magnetometer-only baseline
   UnwrappedAngle<double> mag_roll_{};
   // optical

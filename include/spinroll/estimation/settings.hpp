@@ -31,6 +31,20 @@ struct GyroSettings {
 
 struct MagnetometerSettings {
   bool enabled = true;
+  /// "auto": fit a 2-D calibration (ellipse to unit circle) to the first rows of the log;
+  /// "fixed": use `offset` and `soft_iron` as given (from `spinroll calibrate`, say);
+  /// "none": the samples are calibrated already. Fixed when `offset` or `soft_iron` is set.
+  enum class Calibration { automatic, fixed, none };
+  Calibration calibration = Calibration::automatic;
+  /// The transverse field expected at the site, log units (for the adequacy test).
+  std::optional<double> expected_strength;
+  /// A sample whose field strength departs this much (relative) from the usual one is
+  /// taken as disturbed and not used (or 6 noise sigmas, when that is more).
+  double disturbance_fraction = 0.1;
+  /// A disturbance that lasts this long (s) is taken as a lasting change of the field: the
+  /// magnetometer is calibrated afresh on the new field and its zero aligned with the
+  /// filter's roll, so the roll stays continuous. 0 disables it.
+  double recalibrate_after_s = 10.0;
   /// Per-component white-noise 1-sigma in the log's unit. Measured when absent.
   std::optional<double> noise_sigma;
   /// Hard-iron offset [y, z] and soft-iron map (row-major 2x2) applied as
@@ -58,9 +72,10 @@ struct OpticalSourceSettings {
 struct GateSettings {
   /// Chi-square gate in standard deviations (0 disables the gate).
   double sigma = 5.0;
-  /// After this many consecutive rejections of an absolute roll source the filter
-  /// re-acquires the roll from it (a filter that lost lock would otherwise stay lost).
-  int reacquire_after = 200;
+  /// After this long (s) of consecutive gate rejections of an absolute roll source, with
+  /// an undisturbed field and a steady disagreement, the filter re-acquires the roll from
+  /// it (a filter that lost lock would otherwise stay lost).
+  double reacquire_after_s = 1.0;
 };
 
 struct WarmupSettings {

@@ -4,7 +4,9 @@
 // and its variance from the component noise relative to the transverse field strength.
 #pragma once
 
+#include <algorithm>
 #include <array>
+#include <cstdint>
 #include <cmath>
 #include <optional>
 
@@ -35,30 +37,58 @@ struct RollMeasurement {
   T variance_rad2{0};
 };
 
+/// What became of a magnetometer sample.
+enum class MagSampleStatus : std::uint8_t {
+  ok,
+  weak,       ///< field far below the usual strength (no field, a dropout)
+  disturbed,  ///< field strength off the usual one: a disturbance is added to the field
+};
+
 /// Turns calibrated transverse samples into roll measurements. The field strength is
-/// tracked with a slow average; the angular variance is (sigma_component / |B_t|)^2.
+/// tracked with a slow average of undisturbed samples; a sample whose strength departs from
+/// it by more than `disturbance_fraction` (or 6 noise sigmas, whichever is larger) is
+/// flagged as disturbed and not measured. The angular variance is (sigma / |B_t|)^2 times
+/// `variance_scale` (above 1 for a degraded calibration).
 template <typename T>
 class MagnetometerSource {
  public:
   struct Settings {
     MagCalibration2D<T> calibration{};
-    T noise_sigma{T(0.01)};         ///< per-component white noise, after calibration
-    T field_strength{T(1)};         ///< initial transverse field strength, after calibration
-    T min_field_fraction{T(0.25)};  ///< weaker samples are not used
-    T strength_smoothing{T(1e-3)};  ///< weight of a new sample in the strength average
+    T noise_sigma{T(0.01)};           ///< per-component white noise, after calibration
+    T field_strength{T(1)};           ///< initial transverse field strength, after calibration
+    T min_field_fraction{T(0.25)};    ///< weaker samples are not used
+    T disturbance_fraction{T(0.1)};   ///< relative strength change that flags a disturbance
+    T strength_smoothing{T(1e-3)};    ///< weight of a new sample in the strength average
+    T variance_scale{T(1)};
+  };
+
+  struct Sample {
+    MagSampleStatus status{MagSampleStatus::ok};
+    RollMeasurement<T> measurement{};
+    T strength{0};  ///< |B_t| of this sample, after calibration
   };
 
   MagnetometerSource() = default;
   explicit MagnetometerSource(const Settings& s) noexcept : s_(s), strength_(s.field_strength) {}
 
-  /// The roll measurement of one sample, or nothing when the field is too weak.
-  [[nodiscard]] std::optional<RollMeasurement<T>> measure(T mag_y, T mag_z) noexcept {
+  [[nodiscard]] Sample measure(T mag_y, T mag_z) noexcept {
+    Sample out;
     const auto m = s_.calibration.apply(mag_y, mag_z);
-    const T r = std::sqrt(m[0] * m[0] + m[1] * m[1]);  // field values: no overflow to fear
-    if (!std::isfinite(r) || !(r > s_.min_field_fraction * strength_)) return std::nullopt;
+    out.strength = std::sqrt(m[0] * m[0] + m[1] * m[1]);  // field values: no overflow to fear
+    const T r = out.strength;
+    if (!std::isfinite(r) || !(r > s_.min_field_fraction * strength_)) {
+      out.status = MagSampleStatus::weak;
+      return out;
+    }
+    const T limit = std::max(s_.disturbance_fraction, T(6) * s_.noise_sigma / strength_);
+    if (std::fabs(r - strength_) > limit * strength_) {
+      out.status = MagSampleStatus::disturbed;
+      return out;
+    }
     strength_ += s_.strength_smoothing * (r - strength_);
     const T sigma_angle = s_.noise_sigma / strength_;
-    return RollMeasurement<T>{magnetometer_roll(m[0], m[1]), sigma_angle * sigma_angle};
+    out.measurement = {magnetometer_roll(m[0], m[1]), s_.variance_scale * sigma_angle * sigma_angle};
+    return out;
   }
 
   [[nodiscard]] T field_strength() const noexcept { return strength_; }
