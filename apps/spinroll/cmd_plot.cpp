@@ -1,10 +1,12 @@
 // spinroll plot signals LOG.csv -o FIG.png [--title T] [--zoom T0:T1]
 // spinroll plot estimate EST.csv --truth LOG.csv -o FIG.png [--baseline EST2.csv] [--title T]
 //                        [--settle S] [--zoom T0:T1]
-// The seed paper's figures, drawn by gnuplot: Fig. 2 (a log's signals) and Fig. 3 (an
-// estimate against the truth). The eval library reads and decimates the curves; this file
-// writes them with a gnuplot script to a temporary directory, runs gnuplot, and moves the
-// PNG into place only when gnuplot has finished it.
+// spinroll plot calibration LOG.csv -o FIG.png [--title T] [--max-points N]
+// The seed paper's figures, drawn by gnuplot: Fig. 2 (a log's signals), Fig. 3 (an
+// estimate against the truth) and Fig. 6 (the magnetometer calibration picture). The eval
+// library reads, decimates and calibrates; this file writes the curves with a gnuplot
+// script to a temporary directory, runs gnuplot, and moves the PNG into place only when
+// gnuplot has finished it.
 #include <fcntl.h>
 #include <spawn.h>
 #include <sys/stat.h>
@@ -12,11 +14,14 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <cerrno>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <string>
@@ -24,6 +29,8 @@
 #include <vector>
 
 #include "common.hpp"
+#include "spinroll/core/angle.hpp"
+#include "spinroll/eval/calibration_data.hpp"
 #include "spinroll/eval/plot_data.hpp"
 #include "spinroll/io/csv_reader.hpp"
 #include "spinroll/io/number_format.hpp"
@@ -84,6 +91,19 @@ CLI::Validator zoom_validator() {
                                 : "expected T0:T1, two times in seconds with T0 < T1";
       },
       "T0:T1");
+}
+
+/// A whole number of at least 1.
+CLI::Validator count_validator() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        unsigned long long n = 0;
+        const char* end = text.data() + text.size();
+        const auto [ptr, ec] = std::from_chars(text.data(), end, n);
+        return ec == std::errc() && ptr == end && n >= 1 ? std::string()
+                                                         : "expected a whole number, at least 1";
+      },
+      "N >= 1");
 }
 
 // ---------------------------------------------------------------------------------------
@@ -224,14 +244,9 @@ int key_rows(const Panel& p) {
   return static_cast<int>((p.curves.size() + columns - 1) / columns);
 }
 
-/// The script; ARG1 is the data directory (passed on gnuplot's command line, so that no
-/// path needs quoting), the PNG goes to standard output.
-std::string gnuplot_script(const Figure& figure) {
-  const int n = static_cast<int>(figure.panels.size());
-  const int height = figure_height_px(figure.panels.size());
-  const double px = 1.0 / height;  // one pixel, as a fraction of the screen height
-  const double plot_px =
-      static_cast<double>(height - kTop_px - kBottom_px - kSpacing_px * (n - 1)) / n;
+/// The start of every script: the PNG terminal of `width` x `height` pixels, the data
+/// file function d(name) and the common look.
+std::string script_preamble(int width_px, int height_px) {
   std::string s;
   const auto line = [&s](const std::string& text) {
     s += text;
@@ -239,7 +254,7 @@ std::string gnuplot_script(const Figure& figure) {
   };
   line("# spinroll plot: written for gnuplot 5");
   line("set encoding utf8");
-  const std::string size = std::to_string(kWidth_px) + "," + std::to_string(height);
+  const std::string size = std::to_string(width_px) + "," + std::to_string(height_px);
   line("if (strstrt(GPVAL_TERMINALS, 'pngcairo') > 0) {");
   line("  set terminal pngcairo size " + size + " font 'DejaVu Sans,12' noenhanced linewidth 1");
   line("} else {");
@@ -250,6 +265,22 @@ std::string gnuplot_script(const Figure& figure) {
   line("set grid xtics ytics ls 100");
   line("set border lc rgb '#404040'");
   line("set tics textcolor rgb '#202020'");
+  return s;
+}
+
+/// The script; ARG1 is the data directory (passed on gnuplot's command line, so that no
+/// path needs quoting), the PNG goes to standard output.
+std::string gnuplot_script(const Figure& figure) {
+  const int n = static_cast<int>(figure.panels.size());
+  const int height = figure_height_px(figure.panels.size());
+  const double px = 1.0 / height;  // one pixel, as a fraction of the screen height
+  const double plot_px =
+      static_cast<double>(height - kTop_px - kBottom_px - kSpacing_px * (n - 1)) / n;
+  std::string s = script_preamble(kWidth_px, height);
+  const auto line = [&s](const std::string& text) {
+    s += text;
+    s += '\n';
+  };
   line(
       "set key top center horizontal opaque box lc rgb '#c0c0c0' samplen 2.5 width 1 "
       "font ',11'");
@@ -372,6 +403,30 @@ class DataFiles {
     }
     return name;
   }
+  /// Writes points as "x y" lines; a non-finite point becomes a blank line (a break in
+  /// the line through them). Returns the file name, or nothing for no points.
+  std::optional<std::string> add_xy(const std::string& stem,
+                                    const std::vector<std::array<double, 2>>& points) {
+    if (points.empty()) return std::nullopt;
+    const std::string name = std::to_string(files_++) + "_" + stem + ".dat";
+    std::string text;
+    text.reserve(points.size() * 32);
+    for (const auto& p : points) {
+      if (!std::isfinite(p[0]) || !std::isfinite(p[1])) {
+        text += '\n';
+        continue;
+      }
+      io::append_shortest(text, p[0]);
+      text += ' ';
+      io::append_shortest(text, p[1]);
+      text += '\n';
+    }
+    if (auto e = write_file(dir_.file(name), text)) {
+      if (!error_) error_ = *e;
+      return std::nullopt;
+    }
+    return name;
+  }
   /// The first write error, if any.
   [[nodiscard]] const std::optional<std::string>& error() const noexcept { return error_; }
 
@@ -454,10 +509,10 @@ void print_lines(const std::string& text, Print&& print) {
   }
 }
 
-/// Runs gnuplot on the figure's script and writes the PNG to `output`, all or nothing.
-int render(const Figure& figure, const TempDir& dir, const std::string& output) {
+/// Runs gnuplot on a script and writes the PNG to `output`, all or nothing.
+int render_script(const std::string& script_text, const TempDir& dir, const std::string& output) {
   const std::string script = dir.file("figure.gp");
-  if (auto e = write_file(script, gnuplot_script(figure))) {
+  if (auto e = write_file(script, script_text)) {
     print_error(*e);
     return kFailure;
   }
@@ -522,6 +577,11 @@ int render(const Figure& figure, const TempDir& dir, const std::string& output) 
   }
   print_lines(messages, [](const std::string& l) { print_warning("gnuplot: " + l); });
   return kOk;
+}
+
+/// Runs gnuplot on the figure's script and writes the PNG to `output`, all or nothing.
+int render(const Figure& figure, const TempDir& dir, const std::string& output) {
+  return render_script(gnuplot_script(figure), dir, output);
 }
 
 void warn_unknown(const std::string& file, const std::vector<std::string>& unknown) {
@@ -789,6 +849,354 @@ int run_estimate(const EstimatePlotOptions& o) {
   return render(fig, dir, o.output);
 }
 
+// ---------------------------------------------------------------------------------------
+// Fig. 6: the magnetometer calibration picture
+
+struct CalibrationPlotOptions {
+  std::string log;
+  std::string output;
+  std::string title;
+  std::size_t max_points{eval::kCalibrationPlotPoints};
+};
+
+using Points = std::vector<std::array<double, 2>>;
+
+// Layout in pixels: two square panels side by side.
+constexpr int kCalWidth_px = 1400;
+constexpr int kCalHeight_px = 840;
+constexpr int kCalSquare_px = 560;  // each panel's plot area
+constexpr int kCalLeft_px = 100;    // the left panel's tic labels and y label
+constexpr int kCalGap_px = 135;     // between the panels: the right panel's tic labels, y label
+constexpr int kCalBottom_px = 140;  // x tic labels, x label and two rows of key
+
+/// A square view [cx - half, cx + half] x [cy - half, cy + half].
+struct SquareView {
+  double cx{0};
+  double cy{0};
+  double half{1};
+};
+
+/// The bounding box of the finite points; empty (lo > hi) without any.
+struct Box {
+  double lo_y{HUGE_VAL}, hi_y{-HUGE_VAL}, lo_z{HUGE_VAL}, hi_z{-HUGE_VAL};
+
+  void add(const Points& points) {
+    for (const auto& p : points) {
+      if (!std::isfinite(p[0]) || !std::isfinite(p[1])) continue;
+      lo_y = std::min(lo_y, p[0]);
+      hi_y = std::max(hi_y, p[0]);
+      lo_z = std::min(lo_z, p[1]);
+      hi_z = std::max(hi_z, p[1]);
+    }
+  }
+  [[nodiscard]] bool empty() const noexcept { return !(hi_y >= lo_y); }
+
+  /// The square around the box, `margin` of its larger side added on each side.
+  [[nodiscard]] SquareView square(double margin) const {
+    if (empty()) return {};
+    SquareView v;
+    v.cx = 0.5 * (lo_y + hi_y);
+    v.cy = 0.5 * (lo_z + hi_z);
+    v.half = 0.5 * std::max(hi_y - lo_y, hi_z - lo_z) * (1.0 + 2.0 * margin);
+    // All points at one place: a view of a per cent of their distance from zero.
+    if (!(v.half > 0)) v.half = std::max({0.01 * std::fabs(v.cx), 0.01 * std::fabs(v.cy), 1e-6});
+    return v;
+  }
+};
+
+/// Decimals that resolve a thousandth of `scale` (3 for a unit field, 2 for 20 uT).
+int decimals_for(double scale) {
+  if (!(scale > 0) || !std::isfinite(scale)) return 3;
+  return std::clamp(3 - static_cast<int>(std::floor(std::log10(scale))), 0, 9);
+}
+
+/// `v` with `decimals` decimals, no "-0.00".
+std::string fixed(double v, int decimals) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
+  std::string s = buf;
+  if (s[0] == '-' && s.find_first_not_of("-0.") == std::string::npos) s.erase(0, 1);
+  return s;
+}
+
+std::string percent(double fraction) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.0f %%", 100.0 * fraction);
+  return buf;
+}
+
+/// Lines of text as one gnuplot string expression: 'line 1'."\n".'line 2'.
+std::string gp_lines(std::initializer_list<std::string> lines) {
+  std::string expr;
+  for (const std::string& l : lines) expr += (expr.empty() ? "" : ".\"\\n\".") + gp_string(l);
+  return expr;
+}
+
+const char* verdict_colour(MagVerdict v) {
+  switch (v) {
+    case MagVerdict::adequate:
+      return "#2ca02c";
+    case MagVerdict::degraded:
+      return "#d98200";
+    case MagVerdict::not_usable:
+      break;
+  }
+  return "#d62728";
+}
+
+/// The fitted ellipse {h + W^-1 u : |u| = 1}, closed, or nothing for a singular W.
+Points ellipse_points(const EllipseCalibration& cal, int steps = 360) {
+  const auto& w = cal.soft_iron;
+  const double det = w[0] * w[3] - w[1] * w[2];
+  if (!(std::fabs(det) > 0) || !std::isfinite(det)) return {};
+  Points points;
+  points.reserve(static_cast<std::size_t>(steps) + 1);
+  for (int i = 0; i <= steps; ++i) {
+    const double a = kTwoPi<double> * i / steps;
+    const double u = std::cos(a), v = std::sin(a);
+    points.push_back({cal.offset[0] + (w[3] * u - w[1] * v) / det,
+                      cal.offset[1] + (-w[2] * u + w[0] * v) / det});
+  }
+  return points;
+}
+
+/// The ellipse's two axes through its centre, as two segments.
+Points axis_points(const EllipseCalibration& cal) {
+  const double t = cal.tilt_deg * kTwoPi<double> / 360.0;
+  const double c = std::cos(t), s = std::sin(t);
+  const double hy = cal.offset[0], hz = cal.offset[1];
+  const double a = cal.semi_major, b = cal.semi_minor;
+  const double gap = std::numeric_limits<double>::quiet_NaN();
+  return {{hy - a * c, hz - a * s},
+          {hy + a * c, hz + a * s},
+          {gap, gap},
+          {hy + b * s, hz - b * c},
+          {hy - b * s, hz + b * c}};
+}
+
+Points unit_circle(int steps = 360) {
+  Points points;
+  for (int i = 0; i <= steps; ++i) {
+    const double a = kTwoPi<double> * i / steps;
+    points.push_back({std::cos(a), std::sin(a)});
+  }
+  return points;
+}
+
+/// "set xrange/yrange" of a square view.
+std::string view_ranges(const SquareView& v) {
+  return "set xrange [" + number(v.cx - v.half) + ":" + number(v.cx + v.half) + "]\n" +
+         "set yrange [" + number(v.cy - v.half) + ":" + number(v.cy + v.half) + "]";
+}
+
+/// Screen margins of a square plot area from `left_px` across, `kCalBottom_px` up, and
+/// its key centred under it.
+std::string panel_margins(int left_px) {
+  const double w = kCalWidth_px, h = kCalHeight_px;
+  return "set lmargin at screen " + number(left_px / w) + "\nset rmargin at screen " +
+         number((left_px + kCalSquare_px) / w) + "\nset bmargin at screen " +
+         number(kCalBottom_px / h) + "\nset tmargin at screen " +
+         number((kCalBottom_px + kCalSquare_px) / h) + "\nset key at screen " +
+         number((left_px + 0.5 * kCalSquare_px) / w) + ", screen " +
+         number((kCalBottom_px - 62) / h);
+}
+
+/// The plot command of a panel; a curve without a title stays out of the key.
+std::string plot_command(const std::vector<Curve>& curves) {
+  std::string plot = "plot ";
+  for (std::size_t i = 0; i < curves.size(); ++i) {
+    const Curve& c = curves[i];
+    if (i > 0) plot += ", \\\n     ";
+    if (c.file.empty()) {  // a key entry only
+      plot += "keyentry " + c.style + " title " + gp_string(c.title);
+      continue;
+    }
+    plot += "d(" + gp_string(c.file) + ") using " + c.using_ + " " + c.style +
+            (c.title.empty() ? std::string(" notitle") : " title " + gp_string(c.title));
+  }
+  return plot;
+}
+
+/// The key entry of a point cloud: the points are too small to show in the key.
+Curve cloud_key(const std::string& title) {
+  return {"", "", "with points pt 7 ps 0.9 lc rgb '#1f77b4'", title};
+}
+
+int run_calibration(const CalibrationPlotOptions& o) {
+  eval::MagnetometerCalibrationResult data;
+  if (auto e = eval::magnetometer_calibration(o.log, eval::kCalibrationSamples, o.max_points, data))
+    return report(*e);
+  const CalibrationPicture& picture = data.picture;
+  const MagAdequacy& q = picture.adequacy;
+  const std::optional<EllipseCalibration>& cal = picture.calibration;
+  if (!cal)
+    print_warning(o.log + ": no calibration: " + to_string(*picture.failure) +
+                  "; the figure shows the raw samples only");
+
+  TempDir dir;
+  if (auto e = dir.create()) {
+    print_error(*e);
+    return kFailure;
+  }
+  DataFiles files(dir);
+  const std::string raw_title = "Raw samples [mag_y, mag_z] (" +
+                                std::to_string(data.raw_points.size()) + " of " +
+                                std::to_string(data.samples) + ")";
+  // Small, translucent points for a dense cloud; larger, opaque ones for a few samples.
+  const std::size_t n_points = std::max<std::size_t>(data.raw_points.size(), 1);
+  const bool dense = n_points >= 1000;
+  const double point_size =
+      std::clamp(0.35 * std::sqrt(2000.0 / static_cast<double>(n_points)), 0.35, 1.0);
+  const std::string points_style = "with points pt 7 ps " + g(point_size, 2) + " lc rgb '" +
+                                   (dense ? "#701f77b4" : "#1f77b4") + "'";
+
+  std::string s = script_preamble(kCalWidth_px, kCalHeight_px);
+  const auto line = [&s](const std::string& text) {
+    s += text;
+    s += '\n';
+  };
+  // Each panel's key goes under its x label, clear of the samples: rows of two entries.
+  line(
+      "set key horizontal maxcols 2 center top Left reverse noopaque nobox samplen 2 width 0 "
+      "font ',11'");
+  line("set format x '%g'");
+  line("set format y '%g'");
+  line("set size ratio -1");
+  const std::string title =
+      o.title.empty() ? "Magnetometer calibration of " + basename(o.log) : o.title;
+  line("set multiplot title " + gp_string(title) + " font 'DejaVu Sans:Bold,15'");
+
+  // Left: the raw samples and the fitted ellipse.
+  // A tilt means nothing when the axes are (nearly) equal: then no axes are drawn.
+  constexpr double kRoundAxisRatio = 1.005;
+  const bool round = cal && cal->axis_ratio() < kRoundAxisRatio;
+  Points ellipse, axes, centre;
+  if (cal) {
+    ellipse = ellipse_points(*cal);
+    if (!round) axes = axis_points(*cal);
+    centre = {cal->offset};
+  }
+  Box raw_box;
+  raw_box.add(data.raw_points);
+  Box view_box = raw_box;
+  view_box.add(ellipse);
+  const SquareView raw_view = view_box.square(0.07);
+  line(panel_margins(kCalLeft_px));
+  line("set xlabel 'mag_y (log units)' offset 0,0.3");
+  line("set ylabel 'mag_z (log units)' offset 0.5,0");
+  line(view_ranges(raw_view));
+  std::vector<Curve> left;
+  if (auto f = files.add_xy("raw", data.raw_points)) {
+    left.push_back({*f, "1:2", points_style, ""});
+    left.push_back(cloud_key("samples"));
+  }
+  if (cal) {
+    const double field = cal->field_strength();
+    const int dec = decimals_for(field);
+    line("set title " +
+         gp_lines({raw_title + " and the fitted ellipse",
+                   "centre h = (" + fixed(cal->offset[0], dec) + ", " + fixed(cal->offset[1], dec) +
+                       "), semi-axes " + fixed(cal->semi_major, dec) + " and " +
+                       fixed(cal->semi_minor, dec),
+                   "axis ratio " + fixed(cal->axis_ratio(), 3) + ", tilt " +
+                       fixed(cal->tilt_deg, 1) + (round ? "° (arbitrary: a circle)" : "° from +y") +
+                       ", field strength " + fixed(field, dec) + " (log units)"}) +
+         " font ',11'");
+    if (auto f = files.add_xy("ellipse", ellipse))
+      left.push_back({*f, "1:2", line_style(kSecond, 2.5), "fitted ellipse"});
+    if (auto f = files.add_xy("axes", axes))
+      left.push_back({*f, "1:2", line_style(kSecond, 1.2, " dt 2"), "its axes"});
+    if (auto f = files.add_xy("centre", centre))
+      left.push_back({*f, "1:2",
+                      std::string("with points pt 2 ps 2.2 lw 2.5 lc rgb '") + kTruth + "'",
+                      "centre h"});
+  } else {
+    const int dec = decimals_for(raw_view.half);
+    const auto span = [&](double lo, double hi) {
+      return fixed(lo, dec) + " to " + fixed(hi, dec);
+    };
+    line("set title " +
+         gp_lines({raw_title, "no ellipse fitted",
+                   "spread: mag_y " + span(raw_box.lo_y, raw_box.hi_y) + ", mag_z " +
+                       span(raw_box.lo_z, raw_box.hi_z)}) +
+         " font ',11'");
+    // Where the calibrated picture would be: the statement, in a frame.
+    const double w = kCalWidth_px, h = kCalHeight_px;
+    const int x0 = kCalLeft_px + kCalSquare_px + kCalGap_px;
+    const double mid_x = (x0 + 0.5 * kCalSquare_px) / w;
+    const double mid_y = (kCalBottom_px + 0.5 * kCalSquare_px) / h;
+    line("set object 1 rect from screen " + number(x0 / w) + "," + number(kCalBottom_px / h) +
+         " to screen " + number((x0 + kCalSquare_px) / w) + "," +
+         number((kCalBottom_px + kCalSquare_px) / h) +
+         " behind fc rgb '#f6f6f6' fs solid 1.0 border lc rgb '#c0c0c0' dt 2");
+    const std::string colour = verdict_colour(q.verdict);
+    line("set label 1 'not usable:' at screen " + number(mid_x) + "," + number(mid_y + 40 / h) +
+         " center font 'DejaVu Sans:Bold,16' textcolor rgb '" + colour + "' front");
+    line("set label 2 " + gp_string(to_string(*picture.failure)) + " at screen " + number(mid_x) +
+         "," + number(mid_y + 8 / h) + " center font ',13' textcolor rgb '" + colour + "' front");
+    const std::string why =
+        *picture.failure == FitFailure::too_few_samples
+            ? "The fit needs at least " + g(EllipseFitter::kMinSamples) + " samples, the log has " +
+                  std::to_string(data.samples) + ","
+            : "No ellipse fits the " + std::to_string(picture.samples) + " samples,";
+    line("set label 3 " + gp_lines({why, "so there is no calibration and no calibrated picture."}) +
+         " at screen " + number(mid_x) + "," + number(mid_y - 36 / h) +
+         " center font ',12' textcolor rgb '#404040' front");
+  }
+  line(plot_command(left));
+  line("unset object");
+  line("unset label");
+
+  // Right: the calibrated samples and the unit circle.
+  if (cal) {
+    Points calibrated;
+    calibrated.reserve(data.raw_points.size());
+    double extent = 1.0;
+    for (const auto& p : data.raw_points) {
+      const auto m = cal->apply(p[0], p[1]);
+      calibrated.push_back(m);
+      if (std::isfinite(m[0]) && std::isfinite(m[1]))
+        extent = std::max({extent, std::fabs(m[0]), std::fabs(m[1])});
+    }
+    const SquareView unit_view{0.0, 0.0, std::max(1.3, 1.08 * extent)};
+    const double excess = std::sqrt(
+        std::max(0.0, q.radius_rms * q.radius_rms - q.noise_radius_rms * q.noise_radius_rms));
+    std::string roughness = "radius RMS " + g(q.radius_rms, 3);
+    if (q.radius_rms > 0)
+      roughness += ": noise " + g(q.noise_radius_rms, 3) + " (" +
+                   percent(q.noise_radius_rms / q.radius_rms) + "), excess " + g(excess, 3);
+    roughness += "; coverage " + percent(q.coverage);
+    std::string verdict = std::string("verdict: ") + to_string(q.verdict) + " (" + q.reason +
+                          "), score " + fixed(q.score, 2);
+    if (q.strength_ratio) verdict += ", strength ratio " + fixed(*q.strength_ratio, 3);
+    line(panel_margins(kCalLeft_px + kCalSquare_px + kCalGap_px));
+    line("set title " +
+         gp_lines({"Calibrated samples W (m − h) and the unit circle", verdict, roughness}) +
+         " font ',11'");
+    line("set xlabel 'calibrated y (field = 1)' offset 0,0.3");
+    line("set ylabel 'calibrated z (field = 1)' offset 0.5,0");
+    line(view_ranges(unit_view));
+    line("set label 1 " + gp_string(to_string(q.verdict)) +
+         " at graph 0.97, graph 0.955 right font 'DejaVu Sans:Bold,14' textcolor rgb '" +
+         verdict_colour(q.verdict) + "' front");
+    std::vector<Curve> right;
+    if (auto f = files.add_xy("calibrated", calibrated)) {
+      right.push_back({*f, "1:2", points_style, ""});
+      right.push_back(cloud_key("calibrated samples"));
+    }
+    if (auto f = files.add_xy("unit_circle", unit_circle()))
+      right.push_back({*f, "1:2", line_style(kTruth, 2.0), "unit circle"});
+    line(plot_command(right));
+    line("unset label");
+  }
+  line("unset multiplot");
+  if (files.error()) {
+    print_error(*files.error());
+    return kFailure;
+  }
+  return render_script(s, dir, o.output);
+}
+
 }  // namespace
 
 void add_plot(CLI::App& app, int& exit_code) {
@@ -834,6 +1242,23 @@ void add_plot(CLI::App& app, int& exit_code) {
                    "revolutions at the median rate, from the settling time)")
       ->check(zoom_validator());
   estimate->callback([e, &exit_code] { exit_code = run_estimate(*e); });
+
+  auto c = std::make_shared<CalibrationPlotOptions>();
+  CLI::App* calibration = plot->add_subcommand(
+      "calibration",
+      "Fig. 6: the magnetometer calibration picture, raw samples with the fitted ellipse and "
+      "the calibrated samples with the unit circle");
+  calibration->add_option("LOG", c->log, "Sensor log (CSV) with mag_y and mag_z")->required();
+  calibration->add_option("-o,--output", c->output, "Figure to write (PNG)")->required();
+  calibration->add_option("--title", c->title, "Figure title (default: from the file name)");
+  calibration
+      ->add_option("--max-points", c->max_points,
+                   "Samples drawn in each panel, taken evenly over the log (the fit uses "
+                   "up to " +
+                       std::to_string(eval::kCalibrationSamples) + ")")
+      ->check(count_validator())
+      ->capture_default_str();
+  calibration->callback([c, &exit_code] { exit_code = run_calibration(*c); });
 }
 
 }  // namespace spinroll::cli

@@ -21,6 +21,7 @@ void print_warning(const std::string& message);
 void add_simulate(CLI::App& app, int& exit_code);
 void add_estimate(CLI::App& app, int& exit_code);
 void add_evaluate(CLI::App& app, int& exit_code);
+void add_calibrate(CLI::App& app, int& exit_code);
 void add_plot(CLI::App& app, int& exit_code);
 
 }  // namespace spinroll::cli

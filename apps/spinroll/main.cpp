@@ -28,6 +28,7 @@ int main(int argc, char** argv) {
   int exit_code = kOk;
   add_simulate(app, exit_code);
   add_estimate(app, exit_code);
+  add_calibrate(app, exit_code);
   add_evaluate(app, exit_code);
   add_plot(app, exit_code);
   try {

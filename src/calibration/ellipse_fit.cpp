@@ -203,6 +203,11 @@ CalibrationPicture calibrate(const std::vector<std::array<double, 2>>& samples,
     if (e.eigenvalues().minCoeff() > 0.0) {
       p.calibration->semi_major = 1.0 / std::sqrt(e.eigenvalues()(0));
       p.calibration->semi_minor = 1.0 / std::sqrt(e.eigenvalues()(1));
+      const Eigen::Vector2d major = e.eigenvectors().col(0);
+      double tilt = std::atan2(major(1), major(0)) * 180.0 / std::numbers::pi;
+      if (tilt > 90.0) tilt -= 180.0;
+      if (tilt <= -90.0) tilt += 180.0;
+      p.calibration->tilt_deg = tilt;
     }
   } else {
     if (samples.size() < static_cast<std::size_t>(EllipseFitter::kMinSamples)) {
