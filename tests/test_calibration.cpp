@@ -252,3 +252,31 @@ TEST(Disturbance, ALastingChangeIsCalibratedAfresh) {
 
 }  // namespace
 }  // namespace spinroll
+
+namespace spinroll {
+namespace {
+
+TEST(OnlineCalibration, RefinementFollowsAShiftedHardIron) {
+  // The unit's own field shifts by 1 uT (5 % of the field, below the disturbance
+  // threshold) at 20 s: the windowed refinement follows it, a frozen calibration does not.
+  sim::Scenario s = scenario("raw-magnetometer.toml");
+  s.duration_s = 90.0;
+  sim::FieldDisturbance shift;
+  shift.body_fixed = true;
+  shift.field = {0.0, 0.8, 0.6};
+  shift.start_s = 20.0;
+  s.magnetometer.disturbances.push_back(shift);
+  const auto log = simulate(s);
+  EstimatorSettings frozen;
+  frozen.magnetometer.refine_every_s = 0.0;
+  const Errors with = run(log, {}, 70.0);
+  const Errors without = run(log, frozen, 70.0);
+  RecordProperty("refined_rms_deg", std::to_string(with.rms_deg));
+  RecordProperty("frozen_rms_deg", std::to_string(without.rms_deg));
+  EXPECT_GT(with.summary.counts.mag_refinements, 3u);
+  EXPECT_LT(with.rms_deg, 0.5 * without.rms_deg);
+  EXPECT_LT(with.rms_deg, 0.06);
+}
+
+}  // namespace
+}  // namespace spinroll

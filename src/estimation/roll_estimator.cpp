@@ -157,6 +157,7 @@ void RollEstimator::handle_magnetometer(const io::LogRow& row, EstimateRow& out)
     return;
   }
   disturbed_ = false;
+  refine_calibration(row);
   RollMeasurement<double> m = sample.measurement;
   m.roll_rad = wrap_pi(m.roll_rad + mag_zero_rad_);
   if (aligning_ > 0) {
@@ -215,6 +216,33 @@ void RollEstimator::handle_magnetometer(const io::LogRow& row, EstimateRow& out)
   rejecting_ = false;
 }
 
+void RollEstimator::refine_calibration(const io::LogRow& row) {
+  const auto& ms = settings_.magnetometer;
+  if (ms.calibration != MagnetometerSettings::Calibration::automatic || !(ms.refine_every_s > 0.0)) return;
+  const auto& cal = mag_.settings().calibration;
+  if (!refine_started_) {
+    refine_started_ = true;
+    const double det = cal.soft_iron[0] * cal.soft_iron[3] - cal.soft_iron[1] * cal.soft_iron[2];
+    refinement_.set_normalisation(cal.offset[0], cal.offset[1], 1.0 / std::sqrt(std::fabs(det)));
+    refine_last_t_ = row.t_s;
+    refine_next_t_ = row.t_s + ms.refine_every_s;
+  }
+  // An exponential window of refine_window_s over the samples' times.
+  refinement_.decay(std::exp(-(row.t_s - refine_last_t_) / ms.refine_window_s));
+  refine_last_t_ = row.t_s;
+  refinement_.add(row[Channel::mag_y], row[Channel::mag_z]);
+  if (row.t_s < refine_next_t_) return;
+  refine_next_t_ = row.t_s + ms.refine_every_s;
+  const auto fit = refinement_.fit();
+  if (!fit.calibration || refinement_.coverage() < 0.9 || fit.calibration->axis_ratio() > 2.0) return;
+  auto s = mag_.settings();
+  s.calibration.offset = fit.calibration->offset;
+  s.calibration.soft_iron = fit.calibration->soft_iron;
+  s.field_strength = mag_.field_strength();
+  mag_ = MagnetometerSource<double>(s);
+  ++counts_.mag_refinements;
+}
+
 void RollEstimator::follow_disturbance(const io::LogRow& row) {
   const double after = settings_.magnetometer.recalibrate_after_s;
   if (!(after > 0.0)) return;
@@ -239,6 +267,7 @@ void RollEstimator::follow_disturbance(const io::LogRow& row) {
   ms.field_strength = 1.0;
   mag_ = MagnetometerSource<double>(ms);
   ++counts_.mag_recalibrations;
+  refine_started_ = false;
   disturbed_ = false;
   aligning_ = 256;
   align_sin_ = align_cos_ = 0.0;

@@ -53,6 +53,7 @@ struct EstimatorCounts {
   std::uint64_t mag_weak{0};
   std::uint64_t mag_disturbed{0};      ///< samples flagged by the field-strength check
   std::uint64_t mag_recalibrations{0}; ///< lasting field changes calibrated afresh
+  std::uint64_t mag_refinements{0};    ///< windowed refits of the calibration taken
   std::uint64_t reacquisitions{0};
   std::uint64_t optical_events{0};     ///< events located (valid or not)
   std::uint64_t optical_rejected{0};   ///< events invalid or gated out
@@ -78,6 +79,8 @@ class RollEstimator {
   void handle_magnetometer(const io::LogRow& row, EstimateRow& out);
   /// During a disturbance: collects the new field, and calibrates afresh when it lasts.
   void follow_disturbance(const io::LogRow& row);
+  /// Keeps refining an automatic calibration on undisturbed samples.
+  void refine_calibration(const io::LogRow& row);
   void handle_optical(const io::LogRow& row, double dt_s, EstimateRow& out);
   void apply_event(int sensor, const OpticalEvent& event, EstimateRow& out);
 
@@ -96,6 +99,9 @@ class RollEstimator {
   double disturbed_since_{0};
   EllipseFitter recalibration_;
   double mag_zero_rad_{0};
+  EllipseFitter refinement_;
+  double refine_last_t_{0}, refine_next_t_{0};
+  bool refine_started_{false};
   int aligning_{0};
   double align_sin_{0}, align_cos_{0};
   // Re-acquisition: a run of consecutive gate rejections of undisturbed samples.

@@ -45,6 +45,11 @@ struct MagnetometerSettings {
   /// magnetometer is calibrated afresh on the new field and its zero aligned with the
   /// filter's roll, so the roll stays continuous. 0 disables it.
   double recalibrate_after_s = 10.0;
+  /// "auto" calibration keeps refining: every `refine_every_s` the calibration is fitted
+  /// again on the undisturbed samples of the last `refine_window_s` (exponential window)
+  /// and taken when that fit's picture is adequate. 0 disables the refinement.
+  double refine_every_s = 10.0;
+  double refine_window_s = 30.0;
   /// Per-component white-noise 1-sigma in the log's unit. Measured when absent.
   std::optional<double> noise_sigma;
   /// Hard-iron offset [y, z] and soft-iron map (row-major 2x2) applied as
