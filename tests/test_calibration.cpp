@@ -13,6 +13,7 @@
 #include "spinroll/io/scenario_file.hpp"
 #include "spinroll/sim/random.hpp"
 #include "spinroll/sim/simulator.hpp"
+#include "estimation_helpers.hpp"
 
 namespace spinroll {
 namespace {
@@ -129,37 +130,9 @@ TEST(Adequacy, DistortedPictureIsNotUsable) {
 
 // --- the estimator with raw magnetometers -----------------------------------------------
 
-sim::Scenario scenario(const char* name) {
-  sim::Scenario s;
-  const auto e = io::load_scenario(std::string(SPINROLL_SOURCE_DIR "/scenarios/") + name, s);
-  EXPECT_FALSE(e) << (e ? e->to_string() : "");
-  return s;
-}
+sim::Scenario scenario(const char* name) { return test::load_scenario(name); }
 
-class Rows final : public RowSource {
- public:
-  explicit Rows(std::vector<io::LogRow> r) : rows_(std::move(r)) {}
-  io::ReadStatus next(io::LogRow& row) override {
-    if (i_ == rows_.size()) return io::ReadStatus::end;
-    row = rows_[i_++];
-    return io::ReadStatus::row;
-  }
-  std::vector<io::LogRow> rows_;
-  std::size_t i_{0};
-};
-
-struct Keep final : public EstimateSink {
-  void row(const EstimateRow& r) override { rows.push_back(r); }
-  std::vector<EstimateRow> rows;
-};
-
-std::vector<io::LogRow> simulate(const sim::Scenario& s) {
-  sim::Simulator sim(s, s.seed);
-  std::vector<io::LogRow> rows;
-  io::LogRow r;
-  while (sim.next(r)) rows.push_back(r);
-  return rows;
-}
+std::vector<io::LogRow> simulate(const sim::Scenario& s) { return test::simulate(s, s.seed); }
 
 struct Errors {
   std::vector<double> err;  // offset removed, rad
@@ -168,23 +141,13 @@ struct Errors {
 };
 
 Errors run(const std::vector<io::LogRow>& log, const EstimatorSettings& settings, double settle_s) {
-  Rows src(log);
-  Keep sink;
+  const auto r = test::run_estimator(log, settings);
   Errors e;
-  EXPECT_FALSE(estimate_rows(src, settings, sink, e.summary));
-  std::vector<double> raw;
-  for (std::size_t i = 0; i < log.size(); ++i)
-    if (log[i].t_s >= settle_s) raw.push_back(wrap_pi(sink.rows[i].roll_rad - log[i][Channel::roll_true]));
-  double s = 0, c = 0;
-  for (double x : raw) s += std::sin(x), c += std::cos(x);
-  const double off = std::atan2(s, c);
-  double sq = 0;
-  for (double x : raw) {
-    e.err.push_back(wrap_pi(x - off));
-    sq += e.err.back() * e.err.back();
-    e.max_deg = std::max(e.max_deg, std::fabs(e.err.back()) * 180 / kPiD);
-  }
-  e.rms_deg = std::sqrt(sq / static_cast<double>(raw.size())) * 180 / kPiD;
+  e.err = test::roll_errors(log, r.est, settle_s);
+  const auto stats = test::error_stats(e.err);
+  e.rms_deg = stats.rms_deg;
+  e.max_deg = stats.max_deg;
+  e.summary = r.summary;
   return e;
 }
 
@@ -223,14 +186,11 @@ TEST(Disturbance, DetectedWithinAFewSamples) {
   sim::Scenario s = scenario("magnetometer-disturbance.toml");
   s.duration_s = 30.0;
   const auto log = simulate(s);
-  Rows src(log);
-  Keep sink;
-  EstimateSummary summary;
-  ASSERT_FALSE(estimate_rows(src, {}, sink, summary));
+  const auto result = test::run_estimator(log);
   // The first row after the switch-on whose magnetometer sample is not used.
   const double on = s.magnetometer.disturbances[0].start_s;
   double first_unused = -1;
-  for (const auto& r : sink.rows)
+  for (const auto& r : result.est)
     if (r.t_s >= on && !(r.sources & io::kSourceMagnetometer)) {
       first_unused = r.t_s;
       break;

@@ -14,6 +14,7 @@
 #include "spinroll/estimation/estimate_log.hpp"
 #include "spinroll/io/scenario_file.hpp"
 #include "spinroll/sim/simulator.hpp"
+#include "estimation_helpers.hpp"
 
 namespace spinroll {
 namespace {
@@ -21,40 +22,11 @@ namespace {
 using io::Channel;
 constexpr double kDeg = 180.0 / kPi<double>;
 
-sim::Scenario paper_scenario() {
-  sim::Scenario s;
-  const auto e = io::load_scenario(SPINROLL_SOURCE_DIR "/scenarios/paper-fig3-magnetometer.toml", s);
-  EXPECT_FALSE(e) << (e ? e->to_string() : "");
-  return s;
-}
+using test::CollectSink;
+using test::simulate;
+using test::VectorSource;
 
-std::vector<io::LogRow> simulate(const sim::Scenario& s, std::uint64_t seed) {
-  sim::Simulator sim(s, seed);
-  std::vector<io::LogRow> rows;
-  io::LogRow row;
-  while (sim.next(row)) rows.push_back(row);
-  return rows;
-}
-
-class VectorSource final : public RowSource {
- public:
-  explicit VectorSource(const std::vector<io::LogRow>& rows) : rows_(rows) {}
-  io::ReadStatus next(io::LogRow& row) override {
-    if (i_ == rows_.size()) return io::ReadStatus::end;
-    row = rows_[i_++];
-    return io::ReadStatus::row;
-  }
-
- private:
-  const std::vector<io::LogRow>& rows_;
-  std::size_t i_{0};
-};
-
-class CollectSink final : public EstimateSink {
- public:
-  void row(const EstimateRow& r) override { rows.push_back(r); }
-  std::vector<EstimateRow> rows;
-};
+sim::Scenario paper_scenario() { return test::load_scenario("paper-fig3-magnetometer.toml"); }
 
 struct Run {
   std::vector<EstimateRow> est;
@@ -62,31 +34,14 @@ struct Run {
 };
 
 Run estimate(const std::vector<io::LogRow>& rows, const EstimatorSettings& settings = {}) {
-  VectorSource src(rows);
-  CollectSink sink;
-  Run r;
-  const auto e = estimate_rows(src, settings, sink, r.summary);
-  EXPECT_FALSE(e);
-  r.est = std::move(sink.rows);
-  return r;
+  auto r = test::run_estimator(rows, settings);
+  return {std::move(r.est), r.summary};
 }
 
 /// Offset-removed roll RMS error (deg) after `settle_s`, the way `spinroll evaluate` scores.
 double rms_after(const std::vector<io::LogRow>& log, const std::vector<EstimateRow>& est,
                  double settle_s) {
-  std::vector<double> err;
-  std::size_t j = 0;
-  for (const auto& row : log) {
-    if (!row.has(Channel::gyro_x)) continue;
-    const auto& e = est[j++];
-    if (row.t_s >= log.front().t_s + settle_s) err.push_back(wrap_pi(e.roll_rad - row[Channel::roll_true]));
-  }
-  double s = 0, c = 0;
-  for (double x : err) s += std::sin(x), c += std::cos(x);
-  const double offset = std::atan2(s, c);
-  double sq = 0;
-  for (double x : err) sq += std::pow(wrap_pi(x - offset), 2);
-  return std::sqrt(sq / static_cast<double>(err.size())) * kDeg;
+  return test::error_stats(test::roll_errors(log, est, settle_s)).rms_deg;
 }
 
 /// Two-sided 95 % bounds of the mean of n chi-square(dof) samples (Wilson-Hilferty).

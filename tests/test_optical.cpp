@@ -13,6 +13,7 @@
 #include "spinroll/io/scenario_file.hpp"
 #include "spinroll/sim/simulator.hpp"
 #include "spinroll/sources/optical.hpp"
+#include "estimation_helpers.hpp"
 
 namespace spinroll {
 namespace {
@@ -21,41 +22,9 @@ using io::Channel;
 constexpr double kTwoPiD = 2.0 * std::numbers::pi;
 constexpr double kDeg = 180.0 / std::numbers::pi;
 
-sim::Scenario optical_scenario() {
-  sim::Scenario s;
-  const auto e = io::load_scenario(SPINROLL_SOURCE_DIR "/scenarios/paper-fig4-optical.toml", s);
-  EXPECT_FALSE(e) << (e ? e->to_string() : "");
-  return s;
-}
+using test::simulate;
 
-std::vector<io::LogRow> simulate(const sim::Scenario& s, std::uint64_t seed) {
-  EXPECT_FALSE(s.validate()) << *s.validate();
-  sim::Simulator sim(s, seed);
-  std::vector<io::LogRow> rows;
-  io::LogRow r;
-  while (sim.next(r)) rows.push_back(r);
-  return rows;
-}
-
-class VectorSource final : public RowSource {
- public:
-  explicit VectorSource(const std::vector<io::LogRow>& rows) : rows_(rows) {}
-  io::ReadStatus next(io::LogRow& row) override {
-    if (i_ == rows_.size()) return io::ReadStatus::end;
-    row = rows_[i_++];
-    return io::ReadStatus::row;
-  }
-  bool has_magnetometer() const override { return false; }
-
- private:
-  const std::vector<io::LogRow>& rows_;
-  std::size_t i_{0};
-};
-
-struct Collect final : public EstimateSink {
-  void row(const EstimateRow& r) override { rows.push_back(r); }
-  std::vector<EstimateRow> rows;
-};
+sim::Scenario optical_scenario() { return test::load_scenario("paper-fig4-optical.toml"); }
 
 struct OpticalRun {
   std::vector<EstimateRow> est;
@@ -63,33 +32,15 @@ struct OpticalRun {
 };
 
 OpticalRun estimate(const std::vector<io::LogRow>& log, const EstimatorSettings& settings = {}) {
-  VectorSource src(log);
-  Collect sink;
-  OpticalRun r;
-  EXPECT_FALSE(estimate_rows(src, settings, sink, r.summary));
-  r.est = std::move(sink.rows);
-  return r;
+  auto r = test::run_estimator(log, settings, /*has_magnetometer=*/false);
+  return {std::move(r.est), r.summary};
 }
 
 /// Offset-removed roll error (RMS and max, deg) after `settle_s`.
 std::pair<double, double> roll_error(const std::vector<io::LogRow>& log,
                                      const std::vector<EstimateRow>& est, double settle_s) {
-  std::vector<double> err;
-  for (std::size_t i = 0, j = 0; i < log.size(); ++i) {
-    if (!log[i].has(Channel::gyro_x)) continue;
-    if (log[i].t_s >= settle_s) err.push_back(wrap_pi(est[j].roll_rad - log[i][Channel::roll_true]));
-    ++j;
-  }
-  double s = 0, c = 0;
-  for (double x : err) s += std::sin(x), c += std::cos(x);
-  const double offset = std::atan2(s, c);
-  double sq = 0, mx = 0;
-  for (double x : err) {
-    const double e = wrap_pi(x - offset);
-    sq += e * e;
-    mx = std::max(mx, std::fabs(e));
-  }
-  return {std::sqrt(sq / static_cast<double>(err.size())) * kDeg, mx * kDeg};
+  const auto e = test::error_stats(test::roll_errors(log, est, settle_s));
+  return {e.rms_deg, e.max_deg};
 }
 
 // Event timing: the detector fed with the true roll finds each peak where the sensor

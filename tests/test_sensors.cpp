@@ -8,6 +8,7 @@
 
 #include "spinroll/core/angle.hpp"
 #include "spinroll/sim/simulator.hpp"
+#include "estimation_helpers.hpp"
 
 namespace spinroll {
 namespace {
@@ -36,12 +37,7 @@ sim::Scenario quiet() {
 }
 
 std::vector<io::LogRow> run(const sim::Scenario& s, std::uint64_t seed = 1) {
-  EXPECT_FALSE(s.validate()) << *s.validate();
-  sim::Simulator sim(s, seed);
-  std::vector<io::LogRow> rows;
-  io::LogRow r;
-  while (sim.next(r)) rows.push_back(r);
-  return rows;
+  return test::simulate(s, seed);
 }
 
 TEST(RigidBody, TorqueFreeMotionConservesEnergyAndAngularMomentum) {

@@ -9,18 +9,14 @@
 #include "spinroll/io/scenario_file.hpp"
 #include "spinroll/sim/simulator.hpp"
 #include "spinroll/sources/magnetometer.hpp"
+#include "estimation_helpers.hpp"
 
 namespace spinroll {
 namespace {
 
 using io::Channel;
 
-sim::Scenario paper_scenario() {
-  sim::Scenario s;
-  const auto e = io::load_scenario(SPINROLL_SOURCE_DIR "/scenarios/paper-fig3-magnetometer.toml", s);
-  EXPECT_FALSE(e) << (e ? e->to_string() : "");
-  return s;
-}
+sim::Scenario paper_scenario() { return test::load_scenario("paper-fig3-magnetometer.toml"); }
 
 TEST(Simulator, ConstantTorqueSpinUpMatchesTheClosedForm) {
   sim::Scenario s;
