@@ -59,7 +59,9 @@ class FileSink final : public EstimateSink {
   }
 
  private:
-  static constexpr std::size_t kBatch = 512;
+  // A batch is a few hundred kilobytes: big enough that handing it over (waking the
+  // writer) is rare, small enough to stay in the cache between the two threads.
+  static constexpr std::size_t kBatch = 2048;
   static constexpr std::size_t kQueued = 8;
 
   void hand_over() {
@@ -67,18 +69,26 @@ class FileSink final : public EstimateSink {
     std::unique_lock lock(mutex_);
     space_.wait(lock, [this] { return queue_.size() < kQueued; });
     queue_.push_back(std::move(batch_));
+    // Reuse a batch the writer is done with: its memory is allocated and warm.
+    if (!spare_.empty()) {
+      batch_ = std::move(spare_.back());
+      spare_.pop_back();
+    } else {
+      batch_ = {};
+    }
     lock.unlock();
     ready_.notify_one();
-    batch_ = {};
+    batch_.clear();
     batch_.reserve(kBatch);
   }
 
   void write_loop() {
     io::append_estimate_header(file_.buffer(), diagnostics_);
+    std::vector<EstimateRow> rows;
     for (;;) {
-      std::vector<EstimateRow> rows;
       {
         std::unique_lock lock(mutex_);
+        if (rows.capacity() > 0) spare_.push_back(std::move(rows));
         ready_.wait(lock, [this] { return !queue_.empty() || done_; });
         if (queue_.empty()) break;
         rows = std::move(queue_.front());
@@ -97,6 +107,7 @@ class FileSink final : public EstimateSink {
   bool diagnostics_;
   std::vector<EstimateRow> batch_;
   std::deque<std::vector<EstimateRow>> queue_;
+  std::vector<std::vector<EstimateRow>> spare_;  // batches written, to be filled again
   std::mutex mutex_;
   std::condition_variable ready_, space_;
   bool done_{false};

@@ -86,10 +86,15 @@ RollEstimator::RollEstimator(const EstimatorSettings& settings, const Tuning& tu
 bool RollEstimator::process(const io::LogRow& row, EstimateRow& out) {
   ++counts_.rows;
   const bool has_gyro = row.has(Channel::gyro_x);
-  out = EstimateRow{};
+  // The fields that the rest of process() sets only sometimes are reset; the others are
+  // set for every gyro row (clearing the whole row each time is a measurable cost).
   out.t_s = row.t_s;
   out.t_text = row.t_text;
   out.t_text_size = row.t_text_size;
+  out.sources = 0;
+  out.mag_sample = false;
+  out.mag = {};
+  out.optical = {};
   double dt = 0.0;
 
   if (!started_) {
@@ -216,6 +221,9 @@ void RollEstimator::handle_magnetometer(const io::LogRow& row, EstimateRow& out)
   rejecting_ = false;
 }
 
+// One magnetometer sample in this many goes into the windowed refinement.
+constexpr std::uint64_t kRefineStride = 8;
+
 void RollEstimator::refine_calibration(const io::LogRow& row) {
   const auto& ms = settings_.magnetometer;
   if (ms.calibration != MagnetometerSettings::Calibration::automatic || !(ms.refine_every_s > 0.0)) return;
@@ -227,10 +235,13 @@ void RollEstimator::refine_calibration(const io::LogRow& row) {
     refine_last_t_ = row.t_s;
     refine_next_t_ = row.t_s + ms.refine_every_s;
   }
-  // An exponential window of refine_window_s over the samples' times.
-  refinement_.decay(std::exp(-(row.t_s - refine_last_t_) / ms.refine_window_s));
-  refine_last_t_ = row.t_s;
-  refinement_.add(row[Channel::mag_y], row[Channel::mag_z]);
+  // An exponential window of refine_window_s over the samples' times, of one sample in
+  // kRefineStride: plenty for a fit, and a small cost per row.
+  if (++refine_count_ % kRefineStride == 0) {
+    refinement_.decay(std::exp(-(row.t_s - refine_last_t_) / ms.refine_window_s));
+    refine_last_t_ = row.t_s;
+    refinement_.add(row[Channel::mag_y], row[Channel::mag_z]);
+  }
   if (row.t_s < refine_next_t_) return;
   refine_next_t_ = row.t_s + ms.refine_every_s;
   const auto fit = refinement_.fit();

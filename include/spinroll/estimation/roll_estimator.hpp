@@ -102,6 +102,7 @@ class RollEstimator {
   EllipseFitter refinement_;
   double refine_last_t_{0}, refine_next_t_{0};
   bool refine_started_{false};
+  std::uint64_t refine_count_{0};
   int aligning_{0};
   double align_sin_{0}, align_cos_{0};
   // Re-acquisition: a run of consecutive gate rejections of undisturbed samples.

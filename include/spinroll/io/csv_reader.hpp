@@ -54,20 +54,30 @@ class CsvReader {
  private:
   enum class LineStatus { line, end, error };
   LineStatus next_line(std::string_view& line);
+  /// More data after begin_: the next read.
+  bool refill();
+  bool read_error(int err);
   bool parse_row(std::string_view line);
+  /// Sets the error and returns true when `line` holds a NUL byte (binary data).
+  bool has_nul(std::string_view line);
   bool fail(std::size_t column, std::string message, Error::Kind kind = Error::Kind::data);
+  /// fail() for an error in the data row `line`, unless a NUL byte in it comes first.
+  bool fail_row(std::string_view line, std::size_t column, std::string message);
 
   std::string path_;
   int fd_{-1};
+  // The data, read into buffer_ (with kPadding readable bytes past its end).
+  const char* data_{nullptr};
   std::vector<char> buffer_;
-  std::size_t begin_{0};  // start of unread data in buffer_
-  std::size_t end_{0};    // end of valid data in buffer_
+  std::size_t begin_{0};  // start of unread data in data_
+  std::size_t end_{0};    // end of valid data in data_
   bool eof_{false};
   std::uint64_t bytes_total_{0};
   std::size_t line_no_{0};
 
   std::vector<std::string> header_;
   std::vector<std::uint8_t> selected_;
+  std::size_t tail_{0};  // one past the last selected column: the rest are only counted
   std::vector<std::uint8_t> present_;
   std::vector<double> values_;
   std::vector<std::string_view> texts_;
