@@ -13,6 +13,8 @@ void NoiseSurvey::add(const io::LogRow& row) {
   const double t = row.t_s;
   if (row.has(Channel::light_1)) light_[0].add(t, row[Channel::light_1]);
   if (row.has(Channel::light_2)) light_[1].add(t, row[Channel::light_2]);
+  if (row.has(Channel::acc_y)) acc_[0].add(t, row[Channel::acc_y]);
+  if (row.has(Channel::acc_z)) acc_[1].add(t, row[Channel::acc_z]);
   if (row.has(Channel::gyro_x)) {
     const double g = row[Channel::gyro_x];
     gyro_.add(t, g);
@@ -56,6 +58,7 @@ NoiseLevels NoiseSurvey::result() const {
   }
   n.mag_angle_sigma_rad = mag_angle_.sigma();
   n.light_sigma = {light_[0].sigma(), light_[1].sigma()};
+  n.acc_sigma = {acc_[0].sigma(), acc_[1].sigma()};
   n.mag_radial_sigma = mag_radius_.sigma();
   if (radius_count_ > 0) n.mag_field_strength = radius_sum_ / static_cast<double>(radius_count_);
   return n;

@@ -1,5 +1,9 @@
 #include "spinroll/estimation/roll_estimator.hpp"
 
+#include "spinroll/sources/accelerometer.hpp"
+
+#include <Eigen/LU>
+
 #include <algorithm>
 #include <cmath>
 
@@ -48,6 +52,14 @@ Tuning resolve_tuning(const EstimatorSettings& s, const NoiseLevels& m) {
       t.light_sigma[i] = *m.light_sigma[i];
       t.light_sigma_source = TuningSource::measured;
     }
+  }
+
+  if (s.accelerometer.noise_sigma_m_s2) {
+    t.acc_sigma_m_s2 = *s.accelerometer.noise_sigma_m_s2;
+    t.acc_sigma_source = TuningSource::configured;
+  } else if (m.acc_sigma[0] && m.acc_sigma[1]) {
+    t.acc_sigma_m_s2 = std::sqrt(0.5 * (*m.acc_sigma[0] * *m.acc_sigma[0] + *m.acc_sigma[1] * *m.acc_sigma[1]));
+    t.acc_sigma_source = TuningSource::measured;
   }
 
   // Per-sample variance sigma^2 at interval dt is a white-noise intensity sigma^2 dt.
@@ -128,6 +140,16 @@ bool RollEstimator::process(const io::LogRow& row, EstimateRow& out) {
   if (settings_.optical.enabled && settings_.mode == EstimatorMode::filter &&
       (row.has(Channel::light_1) || row.has(Channel::light_2)))
     handle_optical(row, dt, out);
+  if (has_gyro && dt > 0.0) {
+    // The rate's derivative, for the accelerometers' tangential term: smoothed over ~20 ms.
+    const double rate = filter_.rate();
+    if (have_rate_) rate_dot_ += std::min(1.0, dt / 0.02) * ((rate - last_rate_) / dt - rate_dot_);
+    last_rate_ = rate;
+    have_rate_ = true;
+  }
+  if (settings_.accelerometer.enabled && settings_.mode == EstimatorMode::filter &&
+      row.has(Channel::acc_y) && row.has(Channel::acc_z))
+    handle_accelerometer(row, out);
 
   if (!has_gyro) return false;
   ++counts_.gyro_rows;
@@ -219,6 +241,75 @@ void RollEstimator::handle_magnetometer(const io::LogRow& row, EstimateRow& out)
     ++counts_.reacquisitions;
   }
   rejecting_ = false;
+}
+
+void RollEstimator::handle_accelerometer(const io::LogRow& row, EstimateRow& out) {
+  ++counts_.acc_samples;
+  const double r = settings_.geometry.accelerometer_radius_m;
+  const double rate = filter_.rate();
+  const double c = 1.0 / (1.0 + filter_.errors().scale_error);
+  const auto& P = filter_.covariance();
+
+  // Centripetal rate: over one revolution acc_y is fitted with a0 + a1 cos psi + a2 sin psi;
+  // gravity goes into the harmonic, a0 is -omega^2 r (exactly, even when psi's revolution
+  // is not quite the true one). Against the filter's mean omega^2 over the same revolution
+  // that measures the rate error c (omega dk + db), H = [0, c omega, c].
+  if (r > 0.0) {
+    if (!acc_rev_started_) {
+      acc_rev_started_ = true;
+      acc_rev_start_psi_ = psi_;
+      acc_rev_start_t_ = row.t_s;
+      acc_sum_w2_ = acc_sum_w_ = 0.0;
+      acc_normal_.setZero();
+      acc_rhs_.setZero();
+      acc_rev_n_ = 0;
+    }
+    const Eigen::Vector3d h(1.0, std::cos(psi_), std::sin(psi_));
+    acc_normal_ += h * h.transpose();
+    acc_rhs_ += h * row[Channel::acc_y];
+    acc_sum_w2_ += rate * rate;
+    acc_sum_w_ += rate;
+    ++acc_rev_n_;
+    if (std::fabs(psi_ - acc_rev_start_psi_) >= kTwoPi<double>) {
+      const double n = static_cast<double>(acc_rev_n_);
+      const Eigen::Matrix3d inv = acc_normal_.inverse();  // 3x3, well conditioned over a revolution
+      const double a0 = (inv * acc_rhs_)(0);
+      const double w2_acc = -a0 / r;
+      const double w_mean = acc_sum_w_ / n;
+      if (w2_acc > 0.0 && acc_rev_n_ >= 8 && std::fabs(w_mean) > 0.0 && inv.allFinite()) {
+        const double w_acc = std::copysign(std::sqrt(w2_acc), w_mean);
+        const double w_filter = std::copysign(std::sqrt(acc_sum_w2_ / n), w_mean);
+        // The fitted constant's noise as a rate.
+        const double sigma_a0 = tuning_.acc_sigma_m_s2 * std::sqrt(std::max(inv(0, 0), 0.0));
+        const double sigma_w = sigma_a0 / (2.0 * std::fabs(w_acc) * r);
+        const RollFilter<double>::Row3 H(0.0, c * w_mean, c);
+        const auto d = filter_.update(H, w_filter - w_acc, sigma_w * sigma_w, settings_.gate.sigma);
+        if (d.accepted()) ++counts_.acc_rate_updates;
+      }
+      acc_rev_started_ = false;
+    }
+  }
+
+  // Gravity roll: the rigid-body terms removed with the filter's rate, whose uncertainty
+  // adds 2 |omega| r sigma_rate to the radial axis.
+  const double var_rate = c * c * (rate * rate * P(1, 1) + 2.0 * rate * P(1, 2) + P(2, 2));
+  const double sigma_centripetal = 2.0 * std::fabs(rate) * r * std::sqrt(std::max(0.0, var_rate));
+  const double sigma = std::hypot(tuning_.acc_sigma_m_s2, sigma_centripetal);
+  const auto m = gravity_roll(row[Channel::acc_y], row[Channel::acc_z], rate, rate_dot_, r, sigma);
+  if (!m) return;  // gravity does not stand clear of the noise (a vertical axis, or no rate yet)
+  // Gravity is the zero ("up") unless the magnetometer already referenced the roll: then
+  // the first sample aligns the accelerometers' zero with the filter's roll.
+  if (!acc_zero_rad_) {
+    const bool magnetometer = settings_.magnetometer.enabled && tuning_.mag_usable && counts_.mag_accepted > 0;
+    acc_zero_rad_ = magnetometer ? wrap_pi(filter_.roll() - m->roll_rad) : 0.0;
+  }
+  const auto d = filter_.update_roll(wrap_pi(m->roll_rad + *acc_zero_rad_), m->variance_rad2, settings_.gate.sigma);
+  if (d.accepted()) {
+    ++counts_.acc_accepted;
+    out.sources |= io::kSourceAccelerometer;
+  } else {
+    ++counts_.acc_rejected;
+  }
 }
 
 // One magnetometer sample in this many goes into the windowed refinement.

@@ -20,6 +20,7 @@ struct NoiseLevels {
   std::optional<double> mag_radial_sigma;      ///< radial noise, log units (after calibration)
   std::optional<double> mag_field_strength;    ///< mean transverse field, log units
   std::array<std::optional<double>, 2> light_sigma;  ///< per-sample noise of light_1, light_2
+  std::array<std::optional<double>, 2> acc_sigma;    ///< per-sample noise of acc_y, acc_z
   std::size_t gyro_samples{0};
   std::size_t mag_samples{0};
 };
@@ -39,6 +40,7 @@ class NoiseSurvey {
   RobustNoise mag_angle_;
   RobustNoise mag_radius_;
   std::array<RobustNoise, 2> light_;
+  std::array<RobustNoise, 2> acc_;
   std::vector<double> gyro_dt_;
   double radius_sum_{0.0};
   std::size_t radius_count_{0};

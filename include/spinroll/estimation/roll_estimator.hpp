@@ -38,6 +38,8 @@ struct Tuning {
   double mag_variance_scale{1};   ///< above 1 for a degraded calibration
   std::array<double, 2> light_sigma{0.0, 0.0};  ///< per-sample noise of light_1, light_2
   TuningSource light_sigma_source{TuningSource::fallback};
+  double acc_sigma_m_s2{0.05};  ///< per-axis noise of the accelerometers
+  TuningSource acc_sigma_source{TuningSource::fallback};
   RollFilterSettings<double> filter{};
 };
 
@@ -59,6 +61,10 @@ struct EstimatorCounts {
   std::uint64_t optical_rejected{0};   ///< events invalid or gated out
   std::uint64_t optical_accepted{0};   ///< updates from events and the resolver
   std::uint64_t resolver_updates{0};
+  std::uint64_t acc_samples{0};
+  std::uint64_t acc_accepted{0};
+  std::uint64_t acc_rejected{0};
+  std::uint64_t acc_rate_updates{0};   ///< centripetal rate measurements accepted
 };
 
 using io::EstimateRow;
@@ -82,6 +88,7 @@ class RollEstimator {
   /// Keeps refining an automatic calibration on undisturbed samples.
   void refine_calibration(const io::LogRow& row);
   void handle_optical(const io::LogRow& row, double dt_s, EstimateRow& out);
+  void handle_accelerometer(const io::LogRow& row, EstimateRow& out);
   void apply_event(int sensor, const OpticalEvent& event, EstimateRow& out);
 
   EstimatorSettings settings_;
@@ -121,6 +128,16 @@ class RollEstimator {
   std::optional<double> optical_source_rad_;
   std::array<double, 2> phi_rad_{0.0, 1.5707963267948966};
   std::optional<double> source_rad_;
+  // accelerometer: the rate's derivative (smoothed) and the zero relative to the roll
+  double last_rate_{0}, rate_dot_{0};
+  bool have_rate_{false};
+  std::optional<double> acc_zero_rad_;
+  // the centripetal rate: sums over one revolution of psi
+  double acc_rev_start_psi_{0}, acc_rev_start_t_{0}, acc_sum_w2_{0}, acc_sum_w_{0};
+  Eigen::Matrix3d acc_normal_{Eigen::Matrix3d::Zero()};  // [1, cos psi, sin psi] normal equations
+  Eigen::Vector3d acc_rhs_{Eigen::Vector3d::Zero()};
+  std::uint64_t acc_rev_n_{0};
+  bool acc_rev_started_{false};
 };
 
 }  // namespace spinroll

@@ -74,6 +74,12 @@ struct OpticalSourceSettings {
   std::array<bool, 2> use_sensor{true, true};
 };
 
+struct AccelerometerSourceSettings {
+  bool enabled = true;
+  /// Per-axis white noise, m/s^2. Measured when absent.
+  std::optional<double> noise_sigma_m_s2;
+};
+
 struct GateSettings {
   /// Chi-square gate in standard deviations (0 disables the gate).
   double sigma = 5.0;
@@ -105,6 +111,7 @@ struct EstimatorSettings {
   GyroSettings gyro;
   MagnetometerSettings magnetometer;
   OpticalSourceSettings optical;
+  AccelerometerSourceSettings accelerometer;
   GateSettings gate;
   WarmupSettings warmup;
   Geometry geometry;
