@@ -245,7 +245,10 @@ void RollEstimator::handle_magnetometer(const io::LogRow& row, EstimateRow& out)
 
 void RollEstimator::handle_accelerometer(const io::LogRow& row, EstimateRow& out) {
   ++counts_.acc_samples;
+  // Without the radius (CONTRACT.md section 4) the centripetal term cannot be separated
+  // from gravity: the accelerometers are then not used.
   const double r = settings_.geometry.accelerometer_radius_m;
+  if (!(r > 0.0)) return;
   const double rate = filter_.rate();
   const double c = 1.0 / (1.0 + filter_.errors().scale_error);
   const auto& P = filter_.covariance();
@@ -254,7 +257,7 @@ void RollEstimator::handle_accelerometer(const io::LogRow& row, EstimateRow& out
   // gravity goes into the harmonic, a0 is -omega^2 r (exactly, even when psi's revolution
   // is not quite the true one). Against the filter's mean omega^2 over the same revolution
   // that measures the rate error c (omega dk + db), H = [0, c omega, c].
-  if (r > 0.0) {
+  {
     if (!acc_rev_started_) {
       acc_rev_started_ = true;
       acc_rev_start_psi_ = psi_;
