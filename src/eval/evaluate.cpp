@@ -5,7 +5,7 @@
 #include <numbers>
 
 #include "spinroll/core/angle.hpp"
-#include "spinroll/io/csv_reader.hpp"
+#include "spinroll/io/estimate_reader.hpp"
 #include "spinroll/io/sensor_log.hpp"
 
 namespace spinroll::eval {
@@ -14,71 +14,9 @@ namespace {
 using io::Channel;
 constexpr double kDeg = 180.0 / std::numbers::pi;
 
-/// The estimate columns evaluation needs.
-struct EstimateSample {
-  double t{0};
-  double roll{0};  // unwrapped when the file has it
-  double sigma{0};
-  double bias{0};
-  double scale{0};
-  bool has_sigma{false};
-};
-
-class EstimateReader {
- public:
-  std::optional<io::Error> open(const std::string& path) {
-    if (auto e = csv_.open(path)) return e;
-    const auto need = [&](const char* name) -> std::optional<std::size_t> {
-      auto c = csv_.find(name);
-      if (c) csv_.select(*c);
-      return c;
-    };
-    t_ = need("t");
-    roll_ = need("roll_unwrapped");
-    if (!roll_) roll_ = need("roll");
-    sigma_ = need("roll_sigma");
-    bias_ = need("gyro_bias");
-    scale_ = need("gyro_scale_error");
-    if (!t_ || !roll_) {
-      io::Error e;
-      e.file = path;
-      e.line = csv_.line();
-      e.column = 1;
-      e.message = "not an estimate file: it needs the columns 't' and 'roll' (or 'roll_unwrapped')";
-      return e;
-    }
-    return std::nullopt;
-  }
-
-  /// false at the end; sets `error` on invalid data.
-  bool next(EstimateSample& s, std::optional<io::Error>& error) {
-    const io::ReadStatus st = csv_.next();
-    if (st == io::ReadStatus::error) {
-      error = csv_.error();
-      return false;
-    }
-    if (st == io::ReadStatus::end) return false;
-    if (!csv_.present(*t_) || !csv_.present(*roll_)) {
-      error = csv_.error_at(csv_.present(*t_) ? *roll_ : *t_, "empty cell in an estimate row");
-      return false;
-    }
-    s.t = csv_.value(*t_);
-    s.roll = csv_.value(*roll_);
-    s.has_sigma = sigma_ && csv_.present(*sigma_);
-    s.sigma = s.has_sigma ? csv_.value(*sigma_) : 0.0;
-    s.bias = bias_ && csv_.present(*bias_) ? csv_.value(*bias_) : 0.0;
-    s.scale = scale_ && csv_.present(*scale_) ? csv_.value(*scale_) : 0.0;
-    return true;
-  }
-  [[nodiscard]] io::Error error_here(const std::string& message) const {
-    return csv_.error_at(*t_, message);
-  }
-  [[nodiscard]] bool has_errors_columns() const { return bias_ && scale_; }
-
- private:
-  io::CsvReader csv_;
-  std::optional<std::size_t> t_, roll_, sigma_, bias_, scale_;
-};
+using io::EstimateReader;
+using io::EstimateSample;
+constexpr EstimateReader::Options kEvaluateColumns{.unwrapped = true, .times_only = false};
 
 /// One scored error: estimate minus reference, wrapped, with the filter's sigma.
 struct Scored {
@@ -101,7 +39,7 @@ struct PassResult {
 std::optional<io::Error> truth_pass(const std::string& est_path, const std::string& log_path,
                                     double settle_s, const Visitor& visit, PassResult& out) {
   EstimateReader est;
-  if (auto e = est.open(est_path)) return e;
+  if (auto e = est.open(est_path, kEvaluateColumns)) return e;
   io::SensorLogReader log;
   if (auto e = log.open(log_path)) return e;
   io::LogRow row;
@@ -114,26 +52,26 @@ std::optional<io::Error> truth_pass(const std::string& est_path, const std::stri
       const io::ReadStatus st = log.next(row);
       if (st == io::ReadStatus::error) return log.error();
       if (st == io::ReadStatus::end)
-        return est.error_here("estimate row at t = " + std::to_string(s.t) +
+        return est.error_here("estimate row at t = " + std::to_string(s.t_s) +
                               " s has no row with that time in " + log_path);
       if (!t0) t0 = row.t_s;
-      if (row.t_s == s.t) break;
-      if (row.t_s > s.t)
-        return est.error_here("estimate row at t = " + std::to_string(s.t) +
+      if (row.t_s == s.t_s) break;
+      if (row.t_s > s.t_s)
+        return est.error_here("estimate row at t = " + std::to_string(s.t_s) +
                               " s has no row with that time in " + log_path);
     }
     if (!row.has(Channel::roll_true))
       return est.error_here("the log row at this time has no roll_true");
-    out.last_bias = s.bias;
-    out.last_scale = s.scale;
+    out.last_bias = s.bias_rad_s.value_or(0.0);
+    out.last_scale = s.scale_error.value_or(0.0);
     if (row.has(Channel::gyro_bias_true) && row.has(Channel::gyro_scale_error_true)) {
       out.true_bias = row[Channel::gyro_bias_true];
       out.true_scale = row[Channel::gyro_scale_error_true];
-      out.has_truth_errors = est.has_errors_columns();
+      out.has_truth_errors = est.has_gyro_errors();
     }
-    if (s.t < *t0 + settle_s) continue;
+    if (s.t_s < *t0 + settle_s) continue;
     ++out.samples;
-    visit({wrap_pi(s.roll - row[Channel::roll_true]), s.sigma, s.has_sigma});
+    visit({wrap_pi(s.roll_rad - row[Channel::roll_true]), s.sigma_rad.value_or(0.0), s.sigma_rad.has_value()});
   }
   return error;
 }
@@ -143,7 +81,7 @@ std::optional<io::Error> encoder_pass(const std::string& est_path, const std::st
                                       double settle_s, int counts_per_rev, const Visitor& visit,
                                       PassResult& out) {
   EstimateReader est;
-  if (auto e = est.open(est_path)) return e;
+  if (auto e = est.open(est_path, kEvaluateColumns)) return e;
   io::SensorLogReader log;
   if (auto e = log.open(log_path)) return e;
   const double step = 2.0 * std::numbers::pi / counts_per_rev;
@@ -188,7 +126,7 @@ std::optional<io::Error> encoder_pass(const std::string& est_path, const std::st
     // Counting up from n crosses (n+1) steps; counting down from n crosses n steps.
     const double angle = (dn > 0 ? prev_count + 1.0 : prev_count) * step;
     // Advance the estimate to bracket te.
-    while (!est_done && (!have_cur || cur.t < te)) {
+    while (!est_done && (!have_cur || cur.t_s < te)) {
       if (have_cur) {
         prev = cur;
         have_prev = true;
@@ -201,18 +139,19 @@ std::optional<io::Error> encoder_pass(const std::string& est_path, const std::st
         have_cur = true;
       }
     }
-    if (!have_cur || !have_prev || te < prev.t) continue;  // outside the estimate
+    if (!have_cur || !have_prev || te < prev.t_s) continue;  // outside the estimate
     if (te < *t0 + settle_s) continue;
-    const double w = cur.t > prev.t ? (te - prev.t) / (cur.t - prev.t) : 0.0;
-    const double roll = prev.roll + w * (cur.roll - prev.roll);
-    const double sigma = prev.sigma + w * (cur.sigma - prev.sigma);
+    const double w = cur.t_s > prev.t_s ? (te - prev.t_s) / (cur.t_s - prev.t_s) : 0.0;
+    const double roll = prev.roll_rad + w * (cur.roll_rad - prev.roll_rad);
+    const bool has_sigma = prev.sigma_rad.has_value() && cur.sigma_rad.has_value();
+    const double sigma = has_sigma ? *prev.sigma_rad + w * (*cur.sigma_rad - *prev.sigma_rad) : 0.0;
     if (!captured) {
-      out.half_interval_sum += 0.5 * (row.t_s - t_prev) * std::fabs(cur.roll - prev.roll) /
-                               std::max(cur.t - prev.t, 1e-12);
+      out.half_interval_sum += 0.5 * (row.t_s - t_prev) * std::fabs(cur.roll_rad - prev.roll_rad) /
+                               std::max(cur.t_s - prev.t_s, 1e-12);
       ++out.sampled_edges;
     }
     ++out.samples;
-    visit({wrap_pi(roll - angle), sigma, prev.has_sigma && cur.has_sigma});
+    visit({wrap_pi(roll - angle), sigma, has_sigma});
   }
   return std::nullopt;
 }

@@ -7,6 +7,7 @@
 
 #include "spinroll/core/angle.hpp"
 #include "spinroll/io/csv_reader.hpp"
+#include "spinroll/io/estimate_reader.hpp"
 #include "spinroll/io/number_format.hpp"
 #include "spinroll/io/sensor_log.hpp"
 
@@ -98,106 +99,13 @@ std::optional<io::Error> survey_log(const std::string& path, LogSurvey& s) {
 }
 
 /// The estimate columns the figure uses.
-struct EstimateSample {
-  double t_s{0};
-  double roll_rad{0};  // wrapped
-  std::optional<double> sigma_rad, bias_rad_s, scale_error;
-};
-
-/// Reads an estimate file (CONTRACT.md section 3) row by row, checking time order.
-class EstimateReader {
- public:
-  /// With `times_only`, only `t` is parsed (the survey pass).
-  std::optional<io::Error> open(const std::string& path, bool times_only) {
-    if (auto e = csv_.open(path)) return e;
-    const auto column = [&](const char* name, bool parse) -> std::optional<std::size_t> {
-      const auto c = csv_.find(name);
-      if (c && parse) csv_.select(*c);
-      return c;
-    };
-    t_ = column("t", true);
-    roll_ = column("roll", !times_only);
-    wrapped_ = roll_.has_value();
-    if (!roll_) roll_ = column("roll_unwrapped", !times_only);
-    sigma_ = column("roll_sigma", !times_only);
-    bias_ = column("gyro_bias", !times_only);
-    scale_ = column("gyro_scale_error", !times_only);
-    if (!t_ || !roll_) {
-      io::Error e;
-      e.file = path;
-      e.line = csv_.line();
-      e.column = 1;
-      e.message = "not an estimate file: it needs the columns 't' and 'roll' (or 'roll_unwrapped')";
-      return e;
-    }
-    times_only_ = times_only;
-    return std::nullopt;
-  }
-
-  /// false at the end or on an error (then `error` is set).
-  bool next(EstimateSample& s, std::optional<io::Error>& error) {
-    const io::ReadStatus st = csv_.next();
-    if (st == io::ReadStatus::error) {
-      error = csv_.error();
-      return false;
-    }
-    if (st == io::ReadStatus::end) {
-      if (rows_ == 0) {
-        io::Error e;
-        e.file = csv_.path();
-        e.line = csv_.line() + 1;
-        e.column = 1;
-        e.message = "the estimate has no data rows";
-        error = e;
-      }
-      return false;
-    }
-    if (!csv_.present(*t_)) {
-      error = csv_.error_at(*t_, "empty cell in an estimate row");
-      return false;
-    }
-    s.t_s = csv_.value(*t_);
-    if (last_t_ && !(s.t_s > *last_t_)) {
-      error =
-          csv_.error_at(*t_, "time stamp " + seconds(s.t_s) + " s is not after the previous one (" +
-                                 seconds(*last_t_) + " s)");
-      return false;
-    }
-    last_t_ = s.t_s;
-    ++rows_;
-    if (times_only_) return true;
-    if (!csv_.present(*roll_)) {
-      error = csv_.error_at(*roll_, "empty cell in an estimate row");
-      return false;
-    }
-    s.roll_rad = wrapped_ ? csv_.value(*roll_) : wrap_pi(csv_.value(*roll_));
-    const auto optional = [&](const std::optional<std::size_t>& c) -> std::optional<double> {
-      if (c && csv_.present(*c)) return csv_.value(*c);
-      return std::nullopt;
-    };
-    s.sigma_rad = optional(sigma_);
-    s.bias_rad_s = optional(bias_);
-    s.scale_error = optional(scale_);
-    return true;
-  }
-
-  [[nodiscard]] io::Error error_here(const std::string& message) const {
-    return csv_.error_at(*t_, message);
-  }
-
- private:
-  io::CsvReader csv_;
-  std::optional<std::size_t> t_, roll_, sigma_, bias_, scale_;
-  bool wrapped_{true};
-  bool times_only_{false};
-  std::optional<double> last_t_;
-  std::size_t rows_{0};
-};
+using io::EstimateReader;
+using io::EstimateSample;
 
 /// The first pass over an estimate: its time span (and its validity as far as `t` goes).
 std::optional<io::Error> survey_estimate(const std::string& path, TimeWindow& span) {
   EstimateReader est;
-  if (auto e = est.open(path, true)) return e;
+  if (auto e = est.open(path, {.unwrapped = false, .times_only = true})) return e;
   EstimateSample s;
   std::optional<io::Error> error;
   bool first = true;
@@ -238,7 +146,7 @@ template <typename OnEstimate, typename OnLog>
 std::optional<io::Error> merge_pass(const std::string& est_path, const std::string& log_path,
                                     bool require_match, OnEstimate&& on_estimate, OnLog&& on_log) {
   EstimateReader est;
-  if (auto e = est.open(est_path, false)) return e;
+  if (auto e = est.open(est_path, {.unwrapped = false, .times_only = false})) return e;
   io::SensorLogReader log;
   if (auto e = log.open(log_path)) return e;
   io::LogRow row;

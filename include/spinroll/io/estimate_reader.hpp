@@ -1,0 +1,46 @@
+// Reads estimate files (CONTRACT.md section 3) row by row, in constant memory, checking
+// that the time stamps increase. Used by evaluation and plotting.
+#pragma once
+
+#include <cstddef>
+#include <optional>
+#include <string>
+
+#include "spinroll/io/csv_reader.hpp"
+#include "spinroll/io/error.hpp"
+
+namespace spinroll::io {
+
+struct EstimateSample {
+  double t_s{0};
+  /// The roll: continuous (from `roll_unwrapped`) or wrapped (from `roll`), as asked.
+  double roll_rad{0};
+  std::optional<double> sigma_rad, bias_rad_s, scale_error;
+};
+
+class EstimateReader {
+ public:
+  struct Options {
+    bool unwrapped{false};   ///< prefer `roll_unwrapped` (else `roll`, wrapped)
+    bool times_only{false};  ///< parse only `t` (a first pass over the file)
+  };
+
+  [[nodiscard]] std::optional<Error> open(const std::string& path, const Options& options);
+
+  /// false at the end or on an error (then `error` is set).
+  bool next(EstimateSample& s, std::optional<Error>& error);
+
+  /// An error located at the current row's `t` cell.
+  [[nodiscard]] Error error_here(const std::string& message) const;
+  [[nodiscard]] bool has_gyro_errors() const noexcept { return bias_ && scale_; }
+
+ private:
+  CsvReader csv_;
+  Options options_;
+  std::optional<std::size_t> t_, roll_, sigma_, bias_, scale_;
+  bool roll_is_unwrapped_{false};
+  std::optional<double> last_t_;
+  std::size_t rows_{0};
+};
+
+}  // namespace spinroll::io
