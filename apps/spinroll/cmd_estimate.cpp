@@ -138,6 +138,11 @@ void print_summary(const EstimateSummary& s) {
 void print_calibration(const EstimateSummary& s) {
   const auto& p = s.tuning.mag_picture;
   if (!p) return;
+  std::fprintf(stderr, "spinroll: magnetometer delay %.4g ms (%s%s)\n", 1e3 * s.tuning.mag_delay_s,
+               to_string(s.tuning.mag_delay_source),
+               s.tuning.mag_delay_sigma_s
+                   ? (", fit +- " + std::to_string(1e3 * *s.tuning.mag_delay_sigma_s) + " ms").c_str()
+                   : "");
   const auto& a = p->adequacy;
   if (p->calibration) {
     const auto& c = *p->calibration;

@@ -212,7 +212,18 @@ void RollEstimator::handle_magnetometer(const io::LogRow& row, EstimateRow& out)
     case EstimatorMode::filter:
       break;
   }
-  out.mag = filter_.update_roll(m.roll_rad, m.variance_rad2, settings_.gate.sigma);
+  if (tuning_.mag_delay_s != 0.0) {
+    // The sample measured the roll `d` before now: z = roll(t - d) - measured, with
+    // roll(t - d) = roll - rate d and d_alpha(t - d) = d_alpha - c (omega dk + db) d.
+    const double d = tuning_.mag_delay_s;
+    const double rate = filter_.rate();
+    const double c = 1.0 / (1.0 + filter_.errors().scale_error);
+    const RollFilter<double>::Row3 H(1.0, -c * rate * d, -c * d);
+    out.mag = filter_.update(H, wrap_pi(filter_.roll() - rate * d - m.roll_rad), m.variance_rad2,
+                             settings_.gate.sigma);
+  } else {
+    out.mag = filter_.update_roll(m.roll_rad, m.variance_rad2, settings_.gate.sigma);
+  }
   if (out.mag.accepted()) {
     ++counts_.mag_accepted;
     out.sources |= io::kSourceMagnetometer;

@@ -38,6 +38,7 @@ std::optional<Error> load_estimator_config(const std::string& path, EstimatorSet
   r.get("magnetometer", "recalibrate_after_s", s.magnetometer.recalibrate_after_s, 0.0);
   r.get("magnetometer", "refine_every_s", s.magnetometer.refine_every_s, 0.0);
   r.get("magnetometer", "refine_window_s", s.magnetometer.refine_window_s, 0.0, 1e300, true);
+  r.get("magnetometer", "delay_s", s.magnetometer.delay_s, -1.0, 1.0);
   r.get("magnetometer", "min_field_fraction", s.magnetometer.min_field_fraction, 0.0, 1.0);
 
   r.get("gate", "sigma", s.gate.sigma, 0.0);

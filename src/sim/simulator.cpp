@@ -92,16 +92,31 @@ Simulator::Simulator(const Scenario& scenario, std::uint64_t seed, const Referen
   encoder_prev_roll_ = roll_unwrapped_;
   encoder_count_ = static_cast<std::int64_t>(std::floor((roll_unwrapped_ - s_.encoder.zero_deg * kDeg) / step));
 
-  // The analogue chains start from the signals at t = 0.
+  // The analogue chains are in their steady state at t = 0: before the run the body spun
+  // on at its initial rates, so the chains are fed that motion for as long as their
+  // latency and anti-alias filters remember (at most 0.2 s).
   TruthSample truth;
-  truth.t_s = 0.0;
-  truth.attitude = body_.attitude;
   truth.rate_rad_s = body_.rate_rad_s;
-  truth.rate_dot_rad_s2 = rigid_body_derivative(body_, inertia_, body_torque(0.0, body_)).rate_dot;
-  truth.roll_rad = roll_unwrapped_;
+  truth.rate_dot_rad_s2 = Eigen::Vector3d::Zero();
   truth.spin_torque_n_m = spin_torque(0.0);
-  rate_dot_ = truth.rate_dot_rad_s2;
-  sense(truth, 0.0);
+  double memory_s = 0.0;
+  for (const SensorChain* c : {&s_.gyro.chain, &s_.accelerometer.chain, &s_.magnetometer.chain, &s_.light.chain}) {
+    if (!c->enabled) continue;
+    const double lowpass_s = c->lowpass_hz > 0.0 ? 8.0 / (2.0 * std::numbers::pi * c->lowpass_hz) : 0.0;
+    memory_s = std::max(memory_s, c->latency_s + lowpass_s);
+  }
+  memory_s = std::min(memory_s, 0.2);
+  const double w = body_.rate_rad_s.norm();
+  const int steps = memory_s > 0.0 ? std::max(2, static_cast<int>(std::ceil(memory_s * std::max(w, 1.0) / s_.body.max_step_rad))) : 0;
+  const Eigen::Vector3d axis = w > 0.0 ? Eigen::Vector3d(body_.rate_rad_s / w) : Eigen::Vector3d::UnitX();
+  for (int i = steps; i >= 0; --i) {
+    const double t = -memory_s * i / std::max(steps, 1);
+    truth.t_s = t;
+    truth.attitude = body_.attitude * Eigen::Quaterniond(Eigen::AngleAxisd(w * t, axis));
+    truth.roll_rad = roll_unwrapped_ + body_.rate_rad_s.x() * t;
+    sense(truth, i == steps ? 0.0 : memory_s / std::max(steps, 1));
+  }
+  rate_dot_ = rigid_body_derivative(body_, inertia_, body_torque(0.0, body_)).rate_dot;
 }
 
 double Simulator::spin_torque(double t) const { return s_.torque.spin.at(t) + torque_noise_; }

@@ -36,6 +36,9 @@ struct Tuning {
   std::optional<CalibrationPicture> mag_picture;
   bool mag_usable{true};          ///< false: the adequacy verdict is "not usable"
   double mag_variance_scale{1};   ///< above 1 for a degraded calibration
+  double mag_delay_s{0};          ///< the magnetometer's delay against the gyro
+  std::optional<double> mag_delay_sigma_s;  ///< its standard error, when measured
+  TuningSource mag_delay_source{TuningSource::fallback};
   std::array<double, 2> light_sigma{0.0, 0.0};  ///< per-sample noise of light_1, light_2
   TuningSource light_sigma_source{TuningSource::fallback};
   double acc_sigma_m_s2{0.05};  ///< per-axis noise of the accelerometers

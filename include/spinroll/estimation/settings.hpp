@@ -50,6 +50,10 @@ struct MagnetometerSettings {
   /// and taken when that fit's picture is adequate. 0 disables the refinement.
   double refine_every_s = 10.0;
   double refine_window_s = 30.0;
+  /// The magnetometer's delay against the gyro, s (latency plus the phase lag of its
+  /// anti-alias filter). Measured on the first rows when absent (and taken when it is
+  /// significant); a sample then measures the roll `delay_s` before its time stamp.
+  std::optional<double> delay_s;
   /// Per-component white-noise 1-sigma in the log's unit. Measured when absent.
   std::optional<double> noise_sigma;
   /// Hard-iron offset [y, z] and soft-iron map (row-major 2x2) applied as

@@ -55,7 +55,14 @@ class AnalogueChain {
   [[nodiscard]] Vec at(double t) const {
     if (latency_s_ <= 0.0 || history_.empty()) return y_;
     const double tq = t - latency_s_;
-    if (tq <= history_.front().t) return history_.front().y;
+    if (tq <= history_.front().t) {
+      // Before the first step: the signal went on before the run started (a body spinning
+      // at t = 0), so extend the first step's slope backwards rather than hold the value.
+      if (history_.size() < 2) return history_.front().y;
+      const auto& a = history_[0];
+      const auto& b = history_[1];
+      return a.y + (tq - a.t) / (b.t - a.t) * (b.y - a.y);
+    }
     for (std::size_t i = 1; i < history_.size(); ++i) {
       if (history_[i].t >= tq) {
         const auto& a = history_[i - 1];

@@ -1,0 +1,44 @@
+// The magnetometer's delay against the gyro: measured on the first rows and compensated.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "estimation_helpers.hpp"
+
+namespace spinroll {
+namespace {
+
+TEST(MagnetometerDelay, MeasuredWithinTenPercentAndCompensated) {
+  // 1 ms latency and a 300 Hz first-order anti-alias filter (a delay of 1/(2 pi 300 Hz) =
+  // 0.53 ms at these spin frequencies): 1.53 ms in all.
+  sim::Scenario s = test::load_scenario("paper-fig3-magnetometer.toml");
+  s.magnetometer.chain.latency_s = 1e-3;
+  s.magnetometer.chain.lowpass_hz = 300.0;
+  const double expected = 1e-3 + 1.0 / (2.0 * std::numbers::pi * 300.0);
+  const auto log = test::simulate(s, s.seed);
+  const auto run = test::run_estimator(log);
+  ASSERT_EQ(run.summary.tuning.mag_delay_source, TuningSource::measured);
+  EXPECT_NEAR(run.summary.tuning.mag_delay_s, expected, 0.1 * expected);
+  const auto compensated = test::error_stats(test::roll_errors(log, run.est, 10.0));
+  EstimatorSettings ignore;
+  ignore.magnetometer.delay_s = 0.0;
+  const auto ignored =
+      test::error_stats(test::roll_errors(log, test::run_estimator(log, ignore).est, 10.0));
+  RecordProperty("delay_ms", std::to_string(1e3 * run.summary.tuning.mag_delay_s));
+  RecordProperty("compensated_rms_deg", std::to_string(compensated.rms_deg));
+  RecordProperty("ignored_rms_deg", std::to_string(ignored.rms_deg));
+  EXPECT_LT(compensated.rms_deg, 0.25 * ignored.rms_deg);
+  EXPECT_LT(compensated.rms_deg, 0.06);
+}
+
+TEST(MagnetometerDelay, NoDelayIsNotInvented) {
+  const sim::Scenario s = test::load_scenario("paper-fig3-magnetometer.toml");
+  for (std::uint64_t seed = 1; seed <= 12; ++seed) {
+    const auto run = test::run_estimator(test::simulate(s, seed));
+    EXPECT_EQ(run.summary.tuning.mag_delay_s, 0.0) << "seed " << seed;
+  }
+}
+
+}  // namespace
+}  // namespace spinroll
