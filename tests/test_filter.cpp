@@ -228,3 +228,24 @@ TEST(RollFilterModel, PredictEqualsTheDenseCovarianceProduct) {
 
 }  // namespace
 }  // namespace spinroll
+
+namespace spinroll {
+namespace {
+
+TEST(RollFilterUpdate, StructuredJosephEqualsTheDenseProducts) {
+  // update_roll() forms the Joseph products without H's zeros; a generic H = [1, 0, 0]
+  // given with a tiny non-zero entry takes the dense path: the two must agree.
+  RollFilter<double> a(strong_noise()), b(strong_noise());
+  for (auto* f : {&a, &b}) {
+    f->initialise(0.2, GyroErrors<double>{-0.05, 0.01}, 150.0);
+    for (int i = 0; i < 30; ++i) f->predict(150.0 + i, 1e-3);
+  }
+  (void)a.update_roll(0.25, 1e-4, 0.0);
+  const double z = wrap_pi(b.roll() - 0.25);
+  (void)b.update(RollFilter<double>::Row3(1.0, 1e-300, 0.0), z, 1e-4, 0.0);
+  EXPECT_LT((a.covariance() - b.covariance()).cwiseAbs().maxCoeff(), 1e-15 * b.covariance().cwiseAbs().maxCoeff());
+  EXPECT_NEAR(a.roll(), b.roll(), 1e-15);
+}
+
+}  // namespace
+}  // namespace spinroll

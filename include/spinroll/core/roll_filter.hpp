@@ -152,8 +152,7 @@ class RollFilter {
       return d;
     }
     const Vec3 K = PHt / S;  // eq. 16, a scalar division: nothing to invert
-    const Mat3 IKH = Mat3::Identity() - K * H;
-    const Mat3 P_new = IKH * P_ * IKH.transpose() + (K * variance) * K.transpose();  // eq. 17
+    const Mat3 P_new = joseph(K, H, variance);                                        // eq. 17
     const Vec3 dx = K * z;                                                            // eq. 18
     if (!P_new.allFinite() || !dx.allFinite()) {
       d.status = UpdateStatus::rejected_non_finite;
@@ -222,6 +221,17 @@ class RollFilter {
 
  private:
   static constexpr T sq(T v) noexcept { return v * v; }
+
+  /// (I - K H) P (I - K H)^T + K R K^T. For a roll measurement, H = [1, 0, 0], the same
+  /// products are formed with H's zeros left out: A = P - K P_row0, then A - A_col0 K^T.
+  [[nodiscard]] Mat3 joseph(const Vec3& K, const Row3& H, T R) const noexcept {
+    if (H(0) == T(1) && H(1) == T(0) && H(2) == T(0)) {
+      const Mat3 A = P_ - K * P_.row(0);
+      return A - A.col(0) * K.transpose() + (K * R) * K.transpose();
+    }
+    const Mat3 IKH = Mat3::Identity() - K * H;
+    return IKH * P_ * IKH.transpose() + (K * R) * K.transpose();
+  }
   void symmetrise() noexcept { P_ = T(0.5) * (P_ + P_.transpose()).eval(); }
 
   RollFilterSettings<T> settings_;
