@@ -2,7 +2,6 @@
 
 #include "spinroll/core/angle.hpp"
 
-#include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
 #include <vector>
@@ -22,62 +21,6 @@ class FileSource final : public RowSource {
  private:
   io::SensorLogReader& reader_;
 };
-
-/// The magnetometer's delay against the gyro, from the held rows: with the raw gyro
-/// g = (1 + k) omega + b and its angle psi, the magnetometer roll minus psi is
-/// e = const - (k psi + b t) / (1 + k) - d (g - b) / (1 + k), so a least-squares fit of e
-/// on [1, t, psi, g] gives -k / (1 + k) on psi and -d / (1 + k) on g. The rate must vary for d to be separable from the drift; the result comes
-/// with its standard error.
-struct DelayFit {
-  double delay_s{0};
-  double sigma_s{0};
-};
-std::optional<DelayFit> fit_magnetometer_delay(const std::vector<io::LogRow>& rows,
-                                               const MagCalibration2D<double>& cal) {
-  Eigen::Matrix4d A = Eigen::Matrix4d::Zero();
-  Eigen::Vector4d b = Eigen::Vector4d::Zero();
-  double ee = 0.0;
-  std::size_t n = 0;
-  bool have_gyro = false, have_mag = false;
-  double t0 = 0, last_t = 0, last_g = 0, psi = 0, last_e = 0;
-  for (const io::LogRow& r : rows) {
-    if (r.has(io::Channel::gyro_x)) {
-      const double g = r[io::Channel::gyro_x];
-      if (have_gyro) psi += 0.5 * (g + last_g) * (r.t_s - last_t);
-      else t0 = r.t_s;
-      have_gyro = true;
-      last_t = r.t_s;
-      last_g = g;
-    }
-    if (!have_gyro || !r.has(io::Channel::mag_y) || !r.has(io::Channel::mag_z)) continue;
-    const auto m = cal.apply(r[io::Channel::mag_y], r[io::Channel::mag_z]);
-    const double angle = psi + last_g * (r.t_s - last_t);
-    double e = wrap_pi(magnetometer_roll(m[0], m[1]) - angle);
-    if (have_mag) e = last_e + wrap_pi(e - last_e);
-    have_mag = true;
-    last_e = e;
-    // Scaled regressors keep the normal equations well conditioned.
-    const Eigen::Vector4d h(1.0, (r.t_s - t0) / 10.0, angle / 1000.0, last_g / 100.0);
-    A += h * h.transpose();
-    b += h * e;
-    ee += e * e;
-    ++n;
-  }
-  if (n < 256) return std::nullopt;
-  const Eigen::FullPivLU<Eigen::Matrix4d> lu(A);
-  if (!lu.isInvertible()) return std::nullopt;
-  const Eigen::Vector4d x = lu.solve(b);
-  const double rss = std::max(0.0, ee - x.dot(b));
-  const double var = rss / static_cast<double>(n - 4);
-  const Eigen::Matrix4d cov = lu.inverse() * var;
-  const double on_psi = x(2) / 1000.0;           // -k / (1 + k)
-  const double one_plus_k = 1.0 / (1.0 + on_psi);  // 1 + k
-  DelayFit f;
-  f.delay_s = -x(3) / 100.0 * one_plus_k;
-  f.sigma_s = std::sqrt(std::max(0.0, cov(3, 3))) / 100.0 * one_plus_k;
-  if (!std::isfinite(f.delay_s) || !std::isfinite(f.sigma_s)) return std::nullopt;
-  return f;
-}
 
 }  // namespace
 
@@ -159,13 +102,14 @@ std::optional<io::Error> estimate_rows(RowSource& source, const EstimatorSetting
     if (settings.magnetometer.delay_s) {
       summary.tuning.mag_delay_s = *settings.magnetometer.delay_s;
       summary.tuning.mag_delay_source = TuningSource::configured;
-    } else if (const auto d = fit_magnetometer_delay(held, calibration)) {
-      summary.tuning.mag_delay_sigma_s = d->sigma_s;
+    } else if (const auto& m = summary.measured; m.mag_delay_s && m.mag_delay_sigma_s) {
+      const double d = *m.mag_delay_s, sigma = *m.mag_delay_sigma_s;
+      summary.tuning.mag_delay_sigma_s = sigma;
       // Taken when it stands far clear of its uncertainty (the fit's sigma is optimistic:
       // the residual holds the integrated gyro noise, which is not white) and is plausible:
       // 0.3 to 50 ms (below 0.3 ms, delays from noise come out of the fit on some logs).
-      if (d->delay_s > 10.0 * d->sigma_s && d->delay_s > 3e-4 && d->delay_s < 0.05) {
-        summary.tuning.mag_delay_s = d->delay_s;
+      if (d > 10.0 * sigma && d > 3e-4 && d < 0.05) {
+        summary.tuning.mag_delay_s = d;
         summary.tuning.mag_delay_source = TuningSource::measured;
       }
     }

@@ -140,15 +140,16 @@ bool RollEstimator::process(const io::LogRow& row, EstimateRow& out) {
   if (settings_.optical.enabled && settings_.mode == EstimatorMode::filter &&
       (row.has(Channel::light_1) || row.has(Channel::light_2)))
     handle_optical(row, dt, out);
-  if (has_gyro && dt > 0.0) {
+  const bool accelerometers = settings_.accelerometer.enabled && settings_.mode == EstimatorMode::filter &&
+                              settings_.geometry.accelerometer_radius_m > 0.0;
+  if (accelerometers && has_gyro && dt > 0.0) {
     // The rate's derivative, for the accelerometers' tangential term: smoothed over ~20 ms.
     const double rate = filter_.rate();
     if (have_rate_) rate_dot_ += std::min(1.0, dt / 0.02) * ((rate - last_rate_) / dt - rate_dot_);
     last_rate_ = rate;
     have_rate_ = true;
   }
-  if (settings_.accelerometer.enabled && settings_.mode == EstimatorMode::filter &&
-      row.has(Channel::acc_y) && row.has(Channel::acc_z))
+  if (accelerometers && row.has(Channel::acc_y) && row.has(Channel::acc_z))
     handle_accelerometer(row, out);
 
   if (!has_gyro) return false;
@@ -256,10 +257,9 @@ void RollEstimator::handle_magnetometer(const io::LogRow& row, EstimateRow& out)
 
 void RollEstimator::handle_accelerometer(const io::LogRow& row, EstimateRow& out) {
   ++counts_.acc_samples;
-  // Without the radius (CONTRACT.md section 4) the centripetal term cannot be separated
-  // from gravity: the accelerometers are then not used.
+  // Called with a configured radius only (CONTRACT.md section 4): without it the
+  // centripetal term cannot be told from gravity.
   const double r = settings_.geometry.accelerometer_radius_m;
-  if (!(r > 0.0)) return;
   const double rate = filter_.rate();
   const double c = 1.0 / (1.0 + filter_.errors().scale_error);
   const auto& P = filter_.covariance();

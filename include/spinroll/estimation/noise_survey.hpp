@@ -2,6 +2,7 @@
 // filters them, so that it tunes itself from the data rather than from defaults.
 #pragma once
 
+#include <Eigen/Core>
 #include <array>
 #include <cstddef>
 #include <optional>
@@ -21,10 +22,18 @@ struct NoiseLevels {
   std::optional<double> mag_field_strength;    ///< mean transverse field, log units
   std::array<std::optional<double>, 2> light_sigma;  ///< per-sample noise of light_1, light_2
   std::array<std::optional<double>, 2> acc_sigma;    ///< per-sample noise of acc_y, acc_z
+  /// The magnetometer's delay against the gyro and its standard error (see NoiseSurvey).
+  std::optional<double> mag_delay_s;
+  std::optional<double> mag_delay_sigma_s;
   std::size_t gyro_samples{0};
   std::size_t mag_samples{0};
 };
 
+/// Also the magnetometer's delay against the gyro: with the raw gyro g = (1 + k) omega + b
+/// and its angle psi, the magnetometer roll minus psi is
+/// e = const - (k psi + b t) / (1 + k) - d (g - b) / (1 + k), so a least-squares fit of e on
+/// [1, t, psi, g] gives -k / (1 + k) on psi and -d / (1 + k) on g. The rate must vary for d
+/// to be separable from the drift; the fit's standard error says whether it did.
 class NoiseSurvey {
  public:
   explicit NoiseSurvey(const MagCalibration2D<double>& calibration = {}) : cal_(calibration) {}
@@ -52,6 +61,12 @@ class NoiseSurvey {
   double gyro_angle_{0.0};
   bool have_mag_{false};
   double last_residual_{0.0};
+  double first_gyro_t_{0.0};
+  // The delay regression: normal equations of the residual on [1, t, psi, gyro].
+  Eigen::Matrix4d delay_normal_{Eigen::Matrix4d::Zero()};
+  Eigen::Vector4d delay_rhs_{Eigen::Vector4d::Zero()};
+  double delay_ee_{0.0};
+  std::size_t delay_n_{0};
 };
 
 }  // namespace spinroll
