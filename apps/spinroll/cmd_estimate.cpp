@@ -133,6 +133,12 @@ void print_summary(const EstimateSummary& s) {
                u(c.optical_events), u(c.resolver_updates), u(c.optical_accepted),
                u(c.optical_rejected), s.final_errors.bias_rad_s, s.final_errors.scale_error,
                s.final_roll_sigma_rad);
+  if (c.acc_samples > 0)
+    std::fprintf(stderr, "spinroll: accelerometers: %llu samples, %llu gravity rolls used, %llu rejected, %llu rate updates\n",
+                 u(c.acc_samples), u(c.acc_accepted), u(c.acc_rejected), u(c.acc_rate_updates));
+  if (c.saturations > 0)
+    std::fprintf(stderr, "spinroll: gyro saturated: %llu rows in %llu episodes (the rate carried by the other sources)\n",
+                 u(c.gyro_saturated), u(c.saturations));
 }
 
 void print_calibration(const EstimateSummary& s) {

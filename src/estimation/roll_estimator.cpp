@@ -93,6 +93,12 @@ RollEstimator::RollEstimator(const EstimatorSettings& settings, const Tuning& tu
   resolver_ = OpticalResolver(phi_rad_[0], phi_rad_[1]);
   if (settings.geometry.light_source_angle_deg)
     source_rad_ = *settings.geometry.light_source_angle_deg * kDeg;
+
+  GyroSaturationDetector<double>::Settings gs;
+  gs.range_rad_s = settings.gyro.range_rad_s.value_or(0.0);
+  gs.detect_flat_tops = settings.gyro.detect_saturation;
+  gs.noise_sigma_rad_s = tuning.gyro_sigma_rad_s;
+  saturation_ = GyroSaturationDetector<double>(gs);
 }
 
 bool RollEstimator::process(const io::LogRow& row, EstimateRow& out) {
@@ -130,8 +136,14 @@ bool RollEstimator::process(const io::LogRow& row, EstimateRow& out) {
   } else {
     dt = row.t_s - last_t_;
     const double before = filter_.roll_unwrapped();
-    filter_.predict(has_gyro ? row[Channel::gyro_x] : filter_.last_gyro(), dt);
+    bool saturated = false;
+    const double gyro = has_gyro ? gyro_input(row.t_s, row[Channel::gyro_x], dt, saturated) : filter_.last_gyro();
+    filter_.predict(gyro, dt);
     psi_ += filter_.roll_unwrapped() - before;
+    if (saturated) {
+      out.sources |= io::kGyroSaturated;
+      ++counts_.gyro_saturated;
+    }
   }
   last_t_ = row.t_s;
 
@@ -169,6 +181,96 @@ bool RollEstimator::process(const io::LogRow& row, EstimateRow& out) {
     out.roll_sigma_rad = filter_.roll_sigma();
   }
   return true;
+}
+
+// Back in range for this long (and this many samples) ends a saturation.
+constexpr double kInRangeS = 0.005;
+constexpr int kInRangeSamples = 3;
+// The raw rate's slope before a saturation is smoothed over this long.
+constexpr double kSlopeWindowS = 0.05;
+// Unless configured, the held rate's random walk lets the rate change by the slope seen
+// before the saturation (or this floor) over this correlation time.
+constexpr double kSaturatedAccelerationFloor = 5.0;  // rad/s^2
+constexpr double kSaturatedCorrelationS = 0.05;
+// While saturated the acceleration is the filter's rate derivative over this long.
+constexpr double kSaturatedSlopeWindowS = 0.2;
+
+double RollEstimator::gyro_input(double t_s, double gyro_rad_s, double dt_s, bool& saturated) {
+  if (settings_.mode != EstimatorMode::filter) return gyro_rad_s;
+  const bool out_of_range = saturation_.saturated(gyro_rad_s);
+  if (!saturated_) {
+    if (!out_of_range) {
+      if (have_prev_gyro_ && dt_s > 0.0)
+        gyro_slope_ += std::min(1.0, dt_s / kSlopeWindowS) * ((gyro_rad_s - prev_gyro_) / dt_s - gyro_slope_);
+      prev_gyro_ = gyro_rad_s;
+      have_prev_gyro_ = true;
+      return gyro_rad_s;
+    }
+    enter_saturation(t_s);
+  }
+  if (out_of_range) {
+    in_range_run_ = 0;
+  } else if (in_range_run_++ == 0) {
+    in_range_since_ = t_s;
+  }
+  if (in_range_run_ >= kInRangeSamples && t_s - in_range_since_ >= kInRangeS) {
+    leave_saturation(t_s);
+    prev_gyro_ = gyro_rad_s;
+    return gyro_rad_s;
+  }
+  saturated = true;
+  // The rate's slope follows the filter's rate (smoothed well beyond the filter's own
+  // time constant): the held rate then goes on with the acceleration the other sources
+  // measure, and the random walk is sized to it.
+  const double rate = filter_.rate();
+  if (dt_s > 0.0) {
+    accel_ += std::min(1.0, dt_s / kSaturatedSlopeWindowS) * ((rate - saturated_rate_) / dt_s - accel_);
+    hold_slope_ = accel_ * (1.0 + filter_.errors().scale_error);
+    if (!settings_.gyro.saturated_rate_rw) {
+      auto fs = tuning_.filter;
+      const double rw = (std::fabs(accel_) + kSaturatedAccelerationFloor) * std::sqrt(kSaturatedCorrelationS);
+      fs.bias_rw_psd = rw * rw;
+      filter_.set_settings(fs);
+    }
+  }
+  saturated_rate_ = rate;
+  hold_gyro_ += hold_slope_ * dt_s;
+  return hold_gyro_;
+}
+
+void RollEstimator::enter_saturation(double t_s) {
+  saturated_ = true;
+  saturated_since_ = t_s;
+  in_range_run_ = 0;
+  ++counts_.saturations;
+  saved_errors_ = filter_.errors();
+  saved_covariance_ = filter_.covariance().bottomRightCorner<2, 2>();
+  // Hold the last in-range sample, going on with its slope; the bias state takes up the
+  // difference from the true rate, with a random walk wide enough to follow it.
+  hold_gyro_ = filter_.last_gyro();
+  hold_slope_ = gyro_slope_;
+  accel_ = gyro_slope_ / (1.0 + filter_.errors().scale_error);
+  saturated_rate_ = filter_.rate();
+  double rw = 0.0;
+  if (settings_.gyro.saturated_rate_rw) {
+    rw = *settings_.gyro.saturated_rate_rw;
+  } else {
+    rw = (std::fabs(gyro_slope_) + kSaturatedAccelerationFloor) * std::sqrt(kSaturatedCorrelationS);
+  }
+  auto fs = tuning_.filter;
+  fs.bias_rw_psd = rw * rw;
+  filter_.set_settings(fs);
+}
+
+void RollEstimator::leave_saturation(double t_s) {
+  saturated_ = false;
+  filter_.set_settings(tuning_.filter);
+  // The gyro errors as they were, grown by their random walks over the saturation.
+  const double span = std::max(0.0, t_s - saturated_since_);
+  Eigen::Matrix2d P = saved_covariance_;
+  P(0, 0) += tuning_.filter.scale_rw_psd * span;
+  P(1, 1) += tuning_.filter.bias_rw_psd * span;
+  filter_.restore_errors(saved_errors_, P);
 }
 
 void RollEstimator::handle_magnetometer(const io::LogRow& row, EstimateRow& out) {

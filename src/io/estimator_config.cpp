@@ -23,6 +23,9 @@ std::optional<Error> load_estimator_config(const std::string& path, EstimatorSet
   r.get("gyro", "initial_scale_error", s.gyro.initial_scale_error, -0.9, 10.0);
   r.get("gyro", "initial_bias_sigma_rad_s", s.gyro.initial_bias_sigma_rad_s, 0.0, 1e300, true);
   r.get("gyro", "initial_scale_sigma", s.gyro.initial_scale_sigma, 0.0, 1e300, true);
+  r.get("gyro", "range_rad_s", s.gyro.range_rad_s, 0.0, 1e300, true);
+  r.get("gyro", "detect_saturation", s.gyro.detect_saturation);
+  r.get("gyro", "saturated_rate_rw", s.gyro.saturated_rate_rw, 0.0, 1e300, true);
 
   r.get("magnetometer", "enabled", s.magnetometer.enabled);
   r.get("magnetometer", "noise_sigma", s.magnetometer.noise_sigma, 0.0, 1e300, true);

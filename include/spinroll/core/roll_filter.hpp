@@ -219,6 +219,18 @@ class RollFilter {
     P_(kRoll, kRoll) = variance_rad2;
   }
 
+  /// Replaces the gyro error estimates and their 2x2 covariance [scale, bias],
+  /// decorrelated from the roll (after the gyro was out of its range, say). The corrected
+  /// rate of the latest sample stays what it was, so the roll goes on without a jump.
+  void restore_errors(const GyroErrors<T>& errors, const Eigen::Matrix<T, 2, 2>& covariance) noexcept {
+    const T rate_now = rate();
+    errors_ = errors;
+    last_gyro_ = rate_now * (T(1) + errors.scale_error) + errors.bias_rad_s;
+    P_.template block<1, 2>(kRoll, kScale).setZero();
+    P_.template block<2, 1>(kScale, kRoll).setZero();
+    P_.template block<2, 2>(kScale, kScale) = covariance;
+  }
+
  private:
   static constexpr T sq(T v) noexcept { return v * v; }
 

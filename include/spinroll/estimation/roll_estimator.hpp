@@ -14,6 +14,7 @@
 #include "spinroll/estimation/settings.hpp"
 #include "spinroll/io/estimate_file.hpp"
 #include "spinroll/io/sensor_log.hpp"
+#include "spinroll/sources/gyro_saturation.hpp"
 #include "spinroll/sources/magnetometer.hpp"
 #include "spinroll/sources/optical.hpp"
 
@@ -68,6 +69,8 @@ struct EstimatorCounts {
   std::uint64_t acc_accepted{0};
   std::uint64_t acc_rejected{0};
   std::uint64_t acc_rate_updates{0};   ///< centripetal rate measurements accepted
+  std::uint64_t gyro_saturated{0};     ///< gyro rows out of range (not used)
+  std::uint64_t saturations{0};        ///< episodes of saturation
 };
 
 using io::EstimateRow;
@@ -85,6 +88,11 @@ class RollEstimator {
   [[nodiscard]] const EstimatorCounts& counts() const noexcept { return counts_; }
 
  private:
+  /// The raw rate the filter integrates: the gyro's sample, or while the gyro is
+  /// saturated a held rate that the other sources correct (through the bias state).
+  double gyro_input(double t_s, double gyro_rad_s, double dt_s, bool& saturated);
+  void enter_saturation(double t_s);
+  void leave_saturation(double t_s);
   void handle_magnetometer(const io::LogRow& row, EstimateRow& out);
   /// During a disturbance: collects the new field, and calibrates afresh when it lasts.
   void follow_disturbance(const io::LogRow& row);
@@ -120,6 +128,16 @@ class RollEstimator {
   bool rejecting_{false};
   double disagreement_sin_{0}, disagreement_cos_{0};
   std::uint64_t disagreement_n_{0};
+  // gyro saturation: the errors before it (restored after), the held raw rate
+  GyroSaturationDetector<double> saturation_;
+  bool saturated_{false};
+  double saturated_since_{0}, in_range_since_{0};
+  int in_range_run_{0};
+  GyroErrors<double> saved_errors_{};
+  Eigen::Matrix2d saved_covariance_{Eigen::Matrix2d::Zero()};
+  double hold_gyro_{0}, hold_slope_{0}, accel_{0}, saturated_rate_{0};
+  double prev_gyro_{0}, gyro_slope_{0};
+  bool have_prev_gyro_{false};
   // magnetometer-only baseline
   UnwrappedAngle<double> mag_roll_{};
   // optical

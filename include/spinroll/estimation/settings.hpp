@@ -27,6 +27,14 @@ struct GyroSettings {
   double initial_scale_error = 0.0;
   double initial_bias_sigma_rad_s = 0.05;
   double initial_scale_sigma = 0.1;
+  /// The gyro's measurement range, rad/s: a sample within 0.1 % of it is saturated.
+  std::optional<double> range_rad_s;
+  /// Saturation is also recognised from the log: flat tops at the largest magnitude.
+  bool detect_saturation = true;
+  /// While the gyro is saturated the rate follows a random walk of this density,
+  /// rad/s/sqrt(s), corrected by the other sources. Sized from the rate's changes before
+  /// the saturation when absent.
+  std::optional<double> saturated_rate_rw;
 };
 
 struct MagnetometerSettings {

@@ -11,11 +11,14 @@
 
 namespace spinroll::io {
 
-/// Bits of the `sources` column: which corrections were applied at this row.
+/// Bits of the `sources` column: which corrections were applied at this row, and
+/// whether the gyro was out of its range (its sample not used: the roll went on with
+/// the rate the other sources measure).
 enum SourceBits : std::uint8_t {
   kSourceMagnetometer = 1,
   kSourceOptical = 2,
   kSourceAccelerometer = 4,
+  kGyroSaturated = 8,
 };
 
 /// One row of the estimate and the diagnostics behind it.
