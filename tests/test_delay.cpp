@@ -40,5 +40,31 @@ TEST(MagnetometerDelay, NoDelayIsNotInvented) {
   }
 }
 
+TEST(MagnetometerDelay, RefinedAgainstTheOpticalRoll) {
+  // With light sensors (no anti-alias filter) the magnetometer's delay is measured on the
+  // true time line while filtering, and its zero follows the optical roll's.
+  sim::Scenario s = test::load_scenario("paper-fig3-magnetometer.toml");
+  s.magnetometer.chain.latency_s = 1e-3;
+  s.magnetometer.chain.lowpass_hz = 300.0;
+  s.light.chain.enabled = true;
+  s.light.chain.rate_hz = 1000.0;
+  const double expected = 1e-3 + 1.0 / (2.0 * std::numbers::pi * 300.0);
+  const auto log = test::simulate(s, 7);
+  const auto run = test::run_estimator(log);
+  RecordProperty("delay_ms", std::to_string(1e3 * run.summary.tuning.mag_delay_s));
+  EXPECT_TRUE(run.summary.tuning.mag_delay_refined);
+  EXPECT_GT(run.summary.counts.mag_delay_refinements, 3u);
+  EXPECT_NEAR(run.summary.tuning.mag_delay_s, expected, 0.1 * expected);
+  // The combination is at least as good as the better source alone.
+  EstimatorSettings optical_only;
+  optical_only.magnetometer.enabled = false;
+  const auto both = test::error_stats(test::roll_errors(log, run.est, 10.0));
+  const auto optical =
+      test::error_stats(test::roll_errors(log, test::run_estimator(log, optical_only).est, 10.0));
+  RecordProperty("both_rms_deg", std::to_string(both.rms_deg));
+  RecordProperty("optical_rms_deg", std::to_string(optical.rms_deg));
+  EXPECT_LT(both.rms_deg, 1.05 * optical.rms_deg);
+}
+
 }  // namespace
 }  // namespace spinroll

@@ -131,6 +131,13 @@ std::optional<io::Error> estimate_rows(RowSource& source, const EstimatorSetting
   }
 
   summary.counts = estimator.counts();
+  if (estimator.tuning().mag_delay_refined) {
+    const auto& t = estimator.tuning();
+    summary.tuning.mag_delay_s = t.mag_delay_s;
+    summary.tuning.mag_delay_sigma_s = t.mag_delay_sigma_s;
+    summary.tuning.mag_delay_source = t.mag_delay_source;
+    summary.tuning.mag_delay_refined = true;
+  }
   summary.final_errors = estimator.filter().errors();
   summary.final_roll_sigma_rad = estimator.filter().roll_sigma();
   summary.final_covariance = estimator.filter().covariance();

@@ -183,6 +183,14 @@ bool RollEstimator::process(const io::LogRow& row, EstimateRow& out) {
   return true;
 }
 
+// The optical roll counts as present when it corrected the filter this recently, s.
+constexpr double kOpticalRecentS = 0.05;
+// The delay regression: its window, how often it is solved, what it needs.
+constexpr double kDelayWindowS = 10.0;
+constexpr double kDelayEveryS = 2.0;
+constexpr double kDelayMinRateSpread = 2.0;  // rad/s, RMS spread of the rate in the window
+constexpr double kDelaySignificance = 10.0;  // the slope in its standard errors
+
 // Back in range for this long (and this many samples) ends a saturation.
 constexpr double kInRangeS = 0.005;
 constexpr int kInRangeSamples = 3;
@@ -315,6 +323,8 @@ void RollEstimator::handle_magnetometer(const io::LogRow& row, EstimateRow& out)
     case EstimatorMode::filter:
       break;
   }
+  if (row.t_s - last_optical_t_ < kOpticalRecentS)
+    refine_delay(row.t_s, wrap_pi(filter_.roll() - m.roll_rad), filter_.rate());
   if (tuning_.mag_delay_s != 0.0) {
     // The sample measured the roll `d` before now: z = roll(t - d) - measured, with
     // roll(t - d) = roll - rate d and d_alpha(t - d) = d_alpha - c (omega dk + db) d.
@@ -428,6 +438,62 @@ void RollEstimator::handle_accelerometer(const io::LogRow& row, EstimateRow& out
   }
 }
 
+
+void RollEstimator::refine_delay(double t_s, double residual_rad, double rate_rad_s) {
+  // With the filter's roll held by the optical source (light sensors see the source
+  // without an anti-alias filter), the magnetometer's residual against it is its delay
+  // times the rate plus a constant: r = roll - roll_mag = w d + c. The slope of r on w
+  // over a window measures d; the filter, pulled a little by the magnetometer itself,
+  // makes each measurement fall short by that pull, and the next one, made with the
+  // delay compensated, closes the gap (a fixed-point iteration).
+  if (!delay_started_) {
+    delay_started_ = true;
+    delay_w0_ = rate_rad_s;
+    delay_last_t_ = t_s;
+    delay_next_t_ = t_s + kDelayEveryS;
+  }
+  const double decay = std::exp(-(t_s - delay_last_t_) / kDelayWindowS);
+  delay_last_t_ = t_s;
+  const double w = rate_rad_s - delay_w0_;
+  delay_s0_ = decay * delay_s0_ + 1.0;
+  delay_sw_ = decay * delay_sw_ + w;
+  delay_sww_ = decay * delay_sww_ + w * w;
+  delay_sr_ = decay * delay_sr_ + residual_rad;
+  delay_swr_ = decay * delay_swr_ + w * residual_rad;
+  delay_srr_ = decay * delay_srr_ + residual_rad * residual_rad;
+  if (t_s < delay_next_t_) return;
+  delay_next_t_ = t_s + kDelayEveryS;
+  const double n = delay_s0_;
+  if (!(n > 100.0)) return;
+  const double mw = delay_sw_ / n, mr = delay_sr_ / n;
+  const double vw = delay_sww_ / n - mw * mw;
+  if (!settings_.magnetometer.delay_s && vw > kDelayMinRateSpread * kDelayMinRateSpread) {
+    const double slope = (delay_swr_ / n - mw * mr) / vw;
+    const double vr = std::max(0.0, delay_srr_ / n - mr * mr - slope * slope * vw);
+    // The residuals are correlated over the filter's time constant; count one in ten.
+    const double se = std::sqrt(vr / (0.1 * n * vw));
+    if (std::fabs(slope) > kDelaySignificance * se && std::fabs(slope) < 0.05) {
+      tuning_.mag_delay_s = slope;
+      tuning_.mag_delay_sigma_s = se;
+      tuning_.mag_delay_source = TuningSource::measured;
+      tuning_.mag_delay_refined = true;
+      ++counts_.mag_delay_refinements;
+    }
+  }
+  // What is left at the mean rate is the magnetometer zero's offset from the optical
+  // roll's. The light source is fixed where the field is not always (a motor's field
+  // moves the magnetometer's zero with its current, a calibration refit moves it a
+  // little): while the optical source corrects the filter the magnetometer follows its
+  // zero, and adds what it knows of the roll between the optical corrections and of
+  // the rate. The window's residuals move with the zero, so the next solution does not
+  // count the same offset again.
+  const double c = mr - tuning_.mag_delay_s * (mw + delay_w0_);
+  mag_zero_rad_ = wrap_pi(mag_zero_rad_ + c);
+  delay_srr_ += -2.0 * c * delay_sr_ + c * c * delay_s0_;
+  delay_sr_ -= c * delay_s0_;
+  delay_swr_ -= c * delay_sw_;
+}
+
 // One magnetometer sample in this many goes into the windowed refinement.
 constexpr std::uint64_t kRefineStride = 8;
 
@@ -521,6 +587,7 @@ void RollEstimator::handle_optical(const io::LogRow& row, double dt_s, EstimateR
       if (out.optical.accepted()) {
         ++counts_.optical_accepted;
         out.sources |= io::kSourceOptical;
+        last_optical_t_ = row.t_s;
       } else {
         ++counts_.optical_rejected;
       }
@@ -567,6 +634,7 @@ void RollEstimator::apply_event(int sensor, const OpticalEvent& event, EstimateR
   if (out.optical.accepted()) {
     ++counts_.optical_accepted;
     out.sources |= io::kSourceOptical;
+    last_optical_t_ = last_t_;
   } else {
     ++counts_.optical_rejected;
   }

@@ -163,7 +163,9 @@ std::optional<OpticalResolver::Sample> OpticalResolver::add(double l1, double l2
   Sample out;
   out.radius = std::hypot(c, s);
   out.theta = std::atan2(s, c);
-  const double w = std::max(weight, 1.0 / static_cast<double>(n_));
+  // The shape error is averaged ten times faster than the trackers: it tells how well
+  // they fit now, not how they fitted while they settled.
+  const double w = std::max(std::min(1.0, 10.0 * weight), 1.0 / static_cast<double>(n_));
   radius_err2_ += w * ((out.radius - 1.0) * (out.radius - 1.0) - radius_err2_);
   // Angular noise: the normalised noise of the two channels, through the 2x2 map.
   const double n1 = noise_1 / a1, n2 = noise_2 / a2;

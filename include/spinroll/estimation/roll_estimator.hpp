@@ -40,6 +40,9 @@ struct Tuning {
   double mag_delay_s{0};          ///< the magnetometer's delay against the gyro
   std::optional<double> mag_delay_sigma_s;  ///< its standard error, when measured
   TuningSource mag_delay_source{TuningSource::fallback};
+  /// Refined while filtering against the optical roll (no anti-alias filter on the light
+  /// sensors): the magnetometer's delay then refers to the true time line.
+  bool mag_delay_refined{false};
   std::array<double, 2> light_sigma{0.0, 0.0};  ///< per-sample noise of light_1, light_2
   TuningSource light_sigma_source{TuningSource::fallback};
   double acc_sigma_m_s2{0.05};  ///< per-axis noise of the accelerometers
@@ -71,6 +74,7 @@ struct EstimatorCounts {
   std::uint64_t acc_rate_updates{0};   ///< centripetal rate measurements accepted
   std::uint64_t gyro_saturated{0};     ///< gyro rows out of range (not used)
   std::uint64_t saturations{0};        ///< episodes of saturation
+  std::uint64_t mag_delay_refinements{0};  ///< magnetometer delays measured against the optical roll
 };
 
 using io::EstimateRow;
@@ -98,6 +102,8 @@ class RollEstimator {
   void follow_disturbance(const io::LogRow& row);
   /// Keeps refining an automatic calibration on undisturbed samples.
   void refine_calibration(const io::LogRow& row);
+  /// Measures the magnetometer's delay against the optical roll while both are used.
+  void refine_delay(double t_s, double residual_rad, double rate_rad_s);
   void handle_optical(const io::LogRow& row, double dt_s, EstimateRow& out);
   void handle_accelerometer(const io::LogRow& row, EstimateRow& out);
   void apply_event(int sensor, const OpticalEvent& event, EstimateRow& out);
@@ -138,6 +144,12 @@ class RollEstimator {
   double hold_gyro_{0}, hold_slope_{0}, accel_{0}, saturated_rate_{0};
   double prev_gyro_{0}, gyro_slope_{0};
   bool have_prev_gyro_{false};
+  // magnetometer delay against the optical roll: exponentially weighted sums of the
+  // magnetometer's residual r on the rate w (centred at w0)
+  double last_optical_t_{-1e300};
+  double delay_w0_{0}, delay_s0_{0}, delay_sw_{0}, delay_sww_{0}, delay_sr_{0}, delay_swr_{0}, delay_srr_{0};
+  double delay_last_t_{0}, delay_next_t_{0};
+  bool delay_started_{false};
   // magnetometer-only baseline
   UnwrappedAngle<double> mag_roll_{};
   // optical
