@@ -53,7 +53,13 @@ void print_json(const eval::Evaluation& r, const std::string* estimate) {
   opt("final_gyro_scale_error", r.final_gyro_scale_error);
   opt("roll_nees_mean", r.roll_nees_mean);
   opt("edge_uncertainty_deg", r.edge_uncertainty_deg);
-  if (r.reference == "encoder") std::printf(", \"encoder_anomalies\": %zu", r.encoder_anomalies);
+  if (r.reference == "encoder") {
+    std::printf(", \"encoder_anomalies\": %zu, \"encoder_missed\": %zu, \"encoder_doubled\": %zu, "
+                "\"encoder_unscored\": %zu, \"encoder_lost_rows\": %zu",
+                r.encoder_anomalies, r.encoder_missed, r.encoder_doubled, r.encoder_unscored,
+                r.encoder_lost_rows);
+    opt("edge_jitter_s", r.edge_jitter_s);
+  }
   std::printf("}\n");
 }
 
@@ -87,9 +93,15 @@ void print_text(const eval::Evaluation& r) {
     std::printf("scale-factor error   %.6g (estimate %.6g)\n", *r.gyro_scale_error_error,
                 *r.final_gyro_scale_error);
   if (r.roll_nees_mean) std::printf("roll NEES mean       %.3f\n", *r.roll_nees_mean);
-  if (r.edge_uncertainty_deg)
-    std::printf("edge uncertainty     %.4f deg, %zu encoder anomalies\n", *r.edge_uncertainty_deg,
-                r.encoder_anomalies);
+  if (r.reference == "encoder") {
+    if (r.edge_uncertainty_deg && *r.edge_uncertainty_deg > 0.0)
+      std::printf("edge uncertainty     %.4f deg (sampled edges: half the interval between rows)\n",
+                  *r.edge_uncertainty_deg);
+    if (r.edge_jitter_s) std::printf("edge-time jitter     %.3g s\n", *r.edge_jitter_s);
+    std::printf("encoder anomalies    %zu missed and %zu doubled counts (corrected), %zu edge rows lost, "
+                "%zu changes of several counts not scored\n",
+                r.encoder_missed, r.encoder_doubled, r.encoder_lost_rows, r.encoder_unscored);
+  }
 }
 
 }  // namespace
@@ -106,6 +118,10 @@ void add_evaluate(CLI::App& app, int& exit_code) {
   cmd->add_flag("--json", o->json, "Print one JSON object (CONTRACT.md section 5)");
   cmd->add_option("--settle", o->eval.settle_s, "Seconds from the first time stamp not scored")
       ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  cmd->add_option("--reference", o->eval.reference,
+                  "What to score against: auto (roll_true when the log has it, else the encoder), truth, encoder")
+      ->check(CLI::IsMember({"auto", "truth", "encoder"}))
       ->capture_default_str();
   cmd->add_option("--counts-per-rev", o->eval.encoder_counts_per_rev, "Encoder counts per revolution")
       ->check(CLI::PositiveNumber)

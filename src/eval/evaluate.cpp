@@ -1,8 +1,11 @@
 #include "spinroll/eval/evaluate.hpp"
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <functional>
 #include <numbers>
+#include <vector>
 
 #include "spinroll/core/angle.hpp"
 #include "spinroll/io/estimate_reader.hpp"
@@ -32,7 +35,8 @@ struct PassResult {
   bool has_truth_errors{false};
   double half_interval_sum{0};
   std::size_t sampled_edges{0};
-  std::size_t anomalies{0};
+  std::size_t missed{0}, doubled{0}, unscored{0}, lost_rows{0};
+  std::vector<float> third_differences;  // |d3| of captured edge times, s
 };
 
 /// Against roll_true: every estimate row at or after the settling time.
@@ -77,6 +81,11 @@ std::optional<io::Error> truth_pass(const std::string& est_path, const std::stri
 }
 
 /// Against the encoder: the estimate interpolated to each edge's time.
+///
+/// Every edge is one count, so the time per count (averaged over the last edges) tells
+/// how many counts a change should have been: a captured edge that comes after twice the
+/// time per count with one count more missed a count, one with two counts after less than
+/// the time per count doubled one. Later counts are corrected by the anomalies found.
 std::optional<io::Error> encoder_pass(const std::string& est_path, const std::string& log_path,
                                       double settle_s, int counts_per_rev, const Visitor& visit,
                                       PassResult& out) {
@@ -88,8 +97,15 @@ std::optional<io::Error> encoder_pass(const std::string& est_path, const std::st
   io::LogRow row;
   std::optional<double> t0;
   bool have_count = false;
-  double last_count = 0;
-  double last_count_t = 0;
+  double last_count = 0;    // as logged
+  double last_count_t = 0;  // the last row with that count
+  double correction = 0;    // counts added to the logged ones (anomalies found so far)
+  // The time per count, and the last edge times of single-count captured edges.
+  double per_count_s = 0;
+  int edges_seen = 0;
+  double last_edge_t = 0;
+  std::array<double, 4> edge_t{};
+  int edge_run = 0;
   EstimateSample prev, cur;
   bool have_prev = false, have_cur = false, est_done = false;
   std::optional<io::Error> error;
@@ -113,18 +129,52 @@ std::optional<io::Error> encoder_pass(const std::string& est_path, const std::st
       continue;
     }
     const double t_prev = last_count_t;
-    const double prev_count = last_count;
+    const double prev_count = last_count + correction;
     last_count = n;
     last_count_t = row.t_s;
-    if (std::fabs(dn) != 1.0) {
-      ++out.anomalies;  // missed or doubled counts: the edge angle is ambiguous
-      continue;
-    }
     // A row with only the encoder cell was written at the edge: its time is exact.
     const bool captured = row.mask == (1u << static_cast<unsigned>(Channel::encoder));
     const double te = captured ? row.t_s : 0.5 * (t_prev + row.t_s);
-    // Counting up from n crosses (n+1) steps; counting down from n crosses n steps.
-    const double angle = (dn > 0 ? prev_count + 1.0 : prev_count) * step;
+    const double counts = std::fabs(dn);
+    const double direction = dn > 0 ? 1.0 : -1.0;
+    double true_counts = counts;
+    if (captured && edges_seen >= 4 && per_count_s > 0.0) {
+      const double expected = (te - last_edge_t) / per_count_s;
+      if (counts == 1.0 && expected > 1.6 && expected < 8.0) {
+        true_counts = std::round(expected);  // the edges in between were not counted
+        out.missed += static_cast<std::size_t>(true_counts - 1.0);
+      } else if (counts == 2.0 && expected < 1.4) {
+        true_counts = 1.0;  // one edge counted twice
+        ++out.doubled;
+      }
+    }
+    correction += direction * (true_counts - counts);
+    const double interval = te - last_edge_t;
+    last_edge_t = te;
+    if (interval > 0.0 && edges_seen > 0) {
+      const double per = interval / true_counts;
+      per_count_s = edges_seen < 4 ? per : per_count_s + 0.25 * (per - per_count_s);
+    }
+    ++edges_seen;
+    if (captured && true_counts > 1.0 && true_counts == counts) ++out.lost_rows;
+    if (!captured && counts > 1.0) {
+      ++out.unscored;  // several edges between two sampled rows: their times are unknown
+      edge_run = 0;
+      continue;
+    }
+    if (captured) {
+      // Third differences of single-count edge times: 20 sigma^2 of the jitter; a rate
+      // changing at a constant pace cancels.
+      if (true_counts != 1.0) edge_run = 0;
+      edge_t = {edge_t[1], edge_t[2], edge_t[3], te};
+      if (++edge_run >= 4)
+        out.third_differences.push_back(
+            static_cast<float>(std::fabs(edge_t[3] - 3.0 * edge_t[2] + 3.0 * edge_t[1] - edge_t[0])));
+    }
+    // The edge crossed into the corrected count n: counting up, the boundary at n steps;
+    // counting down, the one at n + 1.
+    const double n_corr = prev_count + direction * true_counts;
+    const double angle = (dn > 0 ? n_corr : n_corr + 1.0) * step;
     // Advance the estimate to bracket te.
     while (!est_done && (!have_cur || cur.t_s < te)) {
       if (have_cur) {
@@ -166,6 +216,18 @@ std::optional<io::Error> evaluate(const std::string& estimate_path, const std::s
     io::SensorLogReader probe;
     if (auto e = probe.open(log_path)) return e;
     truth = probe.has_column(Channel::roll_true);
+    if (options.reference == "encoder" || options.reference == "truth") {
+      const bool want_truth = options.reference == "truth";
+      if (!probe.has_column(want_truth ? Channel::roll_true : Channel::encoder)) {
+        io::Error e;
+        e.file = log_path;
+        e.line = probe.line();
+        e.column = 1;
+        e.message = std::string("no ") + (want_truth ? "roll_true" : "encoder") + " column to evaluate against";
+        return e;
+      }
+      truth = want_truth;
+    }
     if (!truth && !probe.has_column(Channel::encoder)) {
       io::Error e;
       e.file = log_path;
@@ -238,7 +300,18 @@ std::optional<io::Error> evaluate(const std::string& estimate_path, const std::s
     r.gyro_scale_error_error = p1.last_scale - p1.true_scale;
   }
   if (!truth) {
-    r.encoder_anomalies = p1.anomalies;
+    r.encoder_missed = p1.missed;
+    r.encoder_doubled = p1.doubled;
+    r.encoder_anomalies = p1.missed + p1.doubled;
+    r.encoder_unscored = p1.unscored;
+    r.encoder_lost_rows = p1.lost_rows;
+    if (p1.third_differences.size() >= 20) {
+      auto& d = p1.third_differences;
+      const auto mid = d.begin() + static_cast<std::ptrdiff_t>(d.size() / 2);
+      std::nth_element(d.begin(), mid, d.end());
+      // median |x| = 0.6745 sigma for a normal x; var(d3) = 20 var(jitter).
+      r.edge_jitter_s = static_cast<double>(*mid) / 0.6744897501960817 / std::sqrt(20.0);
+    }
     if (p1.sampled_edges > 0)
       r.edge_uncertainty_deg = p1.half_interval_sum / static_cast<double>(p1.sampled_edges) * kDeg;
     else

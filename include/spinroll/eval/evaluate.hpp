@@ -13,6 +13,9 @@ namespace spinroll::eval {
 struct EvaluationOptions {
   double settle_s{10.0};  ///< rows from the first time stamp plus this many seconds on are scored
   int encoder_counts_per_rev{24};
+  /// The reference: "auto" (roll_true when the log has it, else the encoder), "truth" or
+  /// "encoder" (a simulated log has both).
+  std::string reference{"auto"};
 };
 
 struct Evaluation {
@@ -34,7 +37,21 @@ struct Evaluation {
   std::optional<double> roll_nees_mean;
   /// Against a sampled encoder: the mean half-interval of the edge times, as an angle.
   std::optional<double> edge_uncertainty_deg;
-  std::size_t encoder_anomalies{0};
+  /// Count anomalies found from the edge times (each edge is one count, so the time per
+  /// count tells how many counts a change should have been): missed and doubled counts.
+  /// The counts after an anomaly are corrected, so the later edges are scored right.
+  std::size_t encoder_anomalies{0};  ///< missed + doubled
+  std::size_t encoder_missed{0};
+  std::size_t encoder_doubled{0};
+  /// Changes of several counts between two sampled rows: their edge times are unknown,
+  /// they are not scored.
+  std::size_t encoder_unscored{0};
+  /// Captured edges whose row is missing (the next row has two counts more, after twice
+  /// the time per count): the counts are right, an edge time is lost.
+  std::size_t encoder_lost_rows{0};
+  /// Edge-time jitter of a logger that captures edges, s (robust, from the third
+  /// differences of the edge times, which a smoothly changing rate does not disturb).
+  std::optional<double> edge_jitter_s;
 };
 
 [[nodiscard]] std::optional<io::Error> evaluate(const std::string& estimate_path,
