@@ -1,7 +1,11 @@
 // spinroll estimate LOG.csv -o EST.csv [--config FILTER.toml]
+#include <unistd.h>
+
+#include <chrono>
 #include <condition_variable>
 #include <cstdio>
 #include <deque>
+#include <filesystem>
 #include <iostream>
 #include <mutex>
 #include <thread>
@@ -29,8 +33,9 @@ struct EstimateOptions {
 /// estimator keeps reading while the previous rows are written.
 class FileSink final : public EstimateSink {
  public:
-  FileSink(io::AtomicFile& file, std::string log, bool diagnostics)
-      : file_(file), log_(std::move(log)), diagnostics_(diagnostics) {
+  FileSink(io::AtomicFile& file, std::string log, bool diagnostics, std::uint64_t log_bytes, bool show_progress)
+      : file_(file), log_(std::move(log)), diagnostics_(diagnostics), log_bytes_(log_bytes),
+        show_progress_(show_progress), start_(Clock::now()), last_shown_(start_) {
     batch_.reserve(kBatch);
     writer_ = std::thread([this] { write_loop(); });
   }
@@ -45,6 +50,30 @@ class FileSink final : public EstimateSink {
   void row(const EstimateRow& r) override {
     batch_.push_back(r);
     if (batch_.size() == kBatch) hand_over();
+  }
+  /// On a terminal, a run that takes over a second shows how far it is, four times a second.
+  void progress(std::uint64_t rows, std::uint64_t bytes) override {
+    if (!show_progress_) return;
+    const auto now = Clock::now();
+    if (now - start_ < std::chrono::seconds(1) || now - last_shown_ < std::chrono::milliseconds(250)) return;
+    last_shown_ = now;
+    const double s = std::chrono::duration<double>(now - start_).count();
+    const double pct = log_bytes_ > 0 ? 100.0 * static_cast<double>(bytes) / static_cast<double>(log_bytes_) : 0.0;
+    std::fprintf(stderr, "\rspinroll: estimate: %3.0f %%, %.2f M rows in %.1f s (%.2f M rows/s)  ", pct,
+                 1e-6 * static_cast<double>(rows), s, 1e-6 * static_cast<double>(rows) / s);
+    std::fflush(stderr);
+    shown_ = true;
+  }
+  /// Ends the progress line (after finish()); an error message then starts on a line of its own.
+  void end_progress(std::uint64_t rows, bool ok) {
+    if (!shown_) return;
+    if (!ok) {
+      std::fputc('\n', stderr);
+      return;
+    }
+    const double s = std::chrono::duration<double>(Clock::now() - start_).count();
+    std::fprintf(stderr, "\rspinroll: estimate: 100 %%, %.2f M gyro rows written in %.1f s%20s\n",
+                 1e-6 * static_cast<double>(rows), s, "");
   }
   /// Writes what is left and stops the writer thread.
   void finish() {
@@ -102,9 +131,14 @@ class FileSink final : public EstimateSink {
     }
   }
 
+  using Clock = std::chrono::steady_clock;
   io::AtomicFile& file_;
   std::string log_;
   bool diagnostics_;
+  std::uint64_t log_bytes_;
+  bool show_progress_;
+  Clock::time_point start_, last_shown_;
+  bool shown_{false};
   std::vector<EstimateRow> batch_;
   std::deque<std::vector<EstimateRow>> queue_;
   std::vector<std::vector<EstimateRow>> spare_;  // batches written, to be filled again
@@ -176,9 +210,12 @@ int run(const EstimateOptions& o) {
   EstimateSummary summary;
   std::optional<io::Error> error;
   {
-    FileSink sink(file, o.log, o.diagnostics);
+    std::error_code ec;
+    const auto bytes = std::filesystem::file_size(o.log, ec);
+    FileSink sink(file, o.log, o.diagnostics, ec ? 0 : bytes, ::isatty(STDERR_FILENO) == 1);
     error = estimate_log(o.log, settings, sink, summary);
     sink.finish();
+    sink.end_progress(summary.counts.gyro_rows, !error);
   }
   if (error) {
     file.discard();

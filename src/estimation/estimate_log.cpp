@@ -17,10 +17,14 @@ class FileSource final : public RowSource {
   bool has_magnetometer() const override {
     return reader_.has_column(io::Channel::mag_y) && reader_.has_column(io::Channel::mag_z);
   }
+  std::uint64_t bytes_read() const override { return reader_.bytes_read(); }
 
  private:
   io::SensorLogReader& reader_;
 };
+
+// Progress is reported every this many rows read.
+constexpr std::uint64_t kProgressEvery = std::uint64_t{1} << 16;
 
 }  // namespace
 
@@ -53,7 +57,9 @@ std::optional<io::Error> estimate_rows(RowSource& source, const EstimatorSetting
     }
     survey.add(row);
     held.push_back(row);
+    if (held.size() % kProgressEvery == 0) sink.progress(held.size(), source.bytes_read());
   }
+  std::uint64_t rows_read = held.size();
 
   // The magnetometer's calibration: fitted to the held rows (or configured), then its
   // picture decides whether and how much to trust it; the noise levels are measured again
@@ -128,6 +134,7 @@ std::optional<io::Error> estimate_rows(RowSource& source, const EstimatorSetting
     if (s == io::ReadStatus::error) return source.error();
     if (s == io::ReadStatus::end) break;
     if (estimator.process(row, out)) sink.row(out);
+    if (++rows_read % kProgressEvery == 0) sink.progress(rows_read, source.bytes_read());
   }
 
   summary.counts = estimator.counts();

@@ -3,6 +3,7 @@
 // row, held back or not, goes through the filter in order.
 #pragma once
 
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -22,6 +23,12 @@ class EstimateSink {
   /// Called once the log's header is read, before any row.
   virtual void begin(const std::vector<std::string>& unknown_columns) { (void)unknown_columns; }
   virtual void row(const EstimateRow& row) = 0;
+  /// Called every few ten thousand rows read: how many, and the input's bytes read so far
+  /// (0 when the source does not know).
+  virtual void progress(std::uint64_t rows_read, std::uint64_t bytes_read) {
+    (void)rows_read;
+    (void)bytes_read;
+  }
 };
 
 struct EstimateSummary {
@@ -42,6 +49,8 @@ class RowSource {
   [[nodiscard]] virtual io::Error error() const { return {}; }
   /// Whether the source has any magnetometer samples at all (from a header, say).
   [[nodiscard]] virtual bool has_magnetometer() const { return true; }
+  /// The input's bytes read so far, for progress (0: not known).
+  [[nodiscard]] virtual std::uint64_t bytes_read() const { return 0; }
 };
 
 /// Estimates the roll of every gyro row the source supplies, in order. Returns the
