@@ -31,6 +31,7 @@ int main(int argc, char** argv) {
   add_calibrate(app, exit_code);
   add_evaluate(app, exit_code);
   add_plot(app, exit_code);
+  add_import(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
