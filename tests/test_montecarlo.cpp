@@ -255,5 +255,122 @@ INSTANTIATE_TEST_SUITE_P(
                       Variant{"irregular", 4000.0, 4000.0, 0.0316, 0.01, 0.25}),
     [](const ::testing::TestParamInfo<Variant>& p) { return std::string(p.param.name); });
 
+// All sources on: magnetometer (its field turned 53 deg from "up", so the accelerometers'
+// zero must be measured against it), light sensors (events, source angle configured) and
+// accelerometers (radius 0.01 m, axis horizontal); and the same without the light sensors.
+// 20 seeds each.
+struct AllSourcesMonteCarlo {
+  static constexpr int kRuns = 20;
+  sim::Scenario scenario = paper_scenario();
+  double field_angle_rad = std::atan2(0.8, 0.6);  // the magnetometer's zero from the reference's
+  std::vector<std::vector<io::LogRow>> logs;
+  std::vector<Run> runs;
+  explicit AllSourcesMonteCarlo(bool optical) {
+    scenario.magnetometer.field = {0.0, 0.6, 0.8};
+    scenario.light.chain.enabled = true;
+    scenario.light.chain.rate_hz = 1000.0;
+    scenario.light.source_angle_deg = 30.0;
+    scenario.accelerometer.chain.enabled = true;
+    scenario.accelerometer.position_m = {0.0, 0.01, 0.0};
+    scenario.accelerometer.noise_sigma_m_s2 = 0.05;
+    scenario.site.axis_elevation_deg = 0.0;
+    EstimatorSettings s = matched_model();
+    s.geometry.accelerometer_radius_m = 0.01;
+    // The light source at 30 deg from the reference's y axis: from the field's zero.
+    s.geometry.light_source_angle_deg = 30.0 - field_angle_rad * kDeg;
+    s.optical.mode = OpticalSourceSettings::Mode::events;
+    s.optical.enabled = optical;
+    for (int seed = 1; seed <= kRuns; ++seed) {
+      logs.push_back(simulate(scenario, static_cast<std::uint64_t>(seed)));
+      runs.push_back(estimate(logs.back(), s));
+    }
+  }
+};
+
+const AllSourcesMonteCarlo& all_sources_mc() {
+  static const AllSourcesMonteCarlo mc(/*optical=*/true);
+  return mc;
+}
+const AllSourcesMonteCarlo& mag_and_acc_mc() {
+  static const AllSourcesMonteCarlo mc(/*optical=*/false);
+  return mc;
+}
+
+TEST(MonteCarloAllSources, EveryRunConvergesAndMeetsTheAccuracyTarget) {
+  const auto& mc = all_sources_mc();
+  double worst = 0.0;
+  for (int i = 0; i < mc.kRuns; ++i) {
+    const auto& run = mc.runs[static_cast<std::size_t>(i)];
+    worst = std::max(worst, rms_after(mc.logs[static_cast<std::size_t>(i)], run.est, 10.0));
+    EXPECT_GT(run.summary.counts.acc_accepted, 30000u) << "seed " << i + 1;
+    EXPECT_GT(run.summary.counts.acc_rate_updates, 1000u) << "seed " << i + 1;
+    EXPECT_GT(run.summary.counts.optical_accepted, 1000u) << "seed " << i + 1;
+    EXPECT_NEAR(run.summary.final_errors.scale_error, mc.scenario.gyro.scale_error, 1e-3) << "seed " << i + 1;
+  }
+  RecordProperty("worst_roll_rms_deg", std::to_string(worst));
+  EXPECT_LT(worst, 0.05);
+}
+
+double roll_nees_mean(const AllSourcesMonteCarlo& mc) {
+  // The roll error against the truth moved to the magnetometer's zero (the contract's zero
+  // of roll), over the filter's sigma, at instants 1 s apart after 10 s.
+  double sum = 0.0;
+  int n = 0;
+  for (std::size_t k = 10000; k < mc.runs[0].est.size(); k += 1000) {
+    for (int i = 0; i < mc.kRuns; ++i) {
+      const auto& e = mc.runs[static_cast<std::size_t>(i)].est[k];
+      const auto& row = mc.logs[static_cast<std::size_t>(i)][k];
+      const double err = wrap_pi(e.roll_rad - row[Channel::roll_true] + mc.field_angle_rad);
+      sum += err * err / (e.roll_sigma_rad * e.roll_sigma_rad);
+      ++n;
+    }
+  }
+  return sum / n;
+}
+
+TEST(MonteCarloMagnetometerAndAccelerometers, RollNeesInsideItsBounds) {
+  // Its grand mean lies inside the 95 % bounds of the mean of 20 runs, and every run
+  // meets the accuracy target.
+  const auto& mc = mag_and_acc_mc();
+  const auto [lo, hi] = chi2_mean_bounds(1.0, mc.kRuns);
+  const double nees = roll_nees_mean(mc);
+  RecordProperty("roll_nees_mean", std::to_string(nees));
+  EXPECT_GT(nees, lo);
+  EXPECT_LT(nees, hi);
+  for (int i = 0; i < mc.kRuns; ++i)
+    EXPECT_LT(rms_after(mc.logs[static_cast<std::size_t>(i)], mc.runs[static_cast<std::size_t>(i)].est, 10.0), 0.05);
+}
+
+TEST(MonteCarloAllSources, RollNeesNearItsBounds) {
+  // Known limitation: with the light sensors as well the roll is somewhat overconfident
+  // (grand mean about 1.9 against the upper bound 1.71 of 20 runs; the optical events'
+  // variance from the peak fit is optimistic). Guards against it getting worse.
+  const auto& mc = all_sources_mc();
+  const double nees = roll_nees_mean(mc);
+  RecordProperty("roll_nees_mean", std::to_string(nees));
+  EXPECT_GT(nees, chi2_mean_bounds(1.0, mc.kRuns).first);
+  EXPECT_LT(nees, 2.5);
+}
+
+TEST(MonteCarloAllSources, FinalStateNees) {
+  // Known limitation: with the accelerometers' centripetal rate the split between bias and
+  // scale factor is about twice as confident as it should be (mean NEES about 6.5 to 9 for
+  // 3 states, against the chi-square(60)/20 bounds [2.2, 3.9]). Guards against it getting
+  // worse.
+  const auto& mc = all_sources_mc();
+  double sum = 0.0;
+  for (int i = 0; i < mc.kRuns; ++i) {
+    const auto& run = mc.runs[static_cast<std::size_t>(i)];
+    const auto& last = mc.logs[static_cast<std::size_t>(i)].back();
+    Eigen::Vector3d e;
+    e(0) = wrap_pi(run.est.back().roll_rad - last[Channel::roll_true] + mc.field_angle_rad);
+    e(1) = last[Channel::gyro_scale_error_true] - run.summary.final_errors.scale_error;
+    e(2) = last[Channel::gyro_bias_true] - run.summary.final_errors.bias_rad_s;
+    sum += e.dot(run.summary.final_covariance.ldlt().solve(e));
+  }
+  RecordProperty("final_nees_mean", std::to_string(sum / mc.kRuns));
+  EXPECT_LT(sum / mc.kRuns, 12.0);
+}
+
 }  // namespace
 }  // namespace spinroll

@@ -94,6 +94,9 @@ RollEstimator::RollEstimator(const EstimatorSettings& settings, const Tuning& tu
   if (settings.geometry.light_source_angle_deg)
     source_rad_ = *settings.geometry.light_source_angle_deg * kDeg;
 
+  accelerometers_ = settings.accelerometer.enabled && settings.mode == EstimatorMode::filter &&
+                   settings.geometry.accelerometer_radius_m > 0.0;
+
   GyroSaturationDetector<double>::Settings gs;
   gs.range_rad_s = settings.gyro.range_rad_s.value_or(0.0);
   gs.detect_flat_tops = settings.gyro.detect_saturation;
@@ -152,13 +155,14 @@ bool RollEstimator::process(const io::LogRow& row, EstimateRow& out) {
   if (settings_.optical.enabled && settings_.mode == EstimatorMode::filter &&
       (row.has(Channel::light_1) || row.has(Channel::light_2)))
     handle_optical(row, dt, out);
-  const bool accelerometers = settings_.accelerometer.enabled && settings_.mode == EstimatorMode::filter &&
-                              settings_.geometry.accelerometer_radius_m > 0.0;
+  const bool accelerometers = accelerometers_;
   if (accelerometers && has_gyro && dt > 0.0) {
-    // The rate's derivative, for the accelerometers' tangential term: smoothed over ~20 ms.
-    const double rate = filter_.rate();
-    if (have_rate_) rate_dot_ += std::min(1.0, dt / 0.02) * ((rate - last_rate_) / dt - rate_dot_);
-    last_rate_ = rate;
+    // The rate's derivative, for the accelerometers' tangential term: the gyro's own change
+    // (the updates' corrections of the rate are no acceleration), smoothed over ~20 ms.
+    const double gyro = filter_.last_gyro();
+    const double c = 1.0 / (1.0 + filter_.errors().scale_error);
+    if (have_rate_) rate_dot_ += std::min(1.0, dt / 0.02) * (c * (gyro - last_rate_) / dt - rate_dot_);
+    last_rate_ = gyro;
     have_rate_ = true;
   }
   if (accelerometers && row.has(Channel::acc_y) && row.has(Channel::acc_z))
@@ -323,6 +327,7 @@ void RollEstimator::handle_magnetometer(const io::LogRow& row, EstimateRow& out)
     case EstimatorMode::filter:
       break;
   }
+  if (accelerometers_) align_accelerometers(row.t_s, wrap_pi(m.roll_rad + filter_.rate() * tuning_.mag_delay_s));
   if (row.t_s - last_optical_t_ < kOpticalRecentS)
     refine_delay(row.t_s, wrap_pi(filter_.roll() - m.roll_rad), filter_.rate());
   if (tuning_.mag_delay_s != 0.0) {
@@ -339,6 +344,7 @@ void RollEstimator::handle_magnetometer(const io::LogRow& row, EstimateRow& out)
   }
   if (out.mag.accepted()) {
     ++counts_.mag_accepted;
+    absolute_set_by_source_ = true;
     out.sources |= io::kSourceMagnetometer;
     rejecting_ = false;
     return;
@@ -365,6 +371,28 @@ void RollEstimator::handle_magnetometer(const io::LogRow& row, EstimateRow& out)
     ++counts_.reacquisitions;
   }
   rejecting_ = false;
+}
+
+constexpr double kStandardGravity = 9.80665;  // m/s^2: the leak's scale (any site's g is near)
+
+// The accelerometers' zero against another absolute source: averaged over this long,
+// used after this many samples; an accelerometer sample this recent (s) is compared.
+constexpr double kAccZeroWindowS = 30.0;
+constexpr std::uint64_t kAccZeroSettleSamples = 500;
+constexpr double kAccRecentS = 0.01;
+
+void RollEstimator::align_accelerometers(double t_s, double measured_roll_rad) {
+  // zero = roll - gravity roll = (measured - filter) - (gravity - filter), the latter from
+  // the latest accelerometer sample used (the filter carries the roll between).
+  if (!(t_s - acc_minus_t_ < kAccRecentS)) return;
+  const double d = wrap_pi(wrap_pi(measured_roll_rad - filter_.roll()) - acc_minus_filter_);
+  ++acc_zero_n_;
+  const double w = std::max(std::min(1.0, (t_s - acc_zero_last_t_) / kAccZeroWindowS),
+                            1.0 / static_cast<double>(acc_zero_n_));
+  acc_zero_last_t_ = t_s;
+  acc_zero_sin_ += w * (std::sin(d) - acc_zero_sin_);
+  acc_zero_cos_ += w * (std::cos(d) - acc_zero_cos_);
+  acc_zero_rad_ = std::atan2(acc_zero_sin_, acc_zero_cos_);
 }
 
 void RollEstimator::handle_accelerometer(const io::LogRow& row, EstimateRow& out) {
@@ -405,11 +433,19 @@ void RollEstimator::handle_accelerometer(const io::LogRow& row, EstimateRow& out
       if (w2_acc > 0.0 && acc_rev_n_ >= 8 && std::fabs(w_mean) > 0.0 && inv.allFinite()) {
         const double w_acc = std::copysign(std::sqrt(w2_acc), w_mean);
         const double w_filter = std::copysign(std::sqrt(acc_sum_w2_ / n), w_mean);
-        // The fitted constant's noise as a rate.
-        const double sigma_a0 = tuning_.acc_sigma_m_s2 * std::sqrt(std::max(inv(0, 0), 0.0));
+        // The fitted constant's noise, and the gravity leaking in, as a rate: psi is off the
+        // true revolution by the rate's error (a stretch), which leaks g times the radians
+        // it is off into a0.
+        const double var_w = c * c * (w_mean * w_mean * P(1, 1) + 2.0 * w_mean * P(1, 2) + P(2, 2));
+        const double stretch_rad = kTwoPi<double> * std::sqrt(std::max(0.0, var_w)) / std::fabs(w_mean);
+        const double sigma_a0 = std::hypot(tuning_.acc_sigma_m_s2 * std::sqrt(std::max(inv(0, 0), 0.0)),
+                                           kStandardGravity * stretch_rad);
         const double sigma_w = sigma_a0 / (2.0 * std::fabs(w_acc) * r);
+        // The filter's mean rate over the revolution holds the gyro's white noise, which is
+        // not in the error state: its mean over the revolution's samples adds to R.
+        const double gyro_mean_var = c * c * tuning_.gyro_sigma_rad_s * tuning_.gyro_sigma_rad_s / n;
         const RollFilter<double>::Row3 H(0.0, c * w_mean, c);
-        const auto d = filter_.update(H, w_filter - w_acc, sigma_w * sigma_w, settings_.gate.sigma);
+        const auto d = filter_.update(H, w_filter - w_acc, sigma_w * sigma_w + gyro_mean_var, settings_.gate.sigma);
         if (d.accepted()) ++counts_.acc_rate_updates;
       }
       acc_rev_started_ = false;
@@ -419,15 +455,27 @@ void RollEstimator::handle_accelerometer(const io::LogRow& row, EstimateRow& out
   // Gravity roll: the rigid-body terms removed with the filter's rate, whose uncertainty
   // adds 2 |omega| r sigma_rate to the radial axis.
   const double var_rate = c * c * (rate * rate * P(1, 1) + 2.0 * rate * P(1, 2) + P(2, 2));
-  const double sigma_centripetal = 2.0 * std::fabs(rate) * r * std::sqrt(std::max(0.0, var_rate));
+  // The rate of this row holds the gyro sample's white noise too (not in the error state).
+  const double var_rate_sample = var_rate + c * c * tuning_.gyro_sigma_rad_s * tuning_.gyro_sigma_rad_s;
+  const double sigma_centripetal = 2.0 * std::fabs(rate) * r * std::sqrt(std::max(0.0, var_rate_sample));
   const double sigma = std::hypot(tuning_.acc_sigma_m_s2, sigma_centripetal);
   const auto m = gravity_roll(row[Channel::acc_y], row[Channel::acc_z], rate, rate_dot_, r, sigma);
   if (!m) return;  // gravity does not stand clear of the noise (a vertical axis, or no rate yet)
-  // Gravity is the zero ("up") unless the magnetometer already referenced the roll: then
-  // the first sample aligns the accelerometers' zero with the filter's roll.
-  if (!acc_zero_rad_) {
-    const bool magnetometer = settings_.magnetometer.enabled && tuning_.mag_usable && counts_.mag_accepted > 0;
-    acc_zero_rad_ = magnetometer ? wrap_pi(filter_.roll() - m->roll_rad) : 0.0;
+  // The rate's error is common to all samples (not noise that averages out): the gravity
+  // roll waits until it moves the radial axis less than the accelerometers' own noise.
+  if (2.0 * std::fabs(rate) * r * std::sqrt(std::max(0.0, var_rate)) > tuning_.acc_sigma_m_s2) return;
+  // Gravity is the zero ("up") unless another absolute source references the roll (the
+  // magnetometer's zero is the field's direction, the optical one the light source's):
+  // then the accelerometers' zero is measured against that source's own samples (see
+  // align_accelerometers: not against the filter's roll, which the gravity roll itself
+  // pulls), and the gravity roll is used once that has settled. When the other sources
+  // drop out, the zero stays and gravity carries the roll.
+  acc_minus_filter_ = wrap_pi(m->roll_rad - filter_.roll());
+  acc_minus_t_ = row.t_s;
+  if (absolute_set_by_source_) {
+    if (acc_zero_n_ < kAccZeroSettleSamples) return;
+  } else if (!acc_zero_rad_) {
+    acc_zero_rad_ = 0.0;
   }
   const auto d = filter_.update_roll(wrap_pi(m->roll_rad + *acc_zero_rad_), m->variance_rad2, settings_.gate.sigma);
   if (d.accepted()) {
@@ -581,6 +629,7 @@ void RollEstimator::handle_optical(const io::LogRow& row, double dt_s, EstimateR
       // now: the first resolver sample keeps the roll where it is (a standard angle).
       if (!optical_source_rad_)
         optical_source_rad_ = source_rad_ ? *source_rad_ : wrap_pi(filter_.roll() - r->theta);
+      if (accelerometers_) align_accelerometers(row.t_s, wrap_pi(r->theta + *optical_source_rad_));
       out.optical = filter_.update_roll(wrap_pi(r->theta + *optical_source_rad_), r->variance,
                                         settings_.gate.sigma);
       ++counts_.resolver_updates;
@@ -588,6 +637,7 @@ void RollEstimator::handle_optical(const io::LogRow& row, double dt_s, EstimateR
         ++counts_.optical_accepted;
         out.sources |= io::kSourceOptical;
         last_optical_t_ = row.t_s;
+        absolute_set_by_source_ = true;
       } else {
         ++counts_.optical_rejected;
       }
@@ -635,6 +685,7 @@ void RollEstimator::apply_event(int sensor, const OpticalEvent& event, EstimateR
     ++counts_.optical_accepted;
     out.sources |= io::kSourceOptical;
     last_optical_t_ = last_t_;
+    absolute_set_by_source_ = true;
   } else {
     ++counts_.optical_rejected;
   }

@@ -106,6 +106,8 @@ class RollEstimator {
   void refine_delay(double t_s, double residual_rad, double rate_rad_s);
   void handle_optical(const io::LogRow& row, double dt_s, EstimateRow& out);
   void handle_accelerometer(const io::LogRow& row, EstimateRow& out);
+  /// Measures the accelerometers' zero against another absolute source's sample.
+  void align_accelerometers(double t_s, double measured_roll_rad);
   void apply_event(int sensor, const OpticalEvent& event, EstimateRow& out);
 
   EstimatorSettings settings_;
@@ -162,9 +164,14 @@ class RollEstimator {
   std::array<double, 2> phi_rad_{0.0, 1.5707963267948966};
   std::optional<double> source_rad_;
   // accelerometer: the rate's derivative (smoothed) and the zero relative to the roll
-  double last_rate_{0}, rate_dot_{0};
+  double last_rate_{0}, rate_dot_{0};  // last_rate_: the previous raw gyro sample
   bool have_rate_{false};
   std::optional<double> acc_zero_rad_;
+  bool accelerometers_{false};  // used: enabled, filter mode, a configured radius
+  double acc_zero_sin_{0}, acc_zero_cos_{0}, acc_zero_last_t_{0};
+  double acc_minus_filter_{0}, acc_minus_t_{-1e300};  // the latest gravity roll minus the filter's
+  std::uint64_t acc_zero_n_{0};
+  bool absolute_set_by_source_{false};  // a magnetometer or optical correction was applied
   // the centripetal rate: sums over one revolution of psi
   double acc_rev_start_psi_{0}, acc_rev_start_t_{0}, acc_sum_w2_{0}, acc_sum_w_{0};
   Eigen::Matrix3d acc_normal_{Eigen::Matrix3d::Zero()};  // [1, cos psi, sin psi] normal equations
