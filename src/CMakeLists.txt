@@ -38,7 +38,8 @@ target_link_libraries(spinroll_sim PUBLIC spinroll_io spinroll_sim_model)
 target_link_libraries(spinroll_sim PRIVATE ${GeographicLib_LIBRARIES})
 target_include_directories(spinroll_sim SYSTEM PRIVATE ${GeographicLib_INCLUDE_DIRS})
 
-spinroll_library(spinroll_eval eval/evaluate.cpp eval/plot_data.cpp eval/calibration_data.cpp)
+spinroll_library(spinroll_eval eval/evaluate.cpp eval/plot_data.cpp eval/calibration_data.cpp
+  eval/report.cpp)
 target_link_libraries(spinroll_eval PUBLIC spinroll_io spinroll_estimation)
 
 add_library(spinroll INTERFACE)

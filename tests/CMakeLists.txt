@@ -10,3 +10,10 @@ target_compile_definitions(spinroll_tests PRIVATE
   SPINROLL_BINARY="$<TARGET_FILE:spinroll_cli>")
 add_dependencies(spinroll_tests spinroll_cli)
 gtest_discover_tests(spinroll_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+
+# spinroll report in a real browser: headless Chromium through Selenium (scripts/setup
+# installs chromium, chromium-driver and python3-selenium; the test fails without them).
+add_test(NAME report_browser
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/browser/test_report.py
+                 $<TARGET_FILE:spinroll_cli>)
+set_tests_properties(report_browser PROPERTIES TIMEOUT 300)

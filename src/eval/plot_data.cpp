@@ -187,6 +187,164 @@ TimeWindow join(const TimeWindow& a, const TimeWindow& b) {
   return {std::min(a.begin_s, b.begin_s), std::max(a.end_s, b.end_s)};
 }
 
+/// An encoder edge: where the count stepped by one, and the angle it crossed.
+struct Edge {
+  double t_s{0};
+  double angle_rad{0};
+};
+
+/// Finds the edges in the encoder counts of log rows streamed in order (CONTRACT.md
+/// section 5): a row that holds only the encoder cell was written at the edge, so its time
+/// is the edge's; where the encoder is only sampled the edge lies between two rows and the
+/// midpoint is taken. A step of more than one count is an anomaly (no edge angle).
+class EdgeFinder {
+ public:
+  explicit EdgeFinder(int counts_per_rev) : step_rad_(kTwoPi<double> / counts_per_rev) {}
+
+  std::optional<Edge> add(const io::LogRow& row) {
+    if (!row.has(Channel::encoder)) return std::nullopt;
+    const double n = row[Channel::encoder];
+    if (!have_count_) {
+      have_count_ = true;
+      count_ = n;
+      count_t_s_ = row.t_s;
+      return std::nullopt;
+    }
+    const double dn = n - count_;
+    const double t_prev = count_t_s_;
+    const double previous = count_;
+    count_ = n;
+    count_t_s_ = row.t_s;
+    if (dn == 0.0) return std::nullopt;
+    if (std::fabs(dn) != 1.0) {
+      ++anomalies_;
+      return std::nullopt;
+    }
+    const bool captured = row.mask == (1u << static_cast<unsigned>(Channel::encoder));
+    // Counting up from n crosses step n + 1; counting down from n crosses step n.
+    return Edge{captured ? row.t_s : 0.5 * (t_prev + row.t_s),
+                (dn > 0 ? previous + 1.0 : previous) * step_rad_};
+  }
+  [[nodiscard]] std::size_t anomalies() const noexcept { return anomalies_; }
+
+ private:
+  double step_rad_;
+  bool have_count_{false};
+  double count_{0};
+  double count_t_s_{0};
+  std::size_t anomalies_{0};
+};
+
+/// An estimate read forward in time and interpolated (linearly, in the continuous roll)
+/// to increasing times.
+class EstimateCursor {
+ public:
+  std::optional<io::Error> open(const std::string& path) {
+    return est_.open(path, {.unwrapped = true, .times_only = false});
+  }
+  /// The roll at `t_s`, or nothing when `t_s` lies outside the estimate. `t_s` must not
+  /// decrease from one call to the next. On a read error returns nothing and sets `error`.
+  std::optional<double> roll_at(double t_s, std::optional<io::Error>& error) {
+    while (!done_ && (!have_cur_ || cur_.t_s < t_s)) {
+      if (have_cur_) {
+        prev_ = cur_;
+        have_prev_ = true;
+      }
+      have_cur_ = est_.next(cur_, error);
+      if (!have_cur_) {
+        done_ = true;
+        if (error) return std::nullopt;
+      }
+    }
+    if (!have_cur_ || !have_prev_ || t_s < prev_.t_s) return std::nullopt;
+    const double w = cur_.t_s > prev_.t_s ? (t_s - prev_.t_s) / (cur_.t_s - prev_.t_s) : 0.0;
+    return prev_.roll_rad + w * (cur_.roll_rad - prev_.roll_rad);
+  }
+
+ private:
+  EstimateReader est_;
+  EstimateSample prev_, cur_;
+  bool have_prev_{false}, have_cur_{false}, done_{false};
+};
+
+/// Walks the log's encoder edges with each estimate interpolated to the edge's time:
+/// `visit(k, edge, error_rad)` for estimate k, the error wrapped, for every edge inside
+/// that estimate. `anomalies` counts the count steps other than +-1.
+template <typename Visit>
+std::optional<io::Error> edge_pass(const std::vector<std::string>& estimates,
+                                   const std::string& log_path, int counts_per_rev, Visit&& visit,
+                                   std::size_t& anomalies) {
+  std::vector<EstimateCursor> cursors(estimates.size());
+  for (std::size_t k = 0; k < estimates.size(); ++k)
+    if (auto e = cursors[k].open(estimates[k])) return e;
+  io::SensorLogReader log;
+  if (auto e = log.open(log_path)) return e;
+  EdgeFinder edges(counts_per_rev);
+  io::LogRow row;
+  std::optional<io::Error> error;
+  for (;;) {
+    const io::ReadStatus st = log.next(row);
+    if (st == io::ReadStatus::error) return log.error();
+    if (st == io::ReadStatus::end) break;
+    const std::optional<Edge> edge = edges.add(row);
+    if (!edge) continue;
+    for (std::size_t k = 0; k < cursors.size(); ++k) {
+      const std::optional<double> roll = cursors[k].roll_at(edge->t_s, error);
+      if (error) return error;
+      if (roll) visit(k, *edge, wrap_pi(*roll - edge->angle_rad));
+    }
+  }
+  anomalies = edges.anomalies();
+  return std::nullopt;
+}
+
+/// The circular mean of errors (radians), for the offset of a ReferenceScore.
+class CircularMean {
+ public:
+  void add(double error_rad) {
+    sin_ += std::sin(error_rad);
+    cos_ += std::cos(error_rad);
+    ++n_;
+  }
+  [[nodiscard]] std::size_t samples() const noexcept { return n_; }
+  [[nodiscard]] double mean_rad() const { return n_ > 0 ? std::atan2(sin_, cos_) : 0.0; }
+
+ private:
+  double sin_{0}, cos_{0};
+  std::size_t n_{0};
+};
+
+/// RMS and largest absolute error with a known offset removed.
+class OffsetErrors {
+ public:
+  explicit OffsetErrors(double offset_rad = 0) : offset_rad_(offset_rad) {}
+  /// The error with the offset removed, wrapped, in degrees (also added to the sums when
+  /// `scored`).
+  double add(double error_rad, bool scored) {
+    const double e = wrap_pi(error_rad - offset_rad_);
+    if (scored) {
+      ++n_;
+      sum_sq_ += e * e;
+      max_ = std::max(max_, std::fabs(e));
+    }
+    return e * kDeg;
+  }
+  [[nodiscard]] ReferenceScore score() const {
+    ReferenceScore s;
+    s.samples = n_;
+    s.offset_deg = offset_rad_ * kDeg;
+    s.rms_deg = n_ > 0 ? std::sqrt(sum_sq_ / static_cast<double>(n_)) * kDeg : 0.0;
+    s.max_deg = max_ * kDeg;
+    return s;
+  }
+
+ private:
+  double offset_rad_;
+  std::size_t n_{0};
+  double sum_sq_{0};
+  double max_{0};
+};
+
 }  // namespace
 
 EnvelopeDecimator::EnvelopeDecimator(TimeWindow window, std::size_t max_points) noexcept
@@ -404,6 +562,117 @@ std::optional<io::Error> read_estimate_figure(const std::string& estimate_path,
     figure.baseline_roll_error_deg = baseline_error.finish();
     figure.baseline_error = baseline_sums.summary();
   }
+  return std::nullopt;
+}
+
+std::optional<io::Error> read_complex_figure(const std::string& complex_path,
+                                             const std::string& magnetometer_path,
+                                             const std::string& log_path,
+                                             const PlotOptions& options, ComplexFigure& figure) {
+  // Pass 1: every input's time span and validity, and the references the log has.
+  LogSurvey survey;
+  if (auto e = survey_log(log_path, survey)) return e;
+  std::vector<std::string> estimates{complex_path};
+  if (!magnetometer_path.empty()) estimates.push_back(magnetometer_path);
+  TimeWindow span = survey.run;
+  for (const std::string& path : estimates) {
+    TimeWindow s;
+    if (auto e = survey_estimate(path, s)) return e;
+    span = join(span, s);
+  }
+  figure = ComplexFigure{};
+  figure.run = span;
+  figure.settle_time_s = survey.run.begin_s + options.settle_s;
+  figure.median_rate_rad_s = survey.median_rate_rad_s;
+  figure.has_truth = survey.column(Channel::roll_true);
+  figure.has_encoder = survey.column(Channel::encoder);
+  figure.unknown_columns = survey.unknown_columns;
+  if (!figure.has_truth && !figure.has_encoder) {
+    io::Error e;
+    e.file = log_path;
+    e.line = survey.header_line;
+    e.column = 1;
+    e.message = "no reference to compare with: the log has neither roll_true nor encoder";
+    return e;
+  }
+  figure.zoom = options.zoom ? *options.zoom
+                             : default_zoom(survey.run, options.settle_s, survey.median_rate_rad_s,
+                                            options.zoom_revolutions);
+  const double settle_t = figure.settle_time_s;
+  const std::size_t n = estimates.size();
+
+  // Pass 2: each estimate's offsets against the truth and the encoder.
+  std::vector<CircularMean> truth_mean(n), edge_mean(n);
+  if (figure.has_truth) {
+    for (std::size_t k = 0; k < n; ++k) {
+      const auto on_estimate = [&](const EstimateSample& s, const io::LogRow* row) {
+        if (row != nullptr && row->has(Channel::roll_true) && s.t_s >= settle_t)
+          truth_mean[k].add(wrap_pi(s.roll_rad - (*row)[Channel::roll_true]));
+      };
+      if (auto e = merge_pass(estimates[k], log_path, true, on_estimate, [](const io::LogRow&) {}))
+        return e;
+    }
+  }
+  std::size_t anomalies = 0;
+  if (figure.has_encoder) {
+    const auto on_edge = [&](std::size_t k, const Edge& edge, double error_rad) {
+      if (edge.t_s >= settle_t) edge_mean[k].add(error_rad);
+    };
+    if (auto e = edge_pass(estimates, log_path, options.encoder_counts_per_rev, on_edge, anomalies))
+      return e;
+  }
+
+  // Pass 3: the curves, with the offsets removed.
+  std::vector<ComplexCurves> curves(n);
+  const auto run_curve = [&] { return EnvelopeDecimator(figure.run, options.max_points); };
+  const auto zoom_curve = [&] { return EnvelopeDecimator(figure.zoom, options.max_zoom_points); };
+  const double truth_shift = truth_mean[0].mean_rad();
+  const double edge_shift = edge_mean[0].mean_rad();
+  for (std::size_t k = 0; k < n; ++k) {
+    EnvelopeDecimator roll = zoom_curve(), error = run_curve(), roll_true = zoom_curve();
+    OffsetErrors sums(truth_mean[k].mean_rad());
+    const auto on_estimate = [&](const EstimateSample& s, const io::LogRow* row) {
+      roll.add(s.t_s, s.roll_rad * kDeg);
+      if (row != nullptr && row->has(Channel::roll_true))
+        error.add(s.t_s,
+                  sums.add(wrap_pi(s.roll_rad - (*row)[Channel::roll_true]), s.t_s >= settle_t));
+    };
+    const auto on_log = [&](const io::LogRow& row) {
+      if (k == 0 && row.has(Channel::roll_true))
+        roll_true.add(row.t_s, wrap_pi(row[Channel::roll_true] + truth_shift) * kDeg);
+    };
+    if (auto e = merge_pass(estimates[k], log_path, figure.has_truth, on_estimate, on_log))
+      return e;
+    curves[k].roll_deg = roll.finish();
+    curves[k].truth_error_deg = error.finish();
+    if (figure.has_truth) curves[k].truth = sums.score();
+    if (k == 0) figure.roll_true_deg = roll_true.finish();
+  }
+  if (figure.has_encoder) {
+    std::vector<EnvelopeDecimator> errors;
+    std::vector<OffsetErrors> sums;
+    for (std::size_t k = 0; k < n; ++k) {
+      errors.push_back(run_curve());
+      sums.emplace_back(edge_mean[k].mean_rad());
+    }
+    EnvelopeDecimator reference = zoom_curve();
+    const auto on_edge = [&](std::size_t k, const Edge& edge, double error_rad) {
+      errors[k].add(edge.t_s, sums[k].add(error_rad, edge.t_s >= settle_t));
+      if (k != 0) return;
+      ++figure.encoder_edges;
+      reference.add(edge.t_s, wrap_pi(edge.angle_rad + edge_shift) * kDeg);
+    };
+    if (auto e = edge_pass(estimates, log_path, options.encoder_counts_per_rev, on_edge, anomalies))
+      return e;
+    for (std::size_t k = 0; k < n; ++k) {
+      curves[k].edge_error_deg = errors[k].finish();
+      curves[k].encoder = sums[k].score();
+    }
+    figure.encoder_deg = reference.finish();
+    figure.encoder_anomalies = anomalies;
+  }
+  figure.complex = std::move(curves[0]);
+  if (n > 1) figure.magnetometer = std::move(curves[1]);
   return std::nullopt;
 }
 

@@ -76,6 +76,8 @@ struct PlotOptions {
   /// Estimate figure: errors are summarised from the log's first time stamp plus this on,
   /// as `spinroll evaluate --settle` scores them.
   double settle_s{10.0};
+  /// Encoder counts per revolution (the complex-sensor figure's encoder edges).
+  int encoder_counts_per_rev{24};
 };
 
 /// The default zoom window of PlotOptions::zoom: `revolutions` at `rate_rad_s` (0.1 s
@@ -150,5 +152,61 @@ struct EstimateFigure {
                                                             const std::string& baseline_path,
                                                             const PlotOptions& options,
                                                             EstimateFigure& figure);
+
+/// An estimate's roll error against one reference after the settling time, scored as
+/// `spinroll evaluate` scores it (CONTRACT.md section 5): the constant offset (circular
+/// mean of the error) and the RMS and largest absolute error with that offset removed.
+struct ReferenceScore {
+  std::size_t samples{0};
+  double offset_deg{0};
+  double rms_deg{0};
+  double max_deg{0};
+};
+
+/// One estimate's curves in the complex-sensor figure.
+struct ComplexCurves {
+  Series roll_deg;         ///< zoom window, wrapped to (-180, 180]
+  Series truth_error_deg;  ///< whole run, decimated: wrap(roll - roll_true - offset)
+  Series edge_error_deg;   ///< whole run, decimated: at each encoder edge (below), offset removed
+  std::optional<ReferenceScore> truth;    ///< when the log has roll_true
+  std::optional<ReferenceScore> encoder;  ///< when the log has encoder counts
+};
+
+/// The seed paper's Fig. 7: the roll measured by the magnetometer alone and by the complex
+/// sensor (the full filter) against the reference, the truth (`roll_true`) and/or the
+/// encoder. Each estimate's error against a reference is drawn with its own constant
+/// offset removed (the references have zeros of their own); at an encoder edge the
+/// estimate is interpolated to the edge's time and compared with the edge's angle, as
+/// `spinroll evaluate` does (CONTRACT.md section 5). A count step of more than one is
+/// skipped here (evaluate finds missed and doubled counts and corrects the later counts),
+/// so on a log with such anomalies the figure's edge errors may differ from evaluate's.
+struct ComplexFigure {
+  TimeWindow run;           ///< first to last time stamp of the log and the estimates
+  TimeWindow zoom;          ///< the window of the roll curves
+  double settle_time_s{0};  ///< the log's first time stamp plus PlotOptions::settle_s
+  std::optional<double> median_rate_rad_s;
+  bool has_truth{false};                     ///< the log has roll_true
+  bool has_encoder{false};                   ///< the log has encoder counts
+  std::size_t encoder_edges{0};              ///< edges inside the complex sensor's estimate
+  std::size_t encoder_anomalies{0};          ///< count steps other than +-1 (no edge angle)
+  std::vector<std::string> unknown_columns;  ///< of the log
+
+  // Zoom window, degrees wrapped to (-180, 180], moved onto the complex sensor's zero by
+  // its offset against that reference, so that the curves lie on each other.
+  Series roll_true_deg;                       ///< wrap(roll_true + offset)
+  Series encoder_deg;                         ///< each edge's angle + offset, at the edge's time
+  ComplexCurves complex;                      ///< the full filter
+  std::optional<ComplexCurves> magnetometer;  ///< the magnetometer alone, when given
+};
+
+/// Reads the complex sensor's estimate, the magnetometer-alone estimate (none when
+/// `magnetometer_path` is empty) and the log they were made from. A log with neither
+/// roll_true nor encoder is invalid data; with roll_true every estimate row must have a
+/// log row with the same time stamp, as for `spinroll evaluate`.
+[[nodiscard]] std::optional<io::Error> read_complex_figure(const std::string& complex_path,
+                                                           const std::string& magnetometer_path,
+                                                           const std::string& log_path,
+                                                           const PlotOptions& options,
+                                                           ComplexFigure& figure);
 
 }  // namespace spinroll::eval

@@ -1,0 +1,353 @@
+// spinroll report LOG.csv [LOG2.csv ...] -o DIR [--config FILTER.toml] [--settle S]
+//                 [--label NAME ...] [--title T] [--zoom T0:T1]
+// Runs the magnetometer alone, the gyro alone and the full filter over each log, scores
+// them against the truth and the encoder edges, draws the figures (Fig. 7, Fig. 3, Fig. 6,
+// Fig. 2) and writes one self-contained page DIR/report.html with the figures embedded,
+// plus the figures as PNG files beside it. Everything is made in a temporary directory
+// beside DIR and moved into place at the end (report.html last), so a failure leaves no
+// partial output and an existing report as it was.
+#include <sys/stat.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <memory>
+#include <set>
+#include <string>
+#include <system_error>
+#include <vector>
+
+#include "common.hpp"
+#include "gnuplot.hpp"
+#include "spinroll/eval/calibration_data.hpp"
+#include "spinroll/eval/plot_data.hpp"
+#include "spinroll/eval/report.hpp"
+#include "spinroll/io/estimator_config.hpp"
+
+namespace spinroll::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct ReportCommandOptions {
+  std::vector<std::string> logs;
+  std::vector<std::string> labels;
+  std::string output;
+  std::string config;
+  std::string title;
+  std::string zoom;
+  double settle_s{10.0};
+};
+
+/// An argument as a POSIX shell reads it back: quoted when it holds anything but
+/// letters, digits and a few safe characters.
+std::string shell_word(const std::string& s) {
+  if (!s.empty() && s.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
+                                        "0123456789_-+=./:,@%") == std::string::npos)
+    return s;
+  std::string q = "'";
+  for (const char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+std::string command_line(const ReportCommandOptions& o) {
+  std::string s = "spinroll report";
+  for (const auto& l : o.logs) s += " " + shell_word(l);
+  s += " -o " + shell_word(o.output);
+  if (!o.config.empty()) s += " --config " + shell_word(o.config);
+  if (o.settle_s != 10.0) s += " --settle " + plot::g(o.settle_s);
+  for (const auto& l : o.labels) s += " --label " + shell_word(l);
+  if (!o.title.empty()) s += " --title " + shell_word(o.title);
+  if (!o.zoom.empty()) s += " --zoom " + shell_word(o.zoom);
+  return s;
+}
+
+/// A file-name stem from a log's label: its letters, digits, '.', '_' and '-', made unique.
+std::string unique_stem(const std::string& name, std::set<std::string>& taken) {
+  std::string stem;
+  for (const char c : name) {
+    const bool safe = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
+                      c == '.' || c == '_' || c == '-';
+    stem += safe ? c : '_';
+  }
+  if (stem.empty()) stem = "log";
+  if (stem[0] == '.') stem[0] = '_';  // not a hidden file
+  std::string unique = stem;
+  for (int k = 2; !taken.insert(unique).second; ++k) unique = stem + "-" + std::to_string(k);
+  return unique;
+}
+
+std::optional<std::string> read_binary(const std::string& path, std::string& data) {
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (f == nullptr) return "cannot read " + path + ": " + std::strerror(errno);
+  char buf[65536];
+  std::size_t n;
+  while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) data.append(buf, n);
+  const bool failed = std::ferror(f) != 0;
+  std::fclose(f);
+  if (failed) return "cannot read " + path;
+  return std::nullopt;
+}
+
+/// Draws one figure into the staging directory and reads it back for the page.
+class FigureMaker {
+ public:
+  FigureMaker(const plot::TempDir& staging, std::vector<eval::ReportFigure>& figures)
+      : staging_(staging), figures_(figures) {}
+
+  /// `draw(path)` writes the PNG and returns an exit status.
+  template <typename Draw>
+  int add(const std::string& file, const std::string& caption, const std::string& alt,
+          Draw&& draw) {
+    const std::string path = staging_.file(file);
+    if (const int status = draw(path); status != kOk) return status;
+    eval::ReportFigure f{file, caption, alt, {}};
+    if (auto e = read_binary(path, f.png)) {
+      print_error(*e);
+      return kFailure;
+    }
+    figures_.push_back(std::move(f));
+    return kOk;
+  }
+
+ private:
+  const plot::TempDir& staging_;
+  std::vector<eval::ReportFigure>& figures_;
+};
+
+int zoom_error(const eval::TimeWindow& zoom, const eval::TimeWindow& run, const std::string& log) {
+  if (auto e = plot::zoom_range_error(zoom, run)) {
+    print_error(log + ": " + *e);
+    return kUsage;
+  }
+  return kOk;
+}
+
+/// The figures of one log, in the order of the page.
+int make_figures(const eval::LogReport& log, const std::string& stem,
+                 const eval::PlotOptions& options, const plot::TempDir& staging,
+                 eval::LogSection& section) {
+  FigureMaker figures(staging, section.figures);
+  const eval::SourceScores* filter = log.find(eval::ReportSource::filter);
+  const eval::SourceScores* mag = log.find(eval::ReportSource::magnetometer_only);
+  const std::string mag_path = mag != nullptr ? mag->estimate_path : std::string();
+  const std::string& label = log.label;
+
+  {  // Fig. 7
+    eval::ComplexFigure data;
+    if (auto e =
+            eval::read_complex_figure(filter->estimate_path, mag_path, log.log_path, options, data))
+      return report(*e);
+    if (const int z = zoom_error(data.zoom, data.run, log.log_path)) return z;
+    std::string references = data.has_truth ? "the truth" : "";
+    if (data.has_encoder) references += std::string(data.has_truth ? " and " : "") + "the encoder";
+    const int status = figures.add(
+        stem + "-complex.png",
+        "Fig. 7: the roll from the magnetometer alone and from the complex sensor (gyro "
+        "corrected by every source, the full filter) against " +
+            references +
+            ": over a few revolutions, then each one's error over the whole run with its "
+            "constant offset removed.",
+        "Roll of " + label + " from the magnetometer alone and the complex sensor against " +
+            references,
+        [&](const std::string& path) {
+          return plot::draw_complex(
+              data, options, "Fig. 7 · " + label + ": magnetometer alone and complex sensor", path);
+        });
+    if (status != kOk) return status;
+  }
+  {  // Fig. 3
+    eval::EstimateFigure data;
+    if (auto e = eval::read_estimate_figure(filter->estimate_path, log.log_path, mag_path, options,
+                                            data))
+      return report(*e);
+    if (const int z = zoom_error(data.zoom, data.run, log.log_path)) return z;
+    const int status = figures.add(
+        stem + "-estimate.png",
+        "Fig. 3: the full filter's roll, its error with the 3-sigma band and its estimates of "
+        "the gyro's zero bias and scale-factor error" +
+            std::string(data.has_truth ? ", against the truth." : "."),
+        "Roll estimate of " + label + " with its error and the gyro error states",
+        [&](const std::string& path) {
+          return plot::draw_estimate(data, options, "magnetometer alone",
+                                     "Fig. 3 · " + label + ": full filter", path);
+        });
+    if (status != kOk) return status;
+  }
+  if (log.has_magnetometer) {  // Fig. 6
+    eval::MagnetometerCalibrationResult data;
+    if (auto e = eval::magnetometer_calibration(log.log_path, eval::kCalibrationSamples, data))
+      return report(*e);
+    if (!data.picture.calibration)
+      print_warning(log.log_path + ": no magnetometer calibration: " +
+                    to_string(*data.picture.failure) + "; the figure shows the raw samples only");
+    const int status = figures.add(
+        stem + "-calibration.png",
+        "Fig. 6: the magnetometer calibration picture of the whole log: the raw samples with "
+        "the fitted ellipse, and the calibrated samples with the unit circle; verdict " +
+            std::string(to_string(data.picture.adequacy.verdict)) + ".",
+        "Magnetometer calibration of " + label, [&](const std::string& path) {
+          return plot::draw_calibration(data, "Fig. 6 · " + label + ": magnetometer calibration",
+                                        path);
+        });
+    if (status != kOk) return status;
+    section.calibration = std::move(data);
+  }
+  {  // Fig. 2
+    eval::PlotOptions signal_options = options;
+    if (!options.zoom) signal_options.zoom_start_s = options.settle_s;
+    eval::SignalsFigure data;
+    if (auto e = eval::read_signals_figure(log.log_path, signal_options, data)) return report(*e);
+    if (const int z = zoom_error(data.zoom, data.run, log.log_path)) return z;
+    const int status = figures.add(
+        stem + "-signals.png",
+        "Fig. 2: the log's angular rate over the run and its sensors over a few revolutions.",
+        "Sensor signals of " + label, [&](const std::string& path) {
+          return plot::draw_signals(data, signal_options, "Fig. 2 · " + label + ": sensor signals",
+                                    path);
+        });
+    if (status != kOk) return status;
+  }
+  return kOk;
+}
+
+/// Moves the finished report into place: the staging directory becomes DIR when there
+/// is none yet; else its files replace their namesakes in DIR, report.html last.
+std::optional<std::string> commit(plot::TempDir& staging, const fs::path& out,
+                                  const std::vector<std::string>& files) {
+  std::error_code ec;
+  if (!fs::exists(out, ec)) {
+    // mkdtemp made it 0700; give it the permissions a plain mkdir would.
+    const mode_t mask = ::umask(0);
+    ::umask(mask);
+    ::chmod(staging.path().c_str(), 0777 & ~mask);
+    fs::rename(staging.path(), out, ec);
+    if (ec) return "cannot move the report into place as " + out.string() + ": " + ec.message();
+    staging.release();
+    return std::nullopt;
+  }
+  for (const std::string& f : files) {
+    fs::rename(staging.file(f), out / f, ec);
+    if (ec) return "cannot move " + f + " into " + out.string() + ": " + ec.message();
+  }
+  return std::nullopt;
+}
+
+int run(const ReportCommandOptions& o) {
+  if (!o.labels.empty() && o.labels.size() != o.logs.size()) {
+    print_error("report: " + std::to_string(o.labels.size()) + " labels for " +
+                std::to_string(o.logs.size()) + " logs");
+    return kUsage;
+  }
+  EstimatorSettings settings;
+  if (!o.config.empty())
+    if (auto e = io::load_estimator_config(o.config, settings)) return report(*e);
+
+  // The output directory: there already (a directory) or to be made.
+  fs::path out = fs::path(o.output).lexically_normal();
+  if (out.has_relative_path() && out.filename().empty()) out = out.parent_path();  // "dir/"
+  std::error_code ec;
+  if (fs::exists(out, ec) && !fs::is_directory(out, ec)) {
+    print_error("report: " + out.string() + " exists and is not a directory");
+    return kFailure;
+  }
+  fs::path parent = out.parent_path();
+  if (parent.empty()) parent = ".";
+  fs::create_directories(parent, ec);
+  if (ec) {
+    print_error("report: cannot create the directory " + parent.string() + ": " + ec.message());
+    return kFailure;
+  }
+  plot::TempDir staging;
+  if (auto e = staging.create("." + out.filename().string() + ".tmp.", parent.string())) {
+    print_error(*e);
+    return kFailure;
+  }
+
+  eval::ReportOptions report_options;
+  report_options.settle_s = o.settle_s;
+  eval::PlotOptions plot_options;
+  plot_options.settle_s = o.settle_s;
+  plot_options.encoder_counts_per_rev = settings.geometry.encoder_counts_per_rev;
+  if (!o.zoom.empty()) plot_options.zoom = plot::parse_zoom(o.zoom);
+
+  const std::string work = staging.file("work");
+  std::vector<eval::LogReport> logs(o.logs.size());
+  std::vector<eval::LogSection> sections(o.logs.size());
+  std::set<std::string> stems;
+  for (std::size_t i = 0; i < o.logs.size(); ++i) {
+    const std::string log_work = work + "/" + std::to_string(i + 1);
+    fs::create_directories(log_work, ec);
+    if (ec) {
+      print_error("report: cannot create " + log_work + ": " + ec.message());
+      return kFailure;
+    }
+    eval::LogReport& log = logs[i];
+    if (auto e = eval::build_log_report(o.logs[i], settings, report_options, log_work, log))
+      return report(*e);
+    plot::warn_unknown(o.logs[i], log.unknown_columns);
+    log.label = o.labels.empty() ? plot::basename(o.logs[i]) : o.labels[i];
+    sections[i].log = &log;
+    if (const int status = make_figures(
+            log,
+            unique_stem(o.labels.empty() ? fs::path(o.logs[i]).stem().string() : log.label, stems),
+            plot_options, staging, sections[i]);
+        status != kOk)
+      return status;
+    fs::remove_all(log_work, ec);  // the estimates are not part of the report
+  }
+  fs::remove_all(work, ec);
+
+  eval::ReportPage page;
+  page.title = !o.title.empty()   ? o.title
+               : logs.size() == 1 ? "spinroll report: " + logs.front().label
+                                  : "spinroll report: " + std::to_string(logs.size()) + " logs";
+  page.command = command_line(o);
+  page.version = SPINROLL_VERSION;
+  page.settle_s = o.settle_s;
+  page.logs = sections;
+  std::vector<std::string> files;
+  for (const auto& s : sections)
+    for (const auto& f : s.figures) files.push_back(f.file);
+  files.push_back("report.html");
+  if (auto e = plot::write_file(staging.file("report.html"), eval::report_html(page))) {
+    print_error(*e);
+    return kFailure;
+  }
+  if (auto e = commit(staging, out, files)) {
+    print_error(*e);
+    return kFailure;
+  }
+  std::printf("%s\n", (out / "report.html").string().c_str());
+  return kOk;
+}
+
+}  // namespace
+
+void add_report(CLI::App& app, int& exit_code) {
+  auto o = std::make_shared<ReportCommandOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "report",
+      "Estimate and evaluate one or more logs and write a self-contained HTML report with "
+      "the figures (needs gnuplot)");
+  cmd->add_option("LOG", o->logs,
+                  "Sensor logs (CSV, CONTRACT.md section 2) with roll_true or encoder")
+      ->required();
+  cmd->add_option("-o,--output", o->output,
+                  "Report directory: DIR/report.html and the figures (PNG) beside it")
+      ->required();
+  cmd->add_option("--config", o->config, "Estimator configuration (TOML) for every log");
+  cmd->add_option("--settle", o->settle_s, "Seconds from each log's first time stamp not scored")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  cmd->add_option("--label", o->labels, "Name of each log in the report (in order)");
+  cmd->add_option("--title", o->title, "Page title (default: from the log names)");
+  cmd->add_option("--zoom", o->zoom,
+                  "Zoom window T0:T1 in seconds for every log's figures (default: 3 "
+                  "revolutions at the median rate, from the settling time)")
+      ->check(plot::zoom_validator());
+  cmd->callback([o, &exit_code] { exit_code = run(*o); });
+}
+
+}  // namespace spinroll::cli

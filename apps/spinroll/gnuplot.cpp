@@ -1,0 +1,571 @@
+// See gnuplot.hpp.
+#include "gnuplot.hpp"
+
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <charconv>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <string>
+#include <system_error>
+
+#include "common.hpp"
+#include "spinroll/io/csv_reader.hpp"
+#include "spinroll/io/number_format.hpp"
+
+extern char** environ;
+
+namespace spinroll::cli::plot {
+
+std::optional<TimeWindow> parse_zoom(std::string_view text) {
+  const std::size_t colon = text.find(':');
+  if (colon == std::string_view::npos) return std::nullopt;
+  bool bad_begin = false, bad_end = false;
+  const auto begin = io::parse_number(text.substr(0, colon), bad_begin);
+  const auto end = io::parse_number(text.substr(colon + 1), bad_end);
+  if (!begin || !end || !(*begin < *end)) return std::nullopt;
+  return TimeWindow{*begin, *end};
+}
+
+CLI::Validator zoom_validator() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        return parse_zoom(text) ? std::string()
+                                : "expected T0:T1, two times in seconds with T0 < T1";
+      },
+      "T0:T1");
+}
+
+/// A whole number of at least 1.
+CLI::Validator count_validator() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        unsigned long long n = 0;
+        const char* end = text.data() + text.size();
+        const auto [ptr, ec] = std::from_chars(text.data(), end, n);
+        return ec == std::errc() && ptr == end && n >= 1 ? std::string()
+                                                         : "expected a whole number, at least 1";
+      },
+      "N >= 1");
+}
+
+// ---------------------------------------------------------------------------------------
+// A figure: panels of curves, turned into a gnuplot script
+
+/// [lo, hi] padded by 3 % (so that no curve runs along the frame) and widened to whole
+/// tic steps: the smallest step of 1, 2 or 5 times a power of ten, and not below
+/// `min_step`, that covers the range in at most `max_tics` steps.
+Axis nice_axis(double lo, double hi, double min_step, int max_tics) {
+  const double pad = hi > lo ? 0.03 * (hi - lo) : lo != 0 ? 0.01 * std::fabs(lo) : 1.0;
+  lo -= pad;
+  hi += pad;
+  double magnitude = std::pow(10.0, std::floor(std::log10((hi - lo) / max_tics)));
+  for (;; magnitude *= 10.0) {
+    for (const double m : {1.0, 2.0, 5.0}) {
+      const double step = m * magnitude;
+      if (step < min_step) continue;
+      const double first = std::floor(lo / step + 1e-9);
+      const double last = std::ceil(hi / step - 1e-9);
+      if (last - first <= max_tics) return {first * step, last * step, step};
+    }
+  }
+}
+
+void Extent::add(const Series& s, double from_t_s, bool symmetric) {
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    if (s.t_s[i] < from_t_s) continue;
+    lo = std::min(lo, symmetric ? -std::fabs(s.value[i]) : s.value[i]);
+    hi = std::max(hi, symmetric ? std::fabs(s.value[i]) : s.value[i]);
+  }
+}
+
+Panel panel(std::string title, std::string ylabel, const TimeWindow& x) {
+  Panel p;
+  p.title = std::move(title);
+  p.ylabel = std::move(ylabel);
+  p.x = x;
+  return p;
+}
+
+std::string number(double v) {
+  std::string s;
+  io::append_shortest(s, v);
+  return s;
+}
+
+/// `v` with at most `digits` significant digits (%g), for labels.
+std::string g(double v, int digits) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*g", digits, v);
+  return buf;
+}
+
+/// A gnuplot single-quoted string: no escapes inside except '' for a quote; control
+/// characters (a line break would end the command) become spaces.
+std::string gp_string(std::string_view s) {
+  std::string q = "'";
+  for (const char ch : s) {
+    const auto u = static_cast<unsigned char>(ch);
+    if (ch == '\'')
+      q += "''";
+    else if (u < 0x20 || u == 0x7f)
+      q += ' ';
+    else
+      q += ch;
+  }
+  return q + "'";
+}
+
+std::string line_style(const char* colour, double width_px, const char* extra) {
+  return std::string("with lines lc rgb '") + colour + "' lw " + g(width_px) + extra;
+}
+
+namespace {
+
+// Layout in pixels.
+constexpr int kTop_px = 62;      // figure title
+constexpr int kBottom_px = 55;   // last x axis
+constexpr int kSpacing_px = 80;  // x axis, its label and the next panel's title
+constexpr int kKeyRow_px = 24;   // one row of the key
+constexpr double kLeft = 0.1;    // room for tic labels like -0.04996 and the y label
+constexpr double kPlotWidth = 0.975 - kLeft;
+
+int figure_height_px(std::size_t panels) {
+  return std::clamp(200 + 200 * static_cast<int>(panels), 800, 1400);
+}
+
+/// Rows the horizontal key takes. gnuplot gives every column the width of the widest
+/// entry; about 8.5 px a character at 11 pt, plus the line sample and gaps.
+int key_rows(const Panel& p) {
+  double widest_px = 0;
+  for (const Curve& c : p.curves) {
+    std::size_t chars = 0;
+    for (const char ch : c.title)
+      if ((static_cast<unsigned char>(ch) & 0xc0) != 0x80) ++chars;  // UTF-8 lead bytes
+    widest_px = std::max(widest_px, 8.5 * static_cast<double>(chars) + 70.0);
+  }
+  const double available_px = kPlotWidth * kWidth_px - 20.0;
+  const auto columns = std::max<std::size_t>(1, static_cast<std::size_t>(available_px / widest_px));
+  return static_cast<int>((p.curves.size() + columns - 1) / columns);
+}
+
+}  // namespace
+
+/// The start of every script: the PNG terminal of `width` x `height` pixels, the data
+/// file function d(name) and the common look.
+std::string script_preamble(int width_px, int height_px) {
+  std::string s;
+  const auto line = [&s](const std::string& text) {
+    s += text;
+    s += '\n';
+  };
+  line("# spinroll plot: written for gnuplot 5");
+  line("set encoding utf8");
+  const std::string size = std::to_string(width_px) + "," + std::to_string(height_px);
+  line("if (strstrt(GPVAL_TERMINALS, 'pngcairo') > 0) {");
+  line("  set terminal pngcairo size " + size + " font 'DejaVu Sans,12' noenhanced linewidth 1");
+  line("} else {");
+  line("  set terminal png size " + size + " truecolor font 'DejaVu Sans,11' noenhanced");
+  line("}");
+  line("d(name) = ARG1.'/'.name");
+  line("set style line 100 lc rgb '#d9d9d9' lw 1 dt solid");
+  line("set grid xtics ytics ls 100");
+  line("set border lc rgb '#404040'");
+  line("set tics textcolor rgb '#202020'");
+  return s;
+}
+
+/// The script; ARG1 is the data directory (passed on gnuplot's command line, so that no
+/// path needs quoting), the PNG goes to standard output.
+std::string gnuplot_script(const Figure& figure) {
+  const int n = static_cast<int>(figure.panels.size());
+  const int height = figure_height_px(figure.panels.size());
+  const double px = 1.0 / height;  // one pixel, as a fraction of the screen height
+  const double plot_px =
+      static_cast<double>(height - kTop_px - kBottom_px - kSpacing_px * (n - 1)) / n;
+  std::string s = script_preamble(kWidth_px, height);
+  const auto line = [&s](const std::string& text) {
+    s += text;
+    s += '\n';
+  };
+  line(
+      "set key top center horizontal opaque box lc rgb '#c0c0c0' samplen 2.5 width 1 "
+      "font ',11'");
+  line("set format x '%g'");
+  line("set format y '%g'");
+  line("set xlabel 'time (s)' offset 0,0.4");
+  line("set style fill transparent solid 0.22 noborder");
+  line("set multiplot layout " + std::to_string(n) + ",1 margins " + number(kLeft) + "," +
+       number(kLeft + kPlotWidth) + "," + number(kBottom_px * px) + "," + number(1 - kTop_px * px) +
+       " spacing 0," + number(kSpacing_px * px) + " title " + gp_string(figure.title) +
+       " font 'DejaVu Sans:Bold,15'");
+  for (const Panel& p : figure.panels) {
+    line("set title " + gp_string(p.title) + " font ',12' offset 0,-0.3");
+    line("set ylabel " + gp_string(p.ylabel));
+    line("set xrange [" + number(p.x.begin_s) + ":" + number(p.x.end_s) + "]");
+    if (p.y) {
+      // Room above the data for the key: its rows as a fraction of the plot's height.
+      const double key = std::min(0.5, (kKeyRow_px * key_rows(p) + 10) / plot_px);
+      const double top = p.y->hi + (p.y->hi - p.y->lo) * key / (1.0 - key);
+      line("set yrange [" + number(p.y->lo) + ":" + number(top) + "]");
+      // Tics at whole steps, computed here so that zero is exactly zero.
+      const auto first = static_cast<long long>(std::llround(p.y->lo / p.y->step));
+      const auto last = static_cast<long long>(std::llround(p.y->hi / p.y->step));
+      std::string tics;
+      for (long long k = first; k <= last; ++k)
+        tics += (tics.empty() ? "" : ", ") + number(static_cast<double>(k) * p.y->step);
+      line("set ytics (" + tics + ")");
+    } else {
+      line("set autoscale y");
+      line("set ytics autofreq");
+    }
+    for (const std::string& c : p.setup) line(c);
+    std::string plot = "plot ";
+    for (std::size_t i = 0; i < p.curves.size(); ++i) {
+      const Curve& c = p.curves[i];
+      if (i > 0) plot += ", \\\n     ";
+      plot += "d(" + gp_string(c.file) + ") using " + c.using_ + " " + c.style + " title " +
+              gp_string(c.title);
+    }
+    line(plot);
+    line("unset object");
+    line("unset arrow");
+    line("unset label");
+  }
+  line("unset multiplot");
+  return s;
+}
+
+// ---------------------------------------------------------------------------------------
+// Files: the temporary data directory and the output
+
+TempDir::~TempDir() {
+  if (path_.empty()) return;
+  std::error_code ec;
+  std::filesystem::remove_all(path_, ec);
+}
+
+std::optional<std::string> TempDir::create(const std::string& prefix, const std::string& parent) {
+  std::filesystem::path base = parent;
+  if (base.empty()) {
+    std::error_code ec;
+    base = std::filesystem::temp_directory_path(ec);
+    if (ec) base = "/tmp";
+  }
+  std::string templ = (base / (prefix + "XXXXXX")).string();
+  std::vector<char> name(templ.begin(), templ.end());
+  name.push_back('\0');
+  if (::mkdtemp(name.data()) == nullptr)
+    return "cannot create a temporary directory in " + base.string() + ": " + std::strerror(errno);
+  path_ = name.data();
+  return std::nullopt;
+}
+
+/// Writes `text` to `path`; an error message, or nothing.
+std::optional<std::string> write_file(const std::string& path, const std::string& text) {
+  std::FILE* f = std::fopen(path.c_str(), "wb");
+  if (f == nullptr) return "cannot write " + path + ": " + std::strerror(errno);
+  const bool written = std::fwrite(text.data(), 1, text.size(), f) == text.size();
+  const int err = errno;
+  if (std::fclose(f) != 0 || !written)
+    return "cannot write " + path + ": " + std::strerror(written ? errno : err);
+  return std::nullopt;
+}
+
+std::optional<std::string> DataFiles::add(const std::string& stem, const Series& series,
+                                          double break_jump) {
+  if (series.empty()) return std::nullopt;
+  const std::string name = std::to_string(files_++) + "_" + stem + ".dat";
+  std::string text;
+  text.reserve(series.size() * 32);
+  for (std::size_t i = 0; i < series.size(); ++i) {
+    if (i > 0 && std::fabs(series.value[i] - series.value[i - 1]) > break_jump) text += '\n';
+    io::append_shortest(text, series.t_s[i]);
+    text += ' ';
+    io::append_shortest(text, series.value[i]);
+    text += '\n';
+  }
+  if (auto e = write_file(dir_.file(name), text)) {
+    if (!error_) error_ = *e;
+    return std::nullopt;
+  }
+  return name;
+}
+
+std::optional<std::string> DataFiles::add_xy(const std::string& stem,
+                                             const std::vector<std::array<double, 2>>& points) {
+  if (points.empty()) return std::nullopt;
+  const std::string name = std::to_string(files_++) + "_" + stem + ".dat";
+  std::string text;
+  text.reserve(points.size() * 32);
+  for (const auto& p : points) {
+    if (!std::isfinite(p[0]) || !std::isfinite(p[1])) {
+      text += '\n';
+      continue;
+    }
+    io::append_shortest(text, p[0]);
+    text += ' ';
+    io::append_shortest(text, p[1]);
+    text += '\n';
+  }
+  if (auto e = write_file(dir_.file(name), text)) {
+    if (!error_) error_ = *e;
+    return std::nullopt;
+  }
+  return name;
+}
+
+namespace {
+
+/// The output's temporary file `<out>.tmp.XXXXXX.png`, removed unless committed.
+class TempOutput {
+ public:
+  TempOutput() = default;
+  ~TempOutput() {
+    if (fd_ >= 0) ::close(fd_);
+    if (!temp_.empty()) ::unlink(temp_.c_str());
+  }
+  TempOutput(const TempOutput&) = delete;
+  TempOutput& operator=(const TempOutput&) = delete;
+
+  std::optional<std::string> open(const std::string& path) {
+    path_ = path;
+    std::string templ = path + ".tmp.XXXXXX.png";
+    std::vector<char> name(templ.begin(), templ.end());
+    name.push_back('\0');
+    fd_ = ::mkostemps(name.data(), 4, O_CLOEXEC);
+    if (fd_ < 0) return "cannot create the output file " + path + ": " + std::strerror(errno);
+    temp_ = name.data();
+    // mkstemp creates 0600; give the file the permissions a plain creation would get.
+    const mode_t mask = ::umask(0);
+    ::umask(mask);
+    ::fchmod(fd_, 0666 & ~mask);
+    return std::nullopt;
+  }
+  [[nodiscard]] int fd() const noexcept { return fd_; }
+
+  /// Checks that the file holds a PNG image and renames it into place.
+  std::optional<std::string> commit() {
+    unsigned char magic[8] = {};
+    const ssize_t n = ::pread(fd_, magic, sizeof magic, 0);
+    static constexpr unsigned char kPng[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+    if (n != static_cast<ssize_t>(sizeof magic) || std::memcmp(magic, kPng, sizeof kPng) != 0)
+      return "gnuplot finished but wrote no PNG image";
+    const int closed = ::close(fd_);
+    fd_ = -1;
+    if (closed != 0) return "cannot write the output file " + path_ + ": " + std::strerror(errno);
+    if (std::rename(temp_.c_str(), path_.c_str()) != 0)
+      return "cannot move the output file into place as " + path_ + ": " + std::strerror(errno);
+    temp_.clear();
+    return std::nullopt;
+  }
+
+ private:
+  std::string path_;
+  std::string temp_;
+  int fd_{-1};
+};
+
+std::string read_text(const std::string& path) {
+  std::string text;
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (f == nullptr) return text;
+  char buf[4096];
+  std::size_t n;
+  while ((n = std::fread(buf, 1, sizeof buf, f)) > 0 && text.size() < 65536) text.append(buf, n);
+  std::fclose(f);
+  return text;
+}
+
+/// Non-empty lines of gnuplot's messages, each through `print`.
+template <typename Print>
+void print_lines(const std::string& text, Print&& print) {
+  std::size_t pos = 0;
+  while (pos < text.size()) {
+    const std::size_t nl = text.find('\n', pos);
+    const std::string l = text.substr(pos, nl == std::string::npos ? std::string::npos : nl - pos);
+    if (l.find_first_not_of(" \t\r") != std::string::npos) print(l);
+    if (nl == std::string::npos) break;
+    pos = nl + 1;
+  }
+}
+
+}  // namespace
+
+/// Runs gnuplot on a script and writes the PNG to `output`, all or nothing.
+int render_script(const std::string& script_text, const TempDir& dir, const std::string& output) {
+  const std::string script = dir.file("figure.gp");
+  if (auto e = write_file(script, script_text)) {
+    print_error(*e);
+    return kFailure;
+  }
+  TempOutput out;
+  if (auto e = out.open(output)) {
+    print_error(*e);
+    return kFailure;
+  }
+  const std::string messages_path = dir.file("gnuplot.stderr");
+  const int messages_fd =
+      ::open(messages_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0600);
+  if (messages_fd < 0) {
+    print_error("cannot write " + messages_path + ": " + std::strerror(errno));
+    return kFailure;
+  }
+
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, 0, "/dev/null", O_RDONLY, 0);
+  posix_spawn_file_actions_adddup2(&actions, out.fd(), 1);
+  posix_spawn_file_actions_adddup2(&actions, messages_fd, 2);
+  // gnuplot -d (no user start-up file) -c SCRIPT ARG1
+  std::vector<std::string> args = {"gnuplot", "-d", "-c", script, dir.path()};
+  std::vector<char*> argv;
+  for (std::string& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  pid_t pid = -1;
+  const int spawned = ::posix_spawnp(&pid, "gnuplot", &actions, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  ::close(messages_fd);
+  if (spawned != 0) {
+    if (spawned == ENOENT)
+      print_error(
+          "gnuplot not found: spinroll plot needs gnuplot on the PATH (Debian and "
+          "Ubuntu: apt-get install gnuplot-nox); no figure written");
+    else
+      print_error(std::string("cannot run gnuplot: ") + std::strerror(spawned) +
+                  "; no figure written");
+    return kFailure;
+  }
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0) {
+    if (errno != EINTR) {
+      print_error(std::string("cannot wait for gnuplot: ") + std::strerror(errno));
+      return kFailure;
+    }
+  }
+  const std::string messages = read_text(messages_path);
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+    print_error(WIFEXITED(status)
+                    ? "gnuplot failed (exit status " + std::to_string(WEXITSTATUS(status)) +
+                          "); no figure written. Its messages:"
+                    : "gnuplot was killed by signal " + std::to_string(WTERMSIG(status)) +
+                          "; no figure written. Its messages:");
+    print_lines(messages, [](const std::string& l) { print_error("gnuplot: " + l); });
+    return kFailure;
+  }
+  if (auto e = out.commit()) {
+    print_error(*e);
+    print_lines(messages, [](const std::string& l) { print_error("gnuplot: " + l); });
+    return kFailure;
+  }
+  print_lines(messages, [](const std::string& l) { print_warning("gnuplot: " + l); });
+  return kOk;
+}
+
+/// Runs gnuplot on the figure's script and writes the PNG to `output`, all or nothing.
+int render(const Figure& figure, const TempDir& dir, const std::string& output) {
+  return render_script(gnuplot_script(figure), dir, output);
+}
+
+void warn_unknown(const std::string& file, const std::vector<std::string>& unknown) {
+  if (unknown.empty()) return;
+  std::string list;
+  for (const auto& u : unknown) list += (list.empty() ? "" : ", ") + u;
+  print_warning(file + ": ignoring unknown column" + (unknown.size() > 1 ? "s: " : ": ") + list);
+}
+
+std::string basename(const std::string& path) {
+  return std::filesystem::path(path).filename().string();
+}
+
+/// "1.000–1.125 s" for titles: enough decimals to tell the ends of the window apart.
+std::string window_text(const TimeWindow& w) {
+  const double length = w.length_s();
+  const int decimals =
+      length > 0 ? std::clamp(2 - static_cast<int>(std::floor(std::log10(length))), 0, 9) : 3;
+  char buf[96];
+  std::snprintf(buf, sizeof buf, "%.*f–%.*f s", decimals, w.begin_s, decimals, w.end_s);
+  return buf;
+}
+
+std::optional<std::string> zoom_range_error(const TimeWindow& zoom, const TimeWindow& run) {
+  if (zoom.overlaps(run)) return std::nullopt;
+  return "--zoom " + window_text(zoom) + " lies outside the log's time span " + window_text(run);
+}
+
+/// A shaded band marking the zoom window in a whole-run panel, at least a few pixels wide.
+std::vector<std::string> zoom_marker(const TimeWindow& zoom, const TimeWindow& run) {
+  const double min_width = 0.004 * run.length_s();
+  const double mid = 0.5 * (zoom.begin_s + zoom.end_s);
+  const double half = 0.5 * std::max(zoom.length_s(), min_width);
+  return {"set object 1 rect from " + number(mid - half) + ", graph 0 to " + number(mid + half) +
+              ", graph 1 behind fc rgb '" + kMarker + "' fs solid 1.0 noborder",
+          "set label 1 'zoom' at " + number(mid + half) +
+              ", graph 0.07 offset 0.4,0 textcolor rgb '#a06000' font ',10'"};
+}
+
+/// A dashed vertical line at the settling time, when it lies inside the run.
+std::vector<std::string> settle_marker(double t_s, double settle_s, const TimeWindow& run) {
+  if (!(t_s > run.begin_s && t_s < run.end_s)) return {};
+  return {"set arrow 1 from " + number(t_s) + ", graph 0 to " + number(t_s) +
+              ", graph 1 nohead dt 2 lw 1.2 lc rgb '#606060' front",
+          "set label 1 " + gp_string("settle " + g(settle_s) + " s") + " at " + number(t_s) +
+              ", graph 0.07 offset 0.4,0 textcolor rgb '#404040' font ',10' front"};
+}
+
+std::string error_title(const std::string& what, const eval::ErrorSummary& e, double settle_s) {
+  if (e.samples == 0) return what;
+  return what + ": rms " + g(e.rms_deg, 3) + "°, max " + g(e.max_abs_deg, 3) + "° after " +
+         g(settle_s) + " s";
+}
+
+int decimals_for(double scale) {
+  if (!(scale > 0) || !std::isfinite(scale)) return 3;
+  return std::clamp(3 - static_cast<int>(std::floor(std::log10(scale))), 0, 9);
+}
+
+/// `v` with `decimals` decimals, no "-0.00".
+std::string fixed(double v, int decimals) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
+  std::string s = buf;
+  if (s[0] == '-' && s.find_first_not_of("-0.") == std::string::npos) s.erase(0, 1);
+  return s;
+}
+
+std::string percent(double fraction) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.0f %%", 100.0 * fraction);
+  return buf;
+}
+
+/// Lines of text as one gnuplot string expression: 'line 1'."\n".'line 2'.
+std::string gp_lines(std::initializer_list<std::string> lines) {
+  std::string expr;
+  for (const std::string& l : lines) expr += (expr.empty() ? "" : ".\"\\n\".") + gp_string(l);
+  return expr;
+}
+
+std::string plot_command(const std::vector<Curve>& curves) {
+  std::string plot = "plot ";
+  for (std::size_t i = 0; i < curves.size(); ++i) {
+    const Curve& c = curves[i];
+    if (i > 0) plot += ", \\\n     ";
+    if (c.file.empty()) {  // a key entry only
+      plot += "keyentry " + c.style + " title " + gp_string(c.title);
+      continue;
+    }
+    plot += "d(" + gp_string(c.file) + ") using " + c.using_ + " " + c.style +
+            (c.title.empty() ? std::string(" notitle") : " title " + gp_string(c.title));
+  }
+  return plot;
+}
+
+}  // namespace spinroll::cli::plot

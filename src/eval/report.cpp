@@ -1,0 +1,805 @@
+#include "spinroll/eval/report.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <string_view>
+
+#include "spinroll/io/atomic_file.hpp"
+#include "spinroll/io/estimate_file.hpp"
+#include "spinroll/io/number_format.hpp"
+#include "spinroll/io/sensor_log.hpp"
+
+namespace spinroll::eval {
+namespace {
+
+using io::Channel;
+
+/// Writes estimate rows to an output file, in order.
+class FileSink final : public EstimateSink {
+ public:
+  explicit FileSink(io::AtomicFile& file) : file_(file) {
+    io::append_estimate_header(file_.buffer());
+  }
+  void begin(const std::vector<std::string>& unknown) override { unknown_ = unknown; }
+  void row(const EstimateRow& r) override {
+    io::append_estimate_row(file_.buffer(), r);
+    file_.written();
+  }
+  [[nodiscard]] const std::vector<std::string>& unknown_columns() const { return unknown_; }
+
+ private:
+  io::AtomicFile& file_;
+  std::vector<std::string> unknown_;
+};
+
+EstimatorMode mode_of(ReportSource s) noexcept {
+  switch (s) {
+    case ReportSource::magnetometer_only:
+      return EstimatorMode::magnetometer_only;
+    case ReportSource::gyro_only:
+      return EstimatorMode::gyro_only;
+    case ReportSource::filter:
+      break;
+  }
+  return EstimatorMode::filter;
+}
+
+// ---------------------------------------------------------------------------------------
+// Settings as TOML literals
+
+std::string toml_float(double v) {
+  std::string s;
+  io::append_shortest(s, v);
+  // A TOML float needs a fraction or an exponent: 5 -> 5.0.
+  if (s.find_first_of(".eEn") == std::string::npos) s += ".0";
+  return s;
+}
+template <std::size_t N>
+std::string toml_floats(const std::array<double, N>& v) {
+  std::string s = "[";
+  for (std::size_t i = 0; i < N; ++i) s += (i > 0 ? ", " : "") + toml_float(v[i]);
+  return s + "]";
+}
+std::string toml_bool(bool v) {
+  return v ? "true" : "false";
+}
+/// A measured value: six significant digits say all the measurement does.
+std::string measured_float(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  std::string s = buf;
+  if (s.find_first_of(".eEn") == std::string::npos) s += ".0";
+  return s;
+}
+template <std::size_t N>
+std::string measured_floats(const std::array<double, N>& v) {
+  std::string s = "[";
+  for (std::size_t i = 0; i < N; ++i) s += (i > 0 ? ", " : "") + measured_float(v[i]);
+  return s + "]";
+}
+std::string toml_quoted(const char* v) {
+  return std::string("\"") + v + "\"";
+}
+
+const char* calibration_name(MagnetometerSettings::Calibration c) {
+  switch (c) {
+    case MagnetometerSettings::Calibration::fixed:
+      return "fixed";
+    case MagnetometerSettings::Calibration::none:
+      return "none";
+    case MagnetometerSettings::Calibration::automatic:
+      break;
+  }
+  return "auto";
+}
+
+const char* optical_mode_name(OpticalSourceSettings::Mode m) {
+  switch (m) {
+    case OpticalSourceSettings::Mode::events:
+      return "events";
+    case OpticalSourceSettings::Mode::resolver:
+      return "resolver";
+    case OpticalSourceSettings::Mode::automatic:
+      break;
+  }
+  return "auto";
+}
+
+std::string sensors_list(const std::array<bool, 2>& use) {
+  std::string s = "[";
+  for (std::size_t i = 0; i < use.size(); ++i)
+    if (use[i]) s += (s.size() > 1 ? ", " : "") + std::to_string(i + 1);
+  return s + "]";
+}
+
+// ---------------------------------------------------------------------------------------
+// HTML
+
+std::string fixed(double v, int decimals) {
+  if (!std::isfinite(v)) return "–";
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
+  std::string s = buf;
+  if (s[0] == '-' && s.find_first_not_of("-0.") == std::string::npos) s.erase(0, 1);
+  return s;
+}
+std::string exponent(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%+.2e", v);
+  return buf;
+}
+std::string general(double v, int digits = 4) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*g", digits, v);
+  return buf;
+}
+std::string count(std::uint64_t v) {
+  return std::to_string(v);
+}
+
+/// Width and height of a PNG image from its IHDR chunk, or nothing.
+std::optional<std::array<std::uint32_t, 2>> png_size(std::string_view png) {
+  static constexpr std::string_view kSignature{"\x89PNG\r\n\x1a\n", 8};
+  if (png.size() < 24 || png.substr(0, 8) != kSignature || png.substr(12, 4) != "IHDR")
+    return std::nullopt;
+  const auto be32 = [&](std::size_t at) {
+    std::uint32_t v = 0;
+    for (std::size_t i = 0; i < 4; ++i) v = (v << 8) | static_cast<unsigned char>(png[at + i]);
+    return v;
+  };
+  return std::array<std::uint32_t, 2>{be32(16), be32(20)};
+}
+
+/// A piece of HTML built up in order.
+class Html {
+ public:
+  /// Markup, written as it is.
+  Html& raw(std::string_view markup) {
+    out_.append(markup);
+    return *this;
+  }
+  /// Text, escaped.
+  Html& text(std::string_view t) {
+    out_ += html_escape(t);
+    return *this;
+  }
+  /// <tag attributes>escaped text</tag>.
+  Html& element(std::string_view tag, std::string_view t, std::string_view attributes = {}) {
+    out_ += '<';
+    out_.append(tag);
+    if (!attributes.empty()) {
+      out_ += ' ';
+      out_.append(attributes);
+    }
+    out_ += '>';
+    text(t);
+    out_ += "</";
+    out_.append(tag);
+    out_ += ">";
+    return *this;
+  }
+  [[nodiscard]] std::string take() { return std::move(out_); }
+
+ private:
+  std::string out_;
+};
+
+/// ` name="escaped value"`.
+std::string attribute(std::string_view name, std::string_view value) {
+  return std::string(name) + "=\"" + html_escape(value) + "\"";
+}
+
+constexpr std::string_view kStyle = R"(
+:root { color-scheme: light; }
+body { font-family: "DejaVu Sans", system-ui, sans-serif; margin: 0 auto; max-width: 1260px;
+       padding: 0 24px 48px; color: #202020; line-height: 1.45; }
+h1 { font-size: 1.6em; margin: 24px 0 4px; }
+h2 { font-size: 1.3em; margin-top: 40px; border-bottom: 2px solid #1f77b4; padding-bottom: 4px; }
+h3 { font-size: 1.08em; margin-top: 28px; }
+p.meta, p.note, figcaption, .small { color: #505050; font-size: 0.92em; }
+code, pre { font-family: "DejaVu Sans Mono", monospace; font-size: 0.9em; }
+pre { background: #f6f6f6; border: 1px solid #ddd; padding: 10px; overflow-x: auto; }
+table { border-collapse: collapse; margin: 8px 0 4px; }
+th, td { border: 1px solid #d0d0d0; padding: 3px 9px; }
+thead th { background: #eef3f8; }
+td.num { text-align: right; font-variant-numeric: tabular-nums; }
+tbody th { text-align: left; font-weight: normal; }
+tr.best th { font-weight: bold; }
+figure { margin: 18px 0; }
+figure img { max-width: 100%; height: auto; border: 1px solid #ddd; }
+.verdict { font-weight: bold; padding: 1px 8px; border-radius: 4px; color: #fff; }
+.verdict.adequate { background: #2ca02c; }
+.verdict.degraded { background: #d98200; }
+.verdict.not-usable { background: #d62728; }
+nav ul { padding-left: 20px; }
+)";
+
+const char* verdict_class(MagVerdict v) {
+  switch (v) {
+    case MagVerdict::adequate:
+      return "adequate";
+    case MagVerdict::degraded:
+      return "degraded";
+    case MagVerdict::not_usable:
+      break;
+  }
+  return "not-usable";
+}
+
+void metrics_table(Html& h, const LogReport& log, std::size_t index) {
+  const bool truth = log.has_truth, encoder = log.has_encoder;
+  h.raw("<table class=\"metrics\" " + attribute("id", "metrics-" + std::to_string(index)) +
+        ">\n<thead><tr><th rowspan=\"2\" scope=\"col\">source</th>");
+  if (truth) h.raw("<th colspan=\"4\" scope=\"colgroup\">against the truth (roll_true)</th>");
+  if (encoder) h.raw("<th colspan=\"4\" scope=\"colgroup\">at the encoder edges</th>");
+  if (truth) h.raw("<th colspan=\"2\" scope=\"colgroup\">final gyro errors</th>");
+  h.raw("</tr>\n<tr>");
+  const auto reference_heads = [&](const char* samples) {
+    h.raw(
+        "<th scope=\"col\">rms [deg]</th><th scope=\"col\">max [deg]</th>"
+        "<th scope=\"col\">offset [deg]</th><th scope=\"col\">");
+    h.text(samples).raw("</th>");
+  };
+  if (truth) reference_heads("rows");
+  if (encoder) reference_heads("edges");
+  if (truth) h.raw("<th scope=\"col\">bias [rad/s]</th><th scope=\"col\">scale factor</th>");
+  h.raw("</tr></thead>\n<tbody>\n");
+  const auto cell = [&](const std::string& v) { h.raw("<td class=\"num\">").text(v).raw("</td>"); };
+  const auto reference_cells = [&](const std::optional<Evaluation>& s) {
+    if (!s || s->samples == 0) {
+      for (int i = 0; i < 4; ++i) cell("–");
+      return;
+    }
+    cell(fixed(s->rms_deg, 4));
+    cell(fixed(s->max_deg, 4));
+    cell(fixed(s->offset_deg, 4));
+    cell(std::to_string(s->samples));
+  };
+  for (const SourceScores& s : log.sources) {
+    h.raw("<tr " + attribute("data-source", file_stem(s.source)) +
+          (s.source == ReportSource::filter ? " class=\"best\"" : "") + "><th scope=\"row\">")
+        .text(to_string(s.source))
+        .raw("</th>");
+    if (truth) reference_cells(s.truth);
+    if (encoder) reference_cells(s.encoder);
+    if (truth) {
+      std::string bias = "–", scale = "–";
+      if (s.truth && s.truth->gyro_bias_error) bias = exponent(*s.truth->gyro_bias_error);
+      if (s.truth && s.truth->gyro_scale_error_error)
+        scale = exponent(*s.truth->gyro_scale_error_error);
+      cell(bias);
+      cell(scale);
+    }
+    h.raw("</tr>\n");
+  }
+  h.raw("</tbody></table>\n");
+}
+
+void calibration_rows(Html& h, const std::string& what, const CalibrationPicture& p) {
+  const MagAdequacy& q = p.adequacy;
+  h.raw("<tr><th scope=\"row\">").text(what).raw("</th><td><span ");
+  h.raw(attribute("class", std::string("verdict ") + verdict_class(q.verdict)) + ">")
+      .text(to_string(q.verdict))
+      .raw("</span> ");
+  h.text(q.reason);
+  h.raw("</td><td class=\"num\">").text(fixed(q.score, 2)).raw("</td>");
+  h.raw("<td class=\"num\">").text(std::to_string(p.samples)).raw("</td>");
+  if (p.calibration) {
+    const EllipseCalibration& c = *p.calibration;
+    h.raw("<td>").text("[" + general(c.offset[0]) + ", " + general(c.offset[1]) + "]").raw("</td>");
+    h.raw("<td class=\"num\">").text(fixed(c.axis_ratio(), 3)).raw("</td>");
+    h.raw("<td class=\"num\">").text(fixed(c.tilt_deg, 1)).raw("</td>");
+    h.raw("<td class=\"num\">").text(general(c.field_strength())).raw("</td>");
+  } else {
+    h.raw("<td colspan=\"4\">")
+        .text(p.failure ? to_string(*p.failure) : "no calibration")
+        .raw("</td>");
+  }
+  h.raw("<td class=\"num\">").text(fixed(q.radius_rms, 4)).raw("</td>");
+  h.raw("<td class=\"num\">").text(fixed(q.noise_radius_rms, 4)).raw("</td>");
+  h.raw("<td class=\"num\">").text(fixed(100.0 * q.coverage, 0) + " %").raw("</td></tr>\n");
+}
+
+void calibration_section(Html& h, const LogSection& section) {
+  const LogReport& log = *section.log;
+  const auto& estimator_picture = log.summary.tuning.mag_picture;
+  if (!section.calibration && !estimator_picture) return;
+  h.raw("<h3>Magnetometer calibration</h3>\n");
+  h.raw("<p class=\"note\">")
+      .text(
+          "The transverse samples trace an ellipse; the calibration maps it onto the unit circle "
+          "and the picture it makes decides how far to trust the magnetometer (adequate: used; "
+          "degraded: used with a larger variance; not usable: dropped).");
+  h.raw(
+      "</p>\n<table class=\"calibration\">\n<thead><tr><th scope=\"col\">fit</th>"
+      "<th scope=\"col\">verdict</th><th scope=\"col\">score</th><th scope=\"col\">samples</th>"
+      "<th scope=\"col\">hard iron [y, z]</th><th scope=\"col\">axis ratio</th>"
+      "<th scope=\"col\">tilt [deg]</th><th scope=\"col\">field</th>"
+      "<th scope=\"col\">radius rms</th><th scope=\"col\">noise part</th>"
+      "<th scope=\"col\">coverage</th></tr></thead>\n<tbody>\n");
+  if (estimator_picture)
+    calibration_rows(h, "the estimator's, on its first rows", *estimator_picture);
+  if (section.calibration)
+    calibration_rows(h, "whole log (the figure)", section.calibration->picture);
+  h.raw("</tbody></table>\n");
+  if (estimator_picture && log.summary.tuning.mag_variance_scale > 1.0)
+    h.raw("<p class=\"note\">")
+        .text("Degraded: the magnetometer's variance is multiplied by " +
+              general(log.summary.tuning.mag_variance_scale) + ".")
+        .raw("</p>\n");
+}
+
+void settings_section(Html& h, const LogReport& log, std::size_t index) {
+  const std::vector<SettingLine> lines = effective_settings(log.settings, log.summary.tuning);
+  h.raw("<h3>Configuration</h3>\n<p class=\"note\">")
+      .text(
+          "The full filter's effective settings (the baselines run the same settings in "
+          "their own mode). Noise levels, the magnetometer calibration and its delay that "
+          "are not configured the estimator determines from the log: they are marked "
+          "measured (or fallback, where the log did not allow a measurement).")
+      .raw("</p>\n");
+  h.raw("<table class=\"settings\" " + attribute("id", "settings-" + std::to_string(index)) +
+        ">\n<thead><tr><th scope=\"col\">key</th><th scope=\"col\">value</th>"
+        "<th scope=\"col\">origin</th></tr></thead>\n<tbody>\n");
+  for (const SettingLine& l : lines) {
+    h.raw("<tr " + attribute("data-origin", l.origin) + "><th scope=\"row\"><code>")
+        .text(l.section + "." + l.key)
+        .raw("</code></th><td><code>")
+        .text(l.value.empty() ? "(not set)" : l.value)
+        .raw("</code></td><td>")
+        .text(l.origin)
+        .raw("</td></tr>\n");
+  }
+  h.raw("</tbody></table>\n<details><summary>")
+      .text("as an estimator configuration (TOML) for --config")
+      .raw("</summary>\n<pre>")
+      .text(settings_toml(lines))
+      .raw("</pre></details>\n");
+}
+
+void run_section(Html& h, const LogReport& log) {
+  const Tuning& t = log.summary.tuning;
+  const EstimatorCounts& c = log.summary.counts;
+  h.raw("<h3>Estimator run (full filter)</h3>\n<table class=\"run\"><tbody>\n");
+  const auto row = [&](const std::string& what, const std::string& value) {
+    h.raw("<tr><th scope=\"row\">").text(what).raw("</th><td>").text(value).raw("</td></tr>\n");
+  };
+  row("rows, gyro rows", count(c.rows) + ", " + count(c.gyro_rows));
+  row("gyro noise", general(t.gyro_sigma_rad_s) + " rad/s per sample (" +
+                        to_string(t.gyro_sigma_source) + "), dt " + general(t.gyro_dt_s) + " s");
+  if (c.mag_samples > 0) {
+    row("magnetometer noise", general(t.mag_sigma) + " per component (" +
+                                  to_string(t.mag_sigma_source) + "), field " +
+                                  general(t.mag_field_strength));
+    row("magnetometer delay",
+        general(1e3 * t.mag_delay_s) + " ms (" + to_string(t.mag_delay_source) + ")");
+    row("magnetometer samples", count(c.mag_samples) + ": " + count(c.mag_accepted) + " used, " +
+                                    count(c.mag_rejected) + " rejected, " + count(c.mag_weak) +
+                                    " weak, " + count(c.mag_disturbed) + " disturbed; " +
+                                    count(c.reacquisitions) + " re-acquisitions, " +
+                                    count(c.mag_recalibrations) + " re-calibrations, " +
+                                    count(c.mag_refinements) + " refinements");
+  }
+  if (c.optical_events > 0 || c.resolver_updates > 0) {
+    row("light noise", general(t.light_sigma[0]) + ", " + general(t.light_sigma[1]) + " (" +
+                           to_string(t.light_sigma_source) + ")");
+    row("optical", count(c.optical_events) + " events, " + count(c.resolver_updates) +
+                       " resolver samples; " + count(c.optical_accepted) + " used, " +
+                       count(c.optical_rejected) + " rejected");
+  }
+  if (c.acc_samples > 0) {
+    row("accelerometer noise",
+        general(t.acc_sigma_m_s2) + " m/s² (" + to_string(t.acc_sigma_source) + ")");
+    row("accelerometer", count(c.acc_samples) + " samples, " + count(c.acc_accepted) + " used, " +
+                             count(c.acc_rejected) + " rejected, " + count(c.acc_rate_updates) +
+                             " rate updates");
+  }
+  const auto& e = log.summary.final_errors;
+  row("final state", "bias " + general(e.bias_rad_s, 6) + " rad/s, scale-factor error " +
+                         general(e.scale_error, 6) + ", roll sigma " +
+                         general(log.summary.final_roll_sigma_rad, 3) + " rad");
+  h.raw("</tbody></table>\n");
+}
+
+void figure(Html& h, const ReportFigure& f) {
+  h.raw("<figure>\n<img " + attribute("src", "data:image/png;base64," + base64_encode(f.png)) +
+        " " + attribute("alt", f.alt));
+  if (const auto size = png_size(f.png))
+    h.raw(" width=\"" + std::to_string((*size)[0]) + "\" height=\"" + std::to_string((*size)[1]) +
+          "\"");
+  h.raw(">\n<figcaption>").text(f.caption).raw(" (");
+  h.raw("<a " + attribute("href", f.file) + ">")
+      .text(f.file)
+      .raw("</a>)</figcaption>\n</figure>\n");
+}
+
+}  // namespace
+
+const char* to_string(ReportSource s) noexcept {
+  switch (s) {
+    case ReportSource::magnetometer_only:
+      return "magnetometer alone";
+    case ReportSource::gyro_only:
+      return "gyro alone";
+    case ReportSource::filter:
+      break;
+  }
+  return "full filter";
+}
+
+const char* file_stem(ReportSource s) noexcept {
+  switch (s) {
+    case ReportSource::magnetometer_only:
+      return "magnetometer";
+    case ReportSource::gyro_only:
+      return "gyro";
+    case ReportSource::filter:
+      break;
+  }
+  return "filter";
+}
+
+const SourceScores* LogReport::find(ReportSource s) const noexcept {
+  for (const SourceScores& x : sources)
+    if (x.source == s) return &x;
+  return nullptr;
+}
+
+std::optional<io::Error> build_log_report(const std::string& log_path,
+                                          const EstimatorSettings& settings,
+                                          const ReportOptions& options, const std::string& work_dir,
+                                          LogReport& report) {
+  report = LogReport{};
+  report.log_path = log_path;
+  report.settings = settings;
+  report.settings.mode = EstimatorMode::filter;
+  {
+    io::SensorLogReader probe;
+    if (auto e = probe.open(log_path)) return e;
+    report.has_truth = probe.has_column(Channel::roll_true);
+    report.has_encoder = probe.has_column(Channel::encoder);
+    report.has_magnetometer = settings.magnetometer.enabled && probe.has_column(Channel::mag_y) &&
+                              probe.has_column(Channel::mag_z);
+    report.unknown_columns = probe.unknown_columns();
+    if (!report.has_truth && !report.has_encoder) {
+      io::Error e;
+      e.file = log_path;
+      e.line = probe.line();
+      e.column = 1;
+      e.message = "no reference to compare with: the log has neither roll_true nor encoder";
+      return e;
+    }
+  }
+
+  std::vector<ReportSource> sources;
+  if (report.has_magnetometer) sources.push_back(ReportSource::magnetometer_only);
+  sources.push_back(ReportSource::gyro_only);
+  sources.push_back(ReportSource::filter);
+  for (const ReportSource source : sources) {
+    SourceScores s;
+    s.source = source;
+    s.estimate_path = work_dir + "/" + file_stem(source) + ".csv";
+    EstimatorSettings run = settings;
+    run.mode = mode_of(source);
+    EstimateSummary summary;
+    {
+      io::AtomicFile file;
+      if (auto e = file.open(s.estimate_path)) return e;
+      FileSink sink(file);
+      if (auto e = estimate_log(log_path, run, sink, summary)) return e;
+      if (auto e = file.commit()) return e;
+    }
+    if (source == ReportSource::filter) report.summary = summary;
+
+    for (const char* reference : {"truth", "encoder"}) {
+      const bool truth = reference == std::string_view("truth");
+      if (!(truth ? report.has_truth : report.has_encoder)) continue;
+      EvaluationOptions evaluation_options;
+      evaluation_options.settle_s = options.settle_s;
+      evaluation_options.encoder_counts_per_rev = settings.geometry.encoder_counts_per_rev;
+      evaluation_options.reference = reference;
+      Evaluation evaluation;
+      if (auto e = evaluate(s.estimate_path, log_path, evaluation_options, evaluation)) {
+        // The estimate is the report's own, not the user's: name the log instead.
+        if (e->file == s.estimate_path) {
+          e->file = log_path;
+          e->line = e->column = 0;
+          e->column_name.clear();
+        }
+        return e;
+      }
+      (truth ? s.truth : s.encoder) = std::move(evaluation);
+    }
+    report.sources.push_back(std::move(s));
+  }
+  return std::nullopt;
+}
+
+std::vector<SettingLine> effective_settings(const EstimatorSettings& s, const Tuning& t) {
+  const EstimatorSettings d;  // the defaults
+  std::vector<SettingLine> lines;
+  const auto add = [&](const char* section, const char* key, const std::string& value,
+                       const std::string& default_value) {
+    lines.push_back({section, key, value, value == default_value ? "default" : "configured"});
+  };
+  // A key the estimator determines from the log when it is not configured.
+  const auto derived = [&](const char* section, const char* key, const std::optional<double>& v,
+                           const std::string& measured, TuningSource source) {
+    if (v)
+      lines.push_back({section, key, toml_float(*v), "configured"});
+    else
+      lines.push_back({section, key, measured, to_string(source)});
+  };
+  // An optional key without a measured counterpart.
+  const auto optional = [&](const char* section, const char* key, const std::optional<double>& v) {
+    lines.push_back(
+        {section, key, v ? toml_float(*v) : std::string(), v ? "configured" : "default"});
+  };
+
+  derived("gyro", "noise_sigma_rad_s", s.gyro.noise_sigma_rad_s, measured_float(t.gyro_sigma_rad_s),
+          t.gyro_sigma_source);
+  add("gyro", "scale_rw", toml_float(s.gyro.scale_rw), toml_float(d.gyro.scale_rw));
+  add("gyro", "bias_rw_rad_s", toml_float(s.gyro.bias_rw_rad_s), toml_float(d.gyro.bias_rw_rad_s));
+  add("gyro", "initial_bias_rad_s", toml_float(s.gyro.initial_bias_rad_s),
+      toml_float(d.gyro.initial_bias_rad_s));
+  add("gyro", "initial_scale_error", toml_float(s.gyro.initial_scale_error),
+      toml_float(d.gyro.initial_scale_error));
+  add("gyro", "initial_bias_sigma_rad_s", toml_float(s.gyro.initial_bias_sigma_rad_s),
+      toml_float(d.gyro.initial_bias_sigma_rad_s));
+  add("gyro", "initial_scale_sigma", toml_float(s.gyro.initial_scale_sigma),
+      toml_float(d.gyro.initial_scale_sigma));
+  optional("gyro", "range_rad_s", s.gyro.range_rad_s);
+  add("gyro", "detect_saturation", toml_bool(s.gyro.detect_saturation),
+      toml_bool(d.gyro.detect_saturation));
+  optional("gyro", "saturated_rate_rw", s.gyro.saturated_rate_rw);
+
+  const MagnetometerSettings& m = s.magnetometer;
+  add("magnetometer", "enabled", toml_bool(m.enabled), toml_bool(d.magnetometer.enabled));
+  add("magnetometer", "calibration", toml_quoted(calibration_name(m.calibration)),
+      toml_quoted(calibration_name(d.magnetometer.calibration)));
+  if (m.calibration == MagnetometerSettings::Calibration::automatic && t.mag_picture) {
+    // Fitted on the first rows: what the estimator started with.
+    lines.push_back(
+        {"magnetometer", "offset", measured_floats(t.mag_calibration.offset), "measured"});
+    lines.push_back(
+        {"magnetometer", "soft_iron", measured_floats(t.mag_calibration.soft_iron), "measured"});
+  } else {
+    add("magnetometer", "offset", toml_floats(m.offset), toml_floats(d.magnetometer.offset));
+    add("magnetometer", "soft_iron", toml_floats(m.soft_iron),
+        toml_floats(d.magnetometer.soft_iron));
+  }
+  derived("magnetometer", "noise_sigma", m.noise_sigma, measured_float(t.mag_sigma),
+          t.mag_sigma_source);
+  optional("magnetometer", "expected_strength", m.expected_strength);
+  add("magnetometer", "min_field_fraction", toml_float(m.min_field_fraction),
+      toml_float(d.magnetometer.min_field_fraction));
+  add("magnetometer", "disturbance_fraction", toml_float(m.disturbance_fraction),
+      toml_float(d.magnetometer.disturbance_fraction));
+  add("magnetometer", "recalibrate_after_s", toml_float(m.recalibrate_after_s),
+      toml_float(d.magnetometer.recalibrate_after_s));
+  add("magnetometer", "refine_every_s", toml_float(m.refine_every_s),
+      toml_float(d.magnetometer.refine_every_s));
+  add("magnetometer", "refine_window_s", toml_float(m.refine_window_s),
+      toml_float(d.magnetometer.refine_window_s));
+  derived("magnetometer", "delay_s", m.delay_s, measured_float(t.mag_delay_s), t.mag_delay_source);
+
+  const OpticalSourceSettings& o = s.optical;
+  add("optical", "enabled", toml_bool(o.enabled), toml_bool(d.optical.enabled));
+  add("optical", "mode", toml_quoted(optical_mode_name(o.mode)),
+      toml_quoted(optical_mode_name(d.optical.mode)));
+  add("optical", "sensors", sensors_list(o.use_sensor), sensors_list(d.optical.use_sensor));
+  // The configuration takes one noise level for both sensors; the estimator measures each.
+  derived("optical", "noise_sigma", o.noise_sigma, measured_floats(t.light_sigma),
+          t.light_sigma_source);
+  add("optical", "max_offset_rad", toml_float(o.max_offset_rad),
+      toml_float(d.optical.max_offset_rad));
+  add("optical", "sensor_angles_deg", toml_floats(s.geometry.light_sensor_angles_deg),
+      toml_floats(d.geometry.light_sensor_angles_deg));
+  optional("optical", "source_angle_deg", s.geometry.light_source_angle_deg);
+
+  add("accelerometer", "enabled", toml_bool(s.accelerometer.enabled),
+      toml_bool(d.accelerometer.enabled));
+  add("accelerometer", "radius_m", toml_float(s.geometry.accelerometer_radius_m),
+      toml_float(d.geometry.accelerometer_radius_m));
+  derived("accelerometer", "noise_sigma_m_s2", s.accelerometer.noise_sigma_m_s2,
+          measured_float(t.acc_sigma_m_s2), t.acc_sigma_source);
+
+  add("gate", "sigma", toml_float(s.gate.sigma), toml_float(d.gate.sigma));
+  add("gate", "reacquire_after_s", toml_float(s.gate.reacquire_after_s),
+      toml_float(d.gate.reacquire_after_s));
+
+  add("warmup", "gyro_samples", std::to_string(s.warmup.gyro_samples),
+      std::to_string(d.warmup.gyro_samples));
+  add("warmup", "mag_samples", std::to_string(s.warmup.mag_samples),
+      std::to_string(d.warmup.mag_samples));
+  add("warmup", "max_rows", std::to_string(s.warmup.max_rows), std::to_string(d.warmup.max_rows));
+
+  add("encoder", "counts_per_rev", std::to_string(s.geometry.encoder_counts_per_rev),
+      std::to_string(d.geometry.encoder_counts_per_rev));
+  return lines;
+}
+
+std::string settings_toml(const std::vector<SettingLine>& lines) {
+  std::string out;
+  std::string section;
+  for (const SettingLine& l : lines) {
+    if (l.section != section) {
+      out += (out.empty() ? "[" : "\n[") + l.section + "]\n";
+      section = l.section;
+    }
+    if (l.value.empty()) {
+      out += "# " + l.key + ": not set\n";
+    } else if (l.origin == "configured" || l.origin == "default") {
+      out += l.key + " = " + l.value + "  # " + l.origin + "\n";
+    } else {
+      // Determined from the log: configuring it would stop the estimator from doing so.
+      out += "# " + l.key + " = " + l.value + "  # " + l.origin + "\n";
+    }
+  }
+  return out;
+}
+
+std::string html_escape(std::string_view text) {
+  static constexpr std::string_view kReplacement = "\xEF\xBF\xBD";  // U+FFFD
+  std::string out;
+  out.reserve(text.size() + text.size() / 8);
+  const auto byte = [&](std::size_t i) { return static_cast<unsigned char>(text[i]); };
+  std::size_t i = 0;
+  while (i < text.size()) {
+    const unsigned char c = byte(i);
+    if (c < 0x80) {
+      switch (c) {
+        case '&':
+          out += "&amp;";
+          break;
+        case '<':
+          out += "&lt;";
+          break;
+        case '>':
+          out += "&gt;";
+          break;
+        case '"':
+          out += "&quot;";
+          break;
+        case '\'':
+          out += "&#39;";
+          break;
+        case '\t':
+        case '\n':
+          out += static_cast<char>(c);
+          break;
+        default:
+          if (c < 0x20 || c == 0x7f)
+            out += kReplacement;
+          else
+            out += static_cast<char>(c);
+      }
+      ++i;
+      continue;
+    }
+    // A UTF-8 sequence: its length from the lead byte, the allowed range of its second
+    // byte (no overlong forms, no surrogates, nothing above U+10FFFF), then continuations.
+    std::size_t length = 0;
+    unsigned char lo = 0x80, hi = 0xBF;
+    if (c >= 0xC2 && c <= 0xDF) {
+      length = 2;
+    } else if (c >= 0xE0 && c <= 0xEF) {
+      length = 3;
+      if (c == 0xE0) lo = 0xA0;
+      if (c == 0xED) hi = 0x9F;
+    } else if (c >= 0xF0 && c <= 0xF4) {
+      length = 4;
+      if (c == 0xF0) lo = 0x90;
+      if (c == 0xF4) hi = 0x8F;
+    }
+    bool valid = length > 0 && i + length <= text.size();
+    for (std::size_t k = 1; valid && k < length; ++k) {
+      const unsigned char b = byte(i + k);
+      valid = k == 1 ? (b >= lo && b <= hi) : (b >= 0x80 && b <= 0xBF);
+    }
+    if (!valid) {
+      out += kReplacement;
+      ++i;
+      continue;
+    }
+    out.append(text.substr(i, length));
+    i += length;
+  }
+  return out;
+}
+
+std::string base64_encode(std::string_view bytes) {
+  static constexpr char kAlphabet[] =
+      "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  out.reserve((bytes.size() + 2) / 3 * 4);
+  std::size_t i = 0;
+  const auto at = [&](std::size_t k) -> std::uint32_t {
+    return static_cast<unsigned char>(bytes[k]);
+  };
+  for (; i + 3 <= bytes.size(); i += 3) {
+    const std::uint32_t v = (at(i) << 16) | (at(i + 1) << 8) | at(i + 2);
+    out += kAlphabet[(v >> 18) & 63];
+    out += kAlphabet[(v >> 12) & 63];
+    out += kAlphabet[(v >> 6) & 63];
+    out += kAlphabet[v & 63];
+  }
+  const std::size_t left = bytes.size() - i;
+  if (left > 0) {
+    const std::uint32_t v = (at(i) << 16) | (left == 2 ? at(i + 1) << 8 : 0u);
+    out += kAlphabet[(v >> 18) & 63];
+    out += kAlphabet[(v >> 12) & 63];
+    out += left == 2 ? kAlphabet[(v >> 6) & 63] : '=';
+    out += '=';
+  }
+  return out;
+}
+
+std::string report_html(const ReportPage& page) {
+  Html h;
+  h.raw("<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n");
+  h.raw("<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n");
+  h.raw("<meta name=\"generator\" " + attribute("content", "spinroll " + page.version) + ">\n");
+  h.raw("<link rel=\"icon\" href=\"data:,\">\n");
+  h.element("title", page.title).raw("\n<style>").raw(kStyle).raw("</style>\n</head>\n<body>\n");
+  h.raw("<header>\n").element("h1", page.title).raw("\n<p class=\"meta\">");
+  h.text("spinroll " + page.version + " · ").raw("<code>").text(page.command).raw("</code>");
+  h.raw("</p>\n<p class=\"note\">")
+      .text("Roll errors are scored from each log's first time stamp plus " +
+            general(page.settle_s, 6) +
+            " s on, as spinroll evaluate scores them: the offset is the constant difference "
+            "between the estimate's zero and the reference's (circular mean of the error); rms "
+            "and max are the error with it removed. At an encoder edge the estimate is "
+            "interpolated to the edge's time and compared with the edge's angle.")
+      .raw("</p>\n</header>\n");
+  if (page.logs.size() > 1) {
+    h.raw("<nav><ul>\n");
+    for (std::size_t i = 0; i < page.logs.size(); ++i)
+      h.raw("<li><a " + attribute("href", "#log-" + std::to_string(i + 1)) + ">")
+          .text(page.logs[i].log->label)
+          .raw("</a></li>\n");
+    h.raw("</ul></nav>\n");
+  }
+  for (std::size_t i = 0; i < page.logs.size(); ++i) {
+    const LogSection& section = page.logs[i];
+    const LogReport& log = *section.log;
+    const std::size_t index = i + 1;
+    h.raw("<section class=\"log\" " + attribute("id", "log-" + std::to_string(index)) + ">\n");
+    h.element("h2", log.label).raw("\n<p class=\"meta\">");
+    std::string references;
+    if (log.has_truth) references = "the truth (roll_true)";
+    if (log.has_encoder)
+      references += std::string(references.empty() ? "" : " and ") + "the encoder";
+    h.text("log ").raw("<code>").text(log.log_path).raw("</code>");
+    h.text(", " + count(log.summary.counts.rows) + " rows; scored against " + references + ".")
+        .raw("</p>\n");
+    h.raw("<h3>Metrics</h3>\n");
+    metrics_table(h, log, index);
+    if (const SourceScores* f = log.find(ReportSource::filter);
+        f != nullptr && f->encoder && f->encoder->edge_uncertainty_deg &&
+        *f->encoder->edge_uncertainty_deg > 0)
+      h.raw("<p class=\"note\">")
+          .text(
+              "The encoder is sampled, not captured at its edges: an edge's time is the "
+              "midpoint between two samples, which makes its angle uncertain by " +
+              fixed(*f->encoder->edge_uncertainty_deg, 4) +
+              " deg on average (the errors at the edges include it).")
+          .raw("</p>\n");
+    if (!log.has_magnetometer)
+      h.raw("<p class=\"note\">")
+          .text("The log has no magnetometer (or it is disabled): no magnetometer-alone row.")
+          .raw("</p>\n");
+    h.raw("<h3>Figures</h3>\n");
+    for (const ReportFigure& f : section.figures) figure(h, f);
+    calibration_section(h, section);
+    settings_section(h, log, index);
+    run_section(h, log);
+    h.raw("</section>\n");
+  }
+  h.raw("</body>\n</html>\n");
+  return h.take();
+}
+
+}  // namespace spinroll::eval
