@@ -148,6 +148,24 @@ OpticalResolver::OpticalResolver(double phi1_rad, double phi2_rad) noexcept
 
 std::optional<OpticalResolver::Sample> OpticalResolver::add(double l1, double l2, double weight,
                                                             double noise_1, double noise_2) {
+  // Once adequate, a sample far off the unit circle (the source hidden, glare) is not a
+  // sinusoid's: it is left out of the trackers, which would otherwise take a window to
+  // forget it. Off the circle for a whole window, the signals changed for good: learn afresh.
+  if (adequate()) {
+    const double a1 = t1_.amplitude(noise_1), a2 = t2_.amplitude(noise_2);
+    if (a1 > 0.0 && a2 > 0.0) {
+      const double u1 = (l1 - t1_.offset()) / a1, u2 = (l2 - t2_.offset()) / a2;
+      const double c = inv_det_ * (-std::sin(phi2_) * u1 + std::sin(phi1_) * u2);
+      const double s = inv_det_ * (-std::cos(phi2_) * u1 + std::cos(phi1_) * u2);
+      if (std::fabs(std::hypot(c, s) - 1.0) > kOutlierRadius) {
+        outlier_weight_ += weight;
+        if (outlier_weight_ < 1.0) return std::nullopt;
+        *this = OpticalResolver(phi1_, phi2_);
+      } else {
+        outlier_weight_ = 0.0;
+      }
+    }
+  }
   t1_.add(l1, weight);
   t2_.add(l2, weight);
   ++n_;
@@ -171,14 +189,14 @@ std::optional<OpticalResolver::Sample> OpticalResolver::add(double l1, double l2
   const double n1 = noise_1 / a1, n2 = noise_2 / a2;
   out.variance = (n1 * n1 + n2 * n2) * inv_det_ * inv_det_ / 2.0;
   noise_radius2_ = out.variance;  // the noise's share of (radius - 1)^2
-  if (n_ < 64) return std::nullopt;
+  if (n_ < kSettle) return std::nullopt;
   return out;
 }
 
 bool OpticalResolver::adequate() const noexcept {
   // The shape error beyond what the noise explains.
   const double shape2 = radius_err2_ - noise_radius2_;
-  return n_ >= 64 && shape2 < 0.05 * 0.05 && balance_ > 0.5 && balance_ < 2.0;
+  return n_ >= kSettle && shape2 < 0.05 * 0.05 && balance_ > 0.5 && balance_ < 2.0;
 }
 
 }  // namespace spinroll

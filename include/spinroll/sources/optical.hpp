@@ -143,6 +143,9 @@ class OpticalResolver {
   double noise_radius2_{0.0};
   double balance_{0.0};
   std::uint64_t n_{0};
+  double outlier_weight_{0.0};  // of the consecutive samples off the circle
+  static constexpr std::uint64_t kSettle = 64;     // samples before the first angle
+  static constexpr double kOutlierRadius = 0.3;    // |radius - 1| beyond this: not a sinusoid's
 };
 
 }  // namespace spinroll
