@@ -1,6 +1,5 @@
 #include "spinroll/estimation/noise_survey.hpp"
 
-#include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
 
@@ -41,12 +40,8 @@ void NoiseSurvey::add(const io::LogRow& row) {
     have_mag_ = true;
     last_residual_ = residual;
     mag_angle_.add(t, residual);
-    // Scaled regressors keep the normal equations well conditioned.
-    const Eigen::Vector4d h(1.0, (t - first_gyro_t_) / 10.0, gyro_angle / 1000.0, last_gyro_ / 100.0);
-    delay_normal_ += h * h.transpose();
-    delay_rhs_ += h * residual;
-    delay_ee_ += residual * residual;
-    ++delay_n_;
+    if (delay_.samples() == 0) delay_.reset(first_gyro_t_, 0.0);
+    delay_.add(t, gyro_angle, last_gyro_, residual);
     mag_radius_.add(t, r);
     radius_sum_ += r;
     ++radius_count_;
@@ -69,20 +64,9 @@ NoiseLevels NoiseSurvey::result() const {
   n.acc_sigma = {acc_[0].sigma(), acc_[1].sigma()};
   n.mag_radial_sigma = mag_radius_.sigma();
   if (radius_count_ > 0) n.mag_field_strength = radius_sum_ / static_cast<double>(radius_count_);
-  if (delay_n_ >= 256) {
-    const Eigen::FullPivLU<Eigen::Matrix4d> lu(delay_normal_);
-    if (lu.isInvertible()) {
-      const Eigen::Vector4d x = lu.solve(delay_rhs_);
-      const double var = std::max(0.0, delay_ee_ - x.dot(delay_rhs_)) / static_cast<double>(delay_n_ - 4);
-      const Eigen::Matrix4d cov = lu.inverse() * var;
-      const double one_plus_k = 1.0 / (1.0 + x(2) / 1000.0);  // x(2) / 1000 = -k / (1 + k)
-      const double d = -x(3) / 100.0 * one_plus_k;
-      const double sigma = std::sqrt(std::max(0.0, cov(3, 3))) / 100.0 * one_plus_k;
-      if (std::isfinite(d) && std::isfinite(sigma)) {
-        n.mag_delay_s = d;
-        n.mag_delay_sigma_s = sigma;
-      }
-    }
+  if (const auto f = delay_.fit()) {
+    n.mag_delay_s = f->delay_s;
+    n.mag_delay_sigma_s = f->sigma_s;
   }
   return n;
 }

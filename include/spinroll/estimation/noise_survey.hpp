@@ -8,6 +8,7 @@
 #include <optional>
 #include <vector>
 
+#include "spinroll/estimation/delay_regression.hpp"
 #include "spinroll/estimation/robust_noise.hpp"
 #include "spinroll/io/sensor_log.hpp"
 #include "spinroll/sources/magnetometer.hpp"
@@ -29,11 +30,7 @@ struct NoiseLevels {
   std::size_t mag_samples{0};
 };
 
-/// Also the magnetometer's delay against the gyro: with the raw gyro g = (1 + k) omega + b
-/// and its angle psi, the magnetometer roll minus psi is
-/// e = const - (k psi + b t) / (1 + k) - d (g - b) / (1 + k), so a least-squares fit of e on
-/// [1, t, psi, g] gives -k / (1 + k) on psi and -d / (1 + k) on g. The rate must vary for d
-/// to be separable from the drift; the fit's standard error says whether it did.
+/// Also the magnetometer's delay against the gyro (see delay_regression.hpp).
 class NoiseSurvey {
  public:
   explicit NoiseSurvey(const MagCalibration2D<double>& calibration = {}) : cal_(calibration) {}
@@ -62,11 +59,7 @@ class NoiseSurvey {
   bool have_mag_{false};
   double last_residual_{0.0};
   double first_gyro_t_{0.0};
-  // The delay regression: normal equations of the residual on [1, t, psi, gyro].
-  Eigen::Matrix4d delay_normal_{Eigen::Matrix4d::Zero()};
-  Eigen::Vector4d delay_rhs_{Eigen::Vector4d::Zero()};
-  double delay_ee_{0.0};
-  std::size_t delay_n_{0};
+  DelayRegression delay_;
 };
 
 }  // namespace spinroll

@@ -35,16 +35,23 @@ class AnalogueChain {
     latency_s_ = c.latency_s;
   }
 
-  /// Advances the filter by one step of length h to time t with the input x.
+  /// Advances the filter by one step of length h to time t with the input x. The filter
+  /// is solved exactly for an input that changes linearly over the step, so its delay is
+  /// 1 / (2 pi f_c) at low frequencies whatever the step (a step-wise update would delay it
+  /// by half a step less, and the integration step changes with the spin rate).
   void push(double t, const Vec& x, double h) {
     if (!started_) {
       y_ = x;
       started_ = true;
-    } else if (corner_hz_ > 0.0) {
-      y_ += (x - y_) * (1.0 - std::exp(-2.0 * 3.14159265358979323846 * corner_hz_ * h));
+    } else if (corner_hz_ > 0.0 && h > 0.0) {
+      const double tau = 1.0 / (2.0 * 3.14159265358979323846 * corner_hz_);
+      const double e = std::exp(-h / tau);
+      const Vec slope_tau = (x - x_) * (tau / h);
+      y_ = x - slope_tau + (y_ - x_ + slope_tau) * e;
     } else {
       y_ = x;
     }
+    x_ = x;
     if (latency_s_ > 0.0) {
       history_.push_back({t, y_});
       while (history_.size() > 2 && history_[1].t < t - latency_s_ - h) history_.pop_front();
@@ -83,6 +90,7 @@ class AnalogueChain {
   double latency_s_{0};
   bool started_{false};
   Vec y_{Vec::Zero()};
+  Vec x_{Vec::Zero()};  // the previous input
   std::deque<Entry> history_;
 };
 

@@ -1,0 +1,67 @@
+// The magnetometer's delay against the gyro from the drift of the magnetometer roll
+// against the raw gyro angle. With the raw gyro g = (1 + k) omega + b and its angle psi,
+// the magnetometer roll minus psi is
+//   e = const - (k psi + b t) / (1 + k) - d (g - b) / (1 + k),
+// so a least-squares fit of e on [1, t, psi, g] gives -k / (1 + k) on psi and -d / (1 + k)
+// on g. The rate must vary for d to be separable from the drift; the fit's standard error
+// says whether it did (it is optimistic: the residual holds the integrated gyro noise).
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/LU>
+#include <cmath>
+#include <cstddef>
+#include <optional>
+
+namespace spinroll {
+
+class DelayRegression {
+ public:
+  struct Fit {
+    double delay_s{0};
+    double sigma_s{0};
+  };
+
+  /// Starts afresh; time and angle are taken relative to this sample's.
+  void reset(double t0_s, double angle0_rad) noexcept {
+    *this = DelayRegression{};
+    t0_ = t0_s;
+    angle0_ = angle0_rad;
+  }
+  /// One magnetometer sample: the time, the raw gyro angle and rate at that time, and the
+  /// magnetometer roll minus that angle, followed continuously across revolutions.
+  void add(double t_s, double gyro_angle_rad, double gyro_rad_s, double residual_rad) noexcept {
+    // Scaled regressors keep the normal equations well conditioned.
+    const Eigen::Vector4d h(1.0, (t_s - t0_) / 10.0, (gyro_angle_rad - angle0_) / 1000.0, gyro_rad_s / 100.0);
+    normal_ += h * h.transpose();
+    rhs_ += h * residual_rad;
+    ee_ += residual_rad * residual_rad;
+    ++n_;
+  }
+  [[nodiscard]] std::size_t samples() const noexcept { return n_; }
+
+  /// The delay and its standard error, once there are enough samples and they separate it.
+  [[nodiscard]] std::optional<Fit> fit() const {
+    if (n_ < 256) return std::nullopt;
+    const Eigen::FullPivLU<Eigen::Matrix4d> lu(normal_);
+    if (!lu.isInvertible()) return std::nullopt;
+    const Eigen::Vector4d x = lu.solve(rhs_);
+    const double var = std::max(0.0, ee_ - x.dot(rhs_)) / static_cast<double>(n_ - 4);
+    const Eigen::Matrix4d cov = lu.inverse() * var;
+    const double one_plus_k = 1.0 / (1.0 + x(2) / 1000.0);  // x(2) / 1000 = -k / (1 + k)
+    Fit f;
+    f.delay_s = -x(3) / 100.0 * one_plus_k;
+    f.sigma_s = std::sqrt(std::max(0.0, cov(3, 3))) / 100.0 * one_plus_k;
+    if (!std::isfinite(f.delay_s) || !std::isfinite(f.sigma_s)) return std::nullopt;
+    return f;
+  }
+
+ private:
+  double t0_{0}, angle0_{0};
+  Eigen::Matrix4d normal_{Eigen::Matrix4d::Zero()};
+  Eigen::Vector4d rhs_{Eigen::Vector4d::Zero()};
+  double ee_{0};
+  std::size_t n_{0};
+};
+
+}  // namespace spinroll
