@@ -61,5 +61,77 @@ TEST(AccelerometerSource, GyroPlusAccelerometersMeetTheTarget) {
   EXPECT_LT(std::fabs(std::atan2(sum_sin, sum_cos)), 0.01);
 }
 
+/// Gyro and accelerometers only (horizontal axis, radius 0.01 m, 0.05 m/s^2) spinning
+/// about `rate` rad/s, +-40 %.
+sim::Scenario accelerometers_at(double rate) {
+  sim::Scenario s = test::load_scenario("paper-fig3-magnetometer.toml");
+  s.magnetometer.chain.enabled = false;
+  s.body.initial_rate_rad_s = rate;
+  s.torque.spin.mean_n_m = rate * 1e-3;  // friction 1e-3 N m s
+  s.torque.spin.amplitude_n_m = 0.4 * rate * 1e-3;
+  s.accelerometer.chain.enabled = true;
+  s.accelerometer.position_m = {0.0, 0.01, 0.0};
+  s.accelerometer.noise_sigma_m_s2 = 0.05;
+  s.site.axis_elevation_deg = 0.0;
+  return s;
+}
+
+class AccelerometerRate : public ::testing::TestWithParam<double> {};
+
+TEST_P(AccelerometerRate, FollowsTheTrueRateAndTheRoll) {
+  // The centripetal term gives the rate; its precision grows with omega (a0 = -omega^2 r),
+  // so the rate error shrinks with the spin rate while the gravity roll stays as good.
+  const double rate = GetParam();
+  const auto log = test::simulate(accelerometers_at(rate), 21);
+  EstimatorSettings settings;
+  settings.geometry.accelerometer_radius_m = 0.01;
+  const auto run = test::run_estimator(log, settings, /*has_magnetometer=*/false);
+  // The rate error averaged over 0.1 s (the gyro's white noise, 0.032 rad/s per sample,
+  // averages out; what stays is the error of the estimated bias and scale factor).
+  double sq = 0.0, window = 0.0;
+  std::size_t n = 0, in_window = 0;
+  for (std::size_t i = 0; i < log.size(); ++i) {
+    if (log[i].t_s < 10.0) continue;
+    window += run.est[i].rate_rad_s - log[i][Channel::rate_true];
+    if (++in_window == 100) {
+      sq += (window / 100.0) * (window / 100.0);
+      ++n;
+      window = 0.0;
+      in_window = 0;
+    }
+  }
+  const double rate_rms = std::sqrt(sq / static_cast<double>(n));
+  const auto e = test::error_stats(test::roll_errors(log, run.est, 10.0));
+  RecordProperty("rate_rms_rad_s", std::to_string(rate_rms));
+  RecordProperty("roll_rms_deg", std::to_string(e.rms_deg));
+  EXPECT_LT(rate_rms, 0.01);
+  EXPECT_LT(e.rms_deg, 0.1);
+  EXPECT_NEAR(run.summary.final_errors.scale_error, -0.05, 2e-3);
+}
+
+INSTANTIATE_TEST_SUITE_P(SpinRates, AccelerometerRate, ::testing::Values(30.0, 60.0, 120.0, 200.0),
+                         [](const ::testing::TestParamInfo<double>& p) {
+                           return std::to_string(static_cast<int>(p.param)) + "_rad_s";
+                         });
+
+TEST(AccelerometerSource, ClippedSamplesAreNotUsed) {
+  // A +-40 m/s^2 part at 60 rad/s: the centripetal 36 m/s^2 plus gravity clips acc_y over a
+  // third of each revolution. Recognised (configured range, or flat tops), the clipped
+  // samples are left out and the rest of each revolution still gives rate and roll.
+  sim::Scenario s = accelerometers_at(60.0);
+  s.torque.spin.amplitude_n_m = 0.0;
+  s.accelerometer.chain.range = 40.0;
+  const auto log = test::simulate(s, 22);
+  EstimatorSettings settings;
+  settings.geometry.accelerometer_radius_m = 0.01;
+  EstimatorSettings configured = settings;
+  configured.accelerometer.range_m_s2 = 40.0;
+  for (const auto& st : {settings, configured}) {
+    const auto run = test::run_estimator(log, st, /*has_magnetometer=*/false);
+    EXPECT_GT(run.summary.counts.acc_saturated, run.summary.counts.acc_samples / 5);
+    EXPECT_LT(test::error_stats(test::roll_errors(log, run.est, 10.0)).rms_deg, 0.2);
+  }
+}
+
 }  // namespace
 }  // namespace spinroll

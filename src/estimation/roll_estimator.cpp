@@ -96,6 +96,10 @@ RollEstimator::RollEstimator(const EstimatorSettings& settings, const Tuning& tu
 
   accelerometers_ = settings.accelerometer.enabled && settings.mode == EstimatorMode::filter &&
                    settings.geometry.accelerometer_radius_m > 0.0;
+  GyroSaturationDetector<double>::Settings as;
+  as.range_rad_s = settings.accelerometer.range_m_s2.value_or(0.0);  // the detector is unit-free
+  as.noise_sigma_rad_s = tuning.acc_sigma_m_s2;
+  acc_saturation_ = {GyroSaturationDetector<double>(as), GyroSaturationDetector<double>(as)};
 
   GyroSaturationDetector<double>::Settings gs;
   gs.range_rad_s = settings.gyro.range_rad_s.value_or(0.0);
@@ -397,6 +401,13 @@ void RollEstimator::align_accelerometers(double t_s, double measured_roll_rad) {
 
 void RollEstimator::handle_accelerometer(const io::LogRow& row, EstimateRow& out) {
   ++counts_.acc_samples;
+  // A clipped axis is no measurement (range limits; the detectors follow every sample).
+  const bool clipped_y = acc_saturation_[0].saturated(row[Channel::acc_y]);
+  const bool clipped_z = acc_saturation_[1].saturated(row[Channel::acc_z]);
+  if (clipped_y || clipped_z) {
+    ++counts_.acc_saturated;
+    return;
+  }
   // Called with a configured radius only (CONTRACT.md section 4): without it the
   // centripetal term cannot be told from gravity.
   const double r = settings_.geometry.accelerometer_radius_m;

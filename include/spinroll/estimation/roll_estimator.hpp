@@ -72,6 +72,7 @@ struct EstimatorCounts {
   std::uint64_t acc_accepted{0};
   std::uint64_t acc_rejected{0};
   std::uint64_t acc_rate_updates{0};   ///< centripetal rate measurements accepted
+  std::uint64_t acc_saturated{0};      ///< samples out of the accelerometers' range (not used)
   std::uint64_t gyro_saturated{0};     ///< gyro rows out of range (not used)
   std::uint64_t saturations{0};        ///< episodes of saturation
   std::uint64_t mag_delay_refinements{0};  ///< magnetometer delays measured against the optical roll
@@ -168,6 +169,7 @@ class RollEstimator {
   bool have_rate_{false};
   std::optional<double> acc_zero_rad_;
   bool accelerometers_{false};  // used: enabled, filter mode, a configured radius
+  std::array<GyroSaturationDetector<double>, 2> acc_saturation_{};  // acc_y, acc_z
   double acc_zero_sin_{0}, acc_zero_cos_{0}, acc_zero_last_t_{0};
   double acc_minus_filter_{0}, acc_minus_t_{-1e300};  // the latest gravity roll minus the filter's
   std::uint64_t acc_zero_n_{0};

@@ -90,6 +90,10 @@ struct AccelerometerSourceSettings {
   bool enabled = true;
   /// Per-axis white noise, m/s^2. Measured when absent.
   std::optional<double> noise_sigma_m_s2;
+  /// Measurement range, m/s^2: a sample within 0.1 % of it on either axis is saturated and
+  /// not used. Flat tops (the same value at the largest magnitude, far above the noise,
+  /// several samples in a row) are recognised without it.
+  std::optional<double> range_m_s2;
 };
 
 struct GateSettings {

@@ -1,4 +1,4 @@
-// Gyro saturation: a MEMS gyro driven past its measurement range reads its largest code
+// Sensor saturation: a MEMS gyro (or accelerometer) driven past its measurement range reads its largest code
 // (or a value near it) while the true rate goes on. Such a sample is not a measurement
 // of the rate; the estimator then carries the roll on the other sources.
 //
