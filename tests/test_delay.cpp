@@ -66,5 +66,40 @@ TEST(MagnetometerDelay, RefinedAgainstTheOpticalRoll) {
   EXPECT_LT(both.rms_deg, 1.05 * optical.rms_deg);
 }
 
+TEST(SensorDelay, ConfiguredLightAndAccelerometerDelaysAreCompensated) {
+  // Light sensors and accelerometers behind 0.5 ms of latency (no magnetometer): told the
+  // delays, the filter is as good as with undelayed sensors; not told, the roll lags by
+  // rate x delay, which varies with the rate.
+  sim::Scenario s = test::load_scenario("paper-fig3-magnetometer.toml");
+  s.magnetometer.chain.enabled = false;
+  s.light.chain.enabled = true;
+  s.light.chain.rate_hz = 1000.0;
+  s.light.source_angle_deg = 30.0;
+  s.accelerometer.chain.enabled = true;
+  s.accelerometer.position_m = {0.0, 0.01, 0.0};
+  s.site.axis_elevation_deg = 0.0;
+  const auto undelayed = test::simulate(s, 9);
+  s.light.chain.latency_s = 5e-4;
+  s.accelerometer.chain.latency_s = 5e-4;
+  const auto delayed = test::simulate(s, 9);
+  EstimatorSettings settings;
+  settings.geometry.accelerometer_radius_m = 0.01;
+  settings.geometry.light_source_angle_deg = 30.0;
+  const auto rms = [](const std::vector<io::LogRow>& log, const EstimatorSettings& st) {
+    return test::error_stats(test::roll_errors(log, test::run_estimator(log, st, false).est, 10.0)).rms_deg;
+  };
+  const double reference = rms(undelayed, settings);
+  const double ignored = rms(delayed, settings);
+  EstimatorSettings told = settings;
+  told.optical.delay_s = 5e-4;
+  told.accelerometer.delay_s = 5e-4;
+  const double compensated = rms(delayed, told);
+  RecordProperty("undelayed_rms_deg", std::to_string(reference));
+  RecordProperty("ignored_rms_deg", std::to_string(ignored));
+  RecordProperty("compensated_rms_deg", std::to_string(compensated));
+  EXPECT_LT(compensated, 1.1 * reference);
+  EXPECT_GT(ignored, 1.5 * reference);
+}
+
 }  // namespace
 }  // namespace spinroll

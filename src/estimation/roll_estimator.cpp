@@ -289,6 +289,18 @@ void RollEstimator::leave_saturation(double t_s) {
   filter_.restore_errors(saved_errors_, P);
 }
 
+UpdateDiagnostics<double> RollEstimator::delayed_roll_update(double measured_rad, double variance_rad2,
+                                                             double delay_s) {
+  if (delay_s == 0.0) return filter_.update_roll(measured_rad, variance_rad2, settings_.gate.sigma);
+  // The sample measured the roll `d` before now: z = roll(t - d) - measured, with
+  // roll(t - d) = roll - rate d and d_alpha(t - d) = d_alpha - c (omega dk + db) d.
+  const double rate = filter_.rate();
+  const double c = 1.0 / (1.0 + filter_.errors().scale_error);
+  const RollFilter<double>::Row3 H(1.0, -c * rate * delay_s, -c * delay_s);
+  return filter_.update(H, wrap_pi(filter_.roll() - rate * delay_s - measured_rad), variance_rad2,
+                        settings_.gate.sigma);
+}
+
 void RollEstimator::handle_magnetometer(const io::LogRow& row, EstimateRow& out) {
   ++counts_.mag_samples;
   out.mag_sample = true;
@@ -334,18 +346,7 @@ void RollEstimator::handle_magnetometer(const io::LogRow& row, EstimateRow& out)
   if (accelerometers_) align_accelerometers(row.t_s, wrap_pi(m.roll_rad + filter_.rate() * tuning_.mag_delay_s));
   if (row.t_s - last_optical_t_ < kOpticalRecentS)
     refine_delay(row.t_s, wrap_pi(filter_.roll() - m.roll_rad), filter_.rate());
-  if (tuning_.mag_delay_s != 0.0) {
-    // The sample measured the roll `d` before now: z = roll(t - d) - measured, with
-    // roll(t - d) = roll - rate d and d_alpha(t - d) = d_alpha - c (omega dk + db) d.
-    const double d = tuning_.mag_delay_s;
-    const double rate = filter_.rate();
-    const double c = 1.0 / (1.0 + filter_.errors().scale_error);
-    const RollFilter<double>::Row3 H(1.0, -c * rate * d, -c * d);
-    out.mag = filter_.update(H, wrap_pi(filter_.roll() - rate * d - m.roll_rad), m.variance_rad2,
-                             settings_.gate.sigma);
-  } else {
-    out.mag = filter_.update_roll(m.roll_rad, m.variance_rad2, settings_.gate.sigma);
-  }
+  out.mag = delayed_roll_update(m.roll_rad, m.variance_rad2, tuning_.mag_delay_s);
   if (out.mag.accepted()) {
     ++counts_.mag_accepted;
     absolute_set_by_source_ = true;
@@ -411,7 +412,8 @@ void RollEstimator::handle_accelerometer(const io::LogRow& row, EstimateRow& out
   // Called with a configured radius only (CONTRACT.md section 4): without it the
   // centripetal term cannot be told from gravity.
   const double r = settings_.geometry.accelerometer_radius_m;
-  const double rate = filter_.rate();
+  // The samples are of t - delay: the rate then (the acceleration known from the gyro).
+  const double rate = filter_.rate() - rate_dot_ * settings_.accelerometer.delay_s;
   const double c = 1.0 / (1.0 + filter_.errors().scale_error);
   const auto& P = filter_.covariance();
 
@@ -488,7 +490,8 @@ void RollEstimator::handle_accelerometer(const io::LogRow& row, EstimateRow& out
   } else if (!acc_zero_rad_) {
     acc_zero_rad_ = 0.0;
   }
-  const auto d = filter_.update_roll(wrap_pi(m->roll_rad + *acc_zero_rad_), m->variance_rad2, settings_.gate.sigma);
+  const auto d = delayed_roll_update(wrap_pi(m->roll_rad + *acc_zero_rad_), m->variance_rad2,
+                                     settings_.accelerometer.delay_s);
   if (d.accepted()) {
     ++counts_.acc_accepted;
     out.sources |= io::kSourceAccelerometer;
@@ -641,8 +644,8 @@ void RollEstimator::handle_optical(const io::LogRow& row, double dt_s, EstimateR
       if (!optical_source_rad_)
         optical_source_rad_ = source_rad_ ? *source_rad_ : wrap_pi(filter_.roll() - r->theta);
       if (accelerometers_) align_accelerometers(row.t_s, wrap_pi(r->theta + *optical_source_rad_));
-      out.optical = filter_.update_roll(wrap_pi(r->theta + *optical_source_rad_), r->variance,
-                                        settings_.gate.sigma);
+      out.optical = delayed_roll_update(wrap_pi(r->theta + *optical_source_rad_), r->variance,
+                                        settings_.optical.delay_s);
       ++counts_.resolver_updates;
       if (out.optical.accepted()) {
         ++counts_.optical_accepted;
@@ -674,7 +677,10 @@ void RollEstimator::apply_event(int sensor, const OpticalEvent& event, EstimateR
   const auto k = static_cast<std::size_t>(sensor);
   // Corrections applied so far: the filter's roll is psi plus these.
   const double corrections = filter_.roll_unwrapped() - psi_;
-  const double roll_at_peak = event.psi_peak + corrections;
+  // A light sensor's delay d: the peak was seen d after it happened, when the roll had
+  // moved on by rate d.
+  const double d_optical = settings_.optical.delay_s;
+  const double roll_at_peak = event.psi_peak - filter_.rate() * d_optical + corrections;
   // All sensors see one source: sensor k peaks where roll + phi_k = source angle. With
   // no configured source angle the first peak of any sensor fixes it (the paper's
   // standard angle: the gyro roll at that peak), and that first event is itself a
@@ -685,7 +691,7 @@ void RollEstimator::apply_event(int sensor, const OpticalEvent& event, EstimateR
   // The roll error at the peak, taken back from now: d_alpha(peak) = d_alpha(now) -
   // c (omega dk + db) (t_now - t_peak).
   const double rate = filter_.rate();
-  const double since_s = rate != 0.0 ? std::max(0.0, (psi_ - event.psi_peak) / rate) : 0.0;
+  const double since_s = (rate != 0.0 ? std::max(0.0, (psi_ - event.psi_peak) / rate) : 0.0) + d_optical;
   const double c = 1.0 / (1.0 + filter_.errors().scale_error);
   const RollFilter<double>::Row3 H(1.0, -c * rate * since_s, -c * since_s);
   const double z = wrap_pi(roll_at_peak - standard);

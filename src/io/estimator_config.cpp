@@ -55,6 +55,7 @@ std::optional<Error> load_estimator_config(const std::string& path, EstimatorSet
   r.get("accelerometer", "enabled", s.accelerometer.enabled);
   r.get("accelerometer", "noise_sigma_m_s2", s.accelerometer.noise_sigma_m_s2, 0.0, 1e300, true);
   r.get("accelerometer", "range_m_s2", s.accelerometer.range_m_s2, 0.0, 1e300, true);
+  r.get("accelerometer", "delay_s", s.accelerometer.delay_s, -1.0, 1.0);
   r.get("optical", "sensor_angles_deg", s.geometry.light_sensor_angles_deg);
   r.get("optical", "enabled", s.optical.enabled);
   std::string optical_mode = "auto";
@@ -63,6 +64,7 @@ std::optional<Error> load_estimator_config(const std::string& path, EstimatorSet
                    : optical_mode == "resolver" ? OpticalSourceSettings::Mode::resolver
                                                 : OpticalSourceSettings::Mode::automatic;
   r.get("optical", "noise_sigma", s.optical.noise_sigma, 0.0, 1e300, true);
+  r.get("optical", "delay_s", s.optical.delay_s, -1.0, 1.0);
   r.get("optical", "max_offset_rad", s.optical.max_offset_rad, 0.0, 3.0, true);
   std::vector<double> sensors;
   r.get("optical", "sensors", sensors);

@@ -98,6 +98,8 @@ class RollEstimator {
   double gyro_input(double t_s, double gyro_rad_s, double dt_s, bool& saturated);
   void enter_saturation(double t_s);
   void leave_saturation(double t_s);
+  /// A roll measurement of a sensor with the delay `delay_s` against the gyro.
+  UpdateDiagnostics<double> delayed_roll_update(double measured_rad, double variance_rad2, double delay_s);
   void handle_magnetometer(const io::LogRow& row, EstimateRow& out);
   /// During a disturbance: collects the new field, and calibrates afresh when it lasts.
   void follow_disturbance(const io::LogRow& row);

@@ -84,12 +84,16 @@ struct OpticalSourceSettings {
   double max_offset_rad = 0.6;
   /// Which light columns to use: light_1, light_2.
   std::array<bool, 2> use_sensor{true, true};
+  /// The light sensors' delay against the gyro, s (latency of their sampling chain).
+  double delay_s = 0.0;
 };
 
 struct AccelerometerSourceSettings {
   bool enabled = true;
   /// Per-axis white noise, m/s^2. Measured when absent.
   std::optional<double> noise_sigma_m_s2;
+  /// The accelerometers' delay against the gyro, s (latency plus anti-alias lag).
+  double delay_s = 0.0;
   /// Measurement range, m/s^2: a sample within 0.1 % of it on either axis is saturated and
   /// not used. Flat tops (the same value at the largest magnitude, far above the noise,
   /// several samples in a row) are recognised without it.
