@@ -45,6 +45,10 @@ class VectorSource final : public RowSource {
     return io::ReadStatus::row;
   }
   bool has_magnetometer() const override { return has_mag_; }
+  bool rewind() override {
+    i_ = 0;
+    return true;
+  }
 
  private:
   const std::vector<io::LogRow>& rows_;

@@ -29,7 +29,12 @@ TEST(MagnetometerDelay, MeasuredWithinTenPercentAndCompensated) {
   RecordProperty("compensated_rms_deg", std::to_string(compensated.rms_deg));
   RecordProperty("ignored_rms_deg", std::to_string(ignored.rms_deg));
   EXPECT_LT(compensated.rms_deg, 0.25 * ignored.rms_deg);
-  EXPECT_LT(compensated.rms_deg, 0.06);
+  // The target: no worse than the same magnetometer without delay, plus 10 %.
+  sim::Scenario prompt = test::load_scenario("paper-fig3-magnetometer.toml");
+  const auto prompt_log = test::simulate(prompt, prompt.seed);
+  const auto undelayed = test::error_stats(test::roll_errors(prompt_log, test::run_estimator(prompt_log).est, 10.0));
+  RecordProperty("undelayed_rms_deg", std::to_string(undelayed.rms_deg));
+  EXPECT_LT(compensated.rms_deg, 1.1 * undelayed.rms_deg);
 }
 
 TEST(MagnetometerDelay, NoDelayIsNotInvented) {

@@ -5,7 +5,6 @@
 #include <condition_variable>
 #include <cstdio>
 #include <deque>
-#include <filesystem>
 #include <iostream>
 #include <mutex>
 #include <thread>
@@ -33,8 +32,8 @@ struct EstimateOptions {
 /// estimator keeps reading while the previous rows are written.
 class FileSink final : public EstimateSink {
  public:
-  FileSink(io::AtomicFile& file, std::string log, bool diagnostics, std::uint64_t log_bytes, bool show_progress)
-      : file_(file), log_(std::move(log)), diagnostics_(diagnostics), log_bytes_(log_bytes),
+  FileSink(io::AtomicFile& file, std::string log, bool diagnostics, bool show_progress)
+      : file_(file), log_(std::move(log)), diagnostics_(diagnostics),
         show_progress_(show_progress), start_(Clock::now()), last_shown_(start_) {
     batch_.reserve(kBatch);
     writer_ = std::thread([this] { write_loop(); });
@@ -52,14 +51,14 @@ class FileSink final : public EstimateSink {
     if (batch_.size() == kBatch) hand_over();
   }
   /// On a terminal, a run that takes over a second shows how far it is, four times a second.
-  void progress(std::uint64_t rows, std::uint64_t bytes) override {
+  void progress(std::uint64_t rows, double fraction) override {
     if (!show_progress_) return;
     const auto now = Clock::now();
     if (now - start_ < std::chrono::seconds(1) || now - last_shown_ < std::chrono::milliseconds(250)) return;
     last_shown_ = now;
     const double s = std::chrono::duration<double>(now - start_).count();
-    const double pct = log_bytes_ > 0 ? 100.0 * static_cast<double>(bytes) / static_cast<double>(log_bytes_) : 0.0;
-    std::fprintf(stderr, "\rspinroll: estimate: %3.0f %%, %.2f M rows in %.1f s (%.2f M rows/s)  ", pct,
+    const double pct = fraction >= 0.0 ? 100.0 * fraction : 0.0;
+    std::fprintf(stderr, "\rspinroll: estimate: %3.0f %%, %.2f M rows read in %.1f s (%.2f M rows/s)  ", pct,
                  1e-6 * static_cast<double>(rows), s, 1e-6 * static_cast<double>(rows) / s);
     std::fflush(stderr);
     shown_ = true;
@@ -135,7 +134,6 @@ class FileSink final : public EstimateSink {
   io::AtomicFile& file_;
   std::string log_;
   bool diagnostics_;
-  std::uint64_t log_bytes_;
   bool show_progress_;
   Clock::time_point start_, last_shown_;
   bool shown_{false};
@@ -210,9 +208,7 @@ int run(const EstimateOptions& o) {
   EstimateSummary summary;
   std::optional<io::Error> error;
   {
-    std::error_code ec;
-    const auto bytes = std::filesystem::file_size(o.log, ec);
-    FileSink sink(file, o.log, o.diagnostics, ec ? 0 : bytes, ::isatty(STDERR_FILENO) == 1);
+    FileSink sink(file, o.log, o.diagnostics, ::isatty(STDERR_FILENO) == 1);
     error = estimate_log(o.log, settings, sink, summary);
     sink.finish();
     sink.end_progress(summary.counts.gyro_rows, !error);

@@ -1,9 +1,12 @@
 #include "spinroll/estimation/estimate_log.hpp"
 
 #include "spinroll/core/angle.hpp"
+#include "spinroll/sources/gyro_saturation.hpp"
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
+#include <memory>
 #include <vector>
 
 namespace spinroll {
@@ -11,16 +14,29 @@ namespace {
 
 class FileSource final : public RowSource {
  public:
-  explicit FileSource(io::SensorLogReader& reader) : reader_(reader) {}
-  io::ReadStatus next(io::LogRow& row) override { return reader_.next(row); }
-  io::Error error() const override { return reader_.error(); }
-  bool has_magnetometer() const override {
-    return reader_.has_column(io::Channel::mag_y) && reader_.has_column(io::Channel::mag_z);
+  explicit FileSource(std::string path) : path_(std::move(path)) {}
+  /// Opens the log (again, for a second pass: a fresh reader from the first row).
+  std::optional<io::Error> open() {
+    reader_ = std::make_unique<io::SensorLogReader>();
+    return reader_->open(path_, /*read_truth=*/false);
   }
-  std::uint64_t bytes_read() const override { return reader_.bytes_read(); }
+  [[nodiscard]] const io::SensorLogReader& reader() const { return *reader_; }
+  bool rewind() override { return !open(); }
+  std::uint64_t size_bytes() const override {
+    std::error_code ec;
+    const auto n = std::filesystem::file_size(path_, ec);
+    return ec ? 0 : static_cast<std::uint64_t>(n);
+  }
+  io::ReadStatus next(io::LogRow& row) override { return reader_->next(row); }
+  io::Error error() const override { return reader_->error(); }
+  bool has_magnetometer() const override {
+    return reader_->has_column(io::Channel::mag_y) && reader_->has_column(io::Channel::mag_z);
+  }
+  std::uint64_t bytes_read() const override { return reader_->bytes_read(); }
 
  private:
-  io::SensorLogReader& reader_;
+  std::string path_;
+  std::unique_ptr<io::SensorLogReader> reader_;
 };
 
 // Progress is reported every this many rows read.
@@ -48,6 +64,14 @@ std::optional<io::Error> estimate_rows(RowSource& source, const EstimatorSetting
   held.reserve(std::min<std::size_t>(max_rows, std::size_t{1} << 16));
   io::LogRow row;
   bool more = true;
+  // Progress: the fraction of the input read, over the passes made of it.
+  int passes = 1;
+  std::uint64_t first_pass_rows = 0;
+  const double size = static_cast<double>(source.size_bytes());
+  const auto done = [&](int pass) {
+    if (!(size > 0.0)) return -1.0;
+    return (pass + static_cast<double>(source.bytes_read()) / size) / passes;
+  };
   while (held.size() < max_rows && !enough()) {
     const io::ReadStatus s = source.next(row);
     if (s == io::ReadStatus::error) return source.error();
@@ -57,7 +81,7 @@ std::optional<io::Error> estimate_rows(RowSource& source, const EstimatorSetting
     }
     survey.add(row);
     held.push_back(row);
-    if (held.size() % kProgressEvery == 0) sink.progress(held.size(), source.bytes_read());
+    if (held.size() % kProgressEvery == 0) sink.progress(held.size(), done(0));
   }
   std::uint64_t rows_read = held.size();
 
@@ -94,6 +118,45 @@ std::optional<io::Error> estimate_rows(RowSource& source, const EstimatorSetting
   }
 
   summary.measured = survey.result();
+  // The magnetometer's delay against the gyro from the whole log, when it can be read
+  // twice: the held rows are a few seconds, often less than one cycle of the rate's
+  // variation that separates the delay from the gyro's drift (the fit's precision grows
+  // with the log). The rows are read again from the start afterwards.
+  if (has_mag && more && !settings.magnetometer.delay_s && settings.mode == EstimatorMode::filter &&
+      (!picture || picture->adequacy.verdict != MagVerdict::not_usable)) {
+    MagnetometerDrift drift(calibration, settings.magnetometer.disturbance_fraction);
+    // A saturated gyro's angle is no measure either: the fit ends there too.
+    GyroSaturationDetector<double>::Settings gs;
+    gs.range_rad_s = settings.gyro.range_rad_s.value_or(0.0);
+    gs.detect_flat_tops = settings.gyro.detect_saturation;
+    gs.noise_sigma_rad_s = summary.measured.gyro_sigma_rad_s.value_or(0.0);
+    GyroSaturationDetector<double> saturation(gs);
+    for (const io::LogRow& r : held)
+      if (r.has(io::Channel::gyro_x)) (void)saturation.saturated(r[io::Channel::gyro_x]);
+    for (const io::LogRow& r : held) drift.add(r);
+    std::uint64_t read = held.size();
+    for (;;) {
+      const io::ReadStatus s = source.next(row);
+      if (s == io::ReadStatus::error) return source.error();
+      if (s == io::ReadStatus::end) break;
+      if (row.has(io::Channel::gyro_x) && saturation.saturated(row[io::Channel::gyro_x])) break;
+      drift.add(row);
+      if (drift.ended()) break;  // the clean stretch before a disturbance is all it fits
+      if (++read % kProgressEvery == 0) sink.progress(read, done(0));
+    }
+    passes = 2;
+    first_pass_rows = read;
+    if (!source.rewind()) {
+      io::Error e;
+      e.message = "cannot read the log a second time";
+      return e;
+    }
+    held.clear();
+    if (const auto f = drift.regression().fit()) {
+      summary.measured.mag_delay_s = f->delay_s;
+      summary.measured.mag_delay_sigma_s = f->sigma_s;
+    }
+  }
   summary.tuning = resolve_tuning(settings, summary.measured);
   summary.tuning.mag_calibration = calibration;
   summary.tuning.mag_picture = picture;
@@ -134,7 +197,7 @@ std::optional<io::Error> estimate_rows(RowSource& source, const EstimatorSetting
     if (s == io::ReadStatus::error) return source.error();
     if (s == io::ReadStatus::end) break;
     if (estimator.process(row, out)) sink.row(out);
-    if (++rows_read % kProgressEvery == 0) sink.progress(rows_read, source.bytes_read());
+    if (++rows_read % kProgressEvery == 0) sink.progress(first_pass_rows + rows_read, done(passes - 1));
   }
 
   summary.counts = estimator.counts();
@@ -153,10 +216,9 @@ std::optional<io::Error> estimate_rows(RowSource& source, const EstimatorSetting
 
 std::optional<io::Error> estimate_log(const std::string& path, const EstimatorSettings& settings,
                                       EstimateSink& sink, EstimateSummary& summary) {
-  io::SensorLogReader reader;
-  if (auto e = reader.open(path, /*read_truth=*/false)) return e;
-  sink.begin(reader.unknown_columns());
-  FileSource source(reader);
+  FileSource source(path);
+  if (auto e = source.open()) return e;
+  sink.begin(source.reader().unknown_columns());
   return estimate_rows(source, settings, sink, summary);
 }
 

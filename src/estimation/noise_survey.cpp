@@ -18,32 +18,16 @@ void NoiseSurvey::add(const io::LogRow& row) {
   if (row.has(Channel::gyro_x)) {
     const double g = row[Channel::gyro_x];
     gyro_.add(t, g);
-    if (!have_gyro_) first_gyro_t_ = t;
-    if (have_gyro_) {
-      gyro_dt_.push_back(t - last_gyro_t_);
-      gyro_angle_ += 0.5 * (g + last_gyro_) * (t - last_gyro_t_);
-    }
+    if (have_gyro_) gyro_dt_.push_back(t - last_gyro_t_);
     have_gyro_ = true;
     last_gyro_t_ = t;
-    last_gyro_ = g;
   }
-  if (row.has(Channel::mag_y) && row.has(Channel::mag_z) && have_gyro_) {
-    const auto m = cal_.apply(row[Channel::mag_y], row[Channel::mag_z]);
-    const double r = std::hypot(m[0], m[1]);
-    if (!(r > 0.0)) return;
-    // The gyro angle at this instant (rate held since the last gyro sample).
-    const double gyro_angle = gyro_angle_ + last_gyro_ * (t - last_gyro_t_);
-    // The magnetometer roll minus the raw gyro angle drifts smoothly (gyro errors):
-    // followed continuously across revolutions, what is not smooth in it is noise.
-    double residual = wrap_pi(magnetometer_roll(m[0], m[1]) - gyro_angle);
-    if (have_mag_) residual = last_residual_ + wrap_pi(residual - last_residual_);
-    have_mag_ = true;
-    last_residual_ = residual;
-    mag_angle_.add(t, residual);
-    if (delay_.samples() == 0) delay_.reset(first_gyro_t_, 0.0);
-    delay_.add(t, gyro_angle, last_gyro_, residual);
-    mag_radius_.add(t, r);
-    radius_sum_ += r;
+  // The magnetometer roll minus the raw gyro angle drifts smoothly (gyro errors):
+  // followed continuously across revolutions, what is not smooth in it is noise.
+  if (const auto m = drift_.add(row)) {
+    mag_angle_.add(t, m->residual_rad);
+    mag_radius_.add(t, m->radius);
+    radius_sum_ += m->radius;
     ++radius_count_;
   }
 }
@@ -64,7 +48,7 @@ NoiseLevels NoiseSurvey::result() const {
   n.acc_sigma = {acc_[0].sigma(), acc_[1].sigma()};
   n.mag_radial_sigma = mag_radius_.sigma();
   if (radius_count_ > 0) n.mag_field_strength = radius_sum_ / static_cast<double>(radius_count_);
-  if (const auto f = delay_.fit()) {
+  if (const auto f = drift_.regression().fit()) {
     n.mag_delay_s = f->delay_s;
     n.mag_delay_sigma_s = f->sigma_s;
   }

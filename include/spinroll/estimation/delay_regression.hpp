@@ -13,6 +13,10 @@
 #include <cstddef>
 #include <optional>
 
+#include "spinroll/core/angle.hpp"
+#include "spinroll/io/sensor_log.hpp"
+#include "spinroll/sources/magnetometer.hpp"
+
 namespace spinroll {
 
 class DelayRegression {
@@ -62,6 +66,69 @@ class DelayRegression {
   Eigen::Vector4d rhs_{Eigen::Vector4d::Zero()};
   double ee_{0};
   std::size_t n_{0};
+};
+
+/// Follows the magnetometer roll against the raw gyro angle row by row (the angle by the
+/// trapezoid rule, the difference continuously across revolutions) and fits the delay.
+/// With a `disturbance_fraction`, the first sample whose field strength departs that much
+/// from the running mean ends the fit (a disturbed field turns the roll, and the
+/// difference cannot be followed across the gap): the fit is of the clean stretch before.
+class MagnetometerDrift {
+ public:
+  explicit MagnetometerDrift(const MagCalibration2D<double>& calibration = {}, double disturbance_fraction = 0.0)
+      : cal_(calibration), disturbance_fraction_(disturbance_fraction) {}
+  /// A disturbance ended the fit.
+  [[nodiscard]] bool ended() const noexcept { return ended_; }
+
+  struct Sample {
+    double residual_rad;  ///< magnetometer roll minus the raw gyro angle, continuous
+    double radius;        ///< of the calibrated sample
+  };
+  /// One log row; a magnetometer sample (after the first gyro sample) gives its residual.
+  std::optional<Sample> add(const io::LogRow& row) {
+    using io::Channel;
+    const double t = row.t_s;
+    if (row.has(Channel::gyro_x)) {
+      const double g = row[Channel::gyro_x];
+      if (have_gyro_) angle_ += 0.5 * (g + gyro_) * (t - gyro_t_);
+      else first_t_ = t;
+      have_gyro_ = true;
+      gyro_t_ = t;
+      gyro_ = g;
+    }
+    if (ended_ || !row.has(Channel::mag_y) || !row.has(Channel::mag_z) || !have_gyro_) return std::nullopt;
+    const auto m = cal_.apply(row[Channel::mag_y], row[Channel::mag_z]);
+    const double r = std::hypot(m[0], m[1]);
+    if (!(r > 0.0)) return std::nullopt;
+    if (disturbance_fraction_ > 0.0) {
+      ++n_;
+      if (n_ > 64 && std::fabs(r - mean_r_) > disturbance_fraction_ * mean_r_) {
+        ended_ = true;
+        return std::nullopt;
+      }
+      mean_r_ += std::max(0.001, 1.0 / static_cast<double>(n_)) * (r - mean_r_);
+    }
+    // The gyro angle at this instant (rate held since the last gyro sample).
+    const double angle = angle_ + gyro_ * (t - gyro_t_);
+    double residual = wrap_pi(magnetometer_roll(m[0], m[1]) - angle);
+    if (have_mag_) residual = last_residual_ + wrap_pi(residual - last_residual_);
+    else fit_.reset(first_t_, 0.0);
+    have_mag_ = true;
+    last_residual_ = residual;
+    fit_.add(t, angle, gyro_, residual);
+    return Sample{residual, r};
+  }
+  [[nodiscard]] const DelayRegression& regression() const noexcept { return fit_; }
+
+ private:
+  MagCalibration2D<double> cal_;
+  double disturbance_fraction_{0};
+  double mean_r_{0};
+  std::size_t n_{0};
+  bool ended_{false};
+  bool have_gyro_{false}, have_mag_{false};
+  double first_t_{0}, gyro_t_{0}, gyro_{0}, angle_{0}, last_residual_{0};
+  DelayRegression fit_;
 };
 
 }  // namespace spinroll

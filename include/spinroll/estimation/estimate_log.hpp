@@ -23,11 +23,11 @@ class EstimateSink {
   /// Called once the log's header is read, before any row.
   virtual void begin(const std::vector<std::string>& unknown_columns) { (void)unknown_columns; }
   virtual void row(const EstimateRow& row) = 0;
-  /// Called every few ten thousand rows read: how many, and the input's bytes read so far
-  /// (0 when the source does not know).
-  virtual void progress(std::uint64_t rows_read, std::uint64_t bytes_read) {
+  /// Called every few ten thousand rows read: how many (in all passes over the input), and
+  /// the fraction of the work done (negative when the source does not know its size).
+  virtual void progress(std::uint64_t rows_read, double fraction_done) {
     (void)rows_read;
-    (void)bytes_read;
+    (void)fraction_done;
   }
 };
 
@@ -49,8 +49,11 @@ class RowSource {
   [[nodiscard]] virtual io::Error error() const { return {}; }
   /// Whether the source has any magnetometer samples at all (from a header, say).
   [[nodiscard]] virtual bool has_magnetometer() const { return true; }
-  /// The input's bytes read so far, for progress (0: not known).
+  /// The input's bytes read so far and its size, for progress (0: not known).
   [[nodiscard]] virtual std::uint64_t bytes_read() const { return 0; }
+  [[nodiscard]] virtual std::uint64_t size_bytes() const { return 0; }
+  /// Starts again at the first row (a file, a buffer); false when the source cannot.
+  [[nodiscard]] virtual bool rewind() { return false; }
 };
 
 /// Estimates the roll of every gyro row the source supplies, in order. Returns the

@@ -33,7 +33,7 @@ struct NoiseLevels {
 /// Also the magnetometer's delay against the gyro (see delay_regression.hpp).
 class NoiseSurvey {
  public:
-  explicit NoiseSurvey(const MagCalibration2D<double>& calibration = {}) : cal_(calibration) {}
+  explicit NoiseSurvey(const MagCalibration2D<double>& calibration = {}) : drift_(calibration) {}
 
   void add(const io::LogRow& row);
   [[nodiscard]] NoiseLevels result() const;
@@ -41,7 +41,6 @@ class NoiseSurvey {
   [[nodiscard]] std::size_t mag_samples() const noexcept { return mag_angle_.samples(); }
 
  private:
-  MagCalibration2D<double> cal_;
   RobustNoise gyro_;
   RobustNoise mag_angle_;
   RobustNoise mag_radius_;
@@ -51,15 +50,10 @@ class NoiseSurvey {
   double radius_sum_{0.0};
   std::size_t radius_count_{0};
 
-  // Raw-gyro integration, to follow the magnetometer angle across revolutions.
   bool have_gyro_{false};
   double last_gyro_t_{0.0};
-  double last_gyro_{0.0};
-  double gyro_angle_{0.0};
-  bool have_mag_{false};
-  double last_residual_{0.0};
-  double first_gyro_t_{0.0};
-  DelayRegression delay_;
+  // The magnetometer roll against the raw gyro angle (noise and delay).
+  MagnetometerDrift drift_;
 };
 
 }  // namespace spinroll
