@@ -33,28 +33,6 @@ bool is_comment_or_blank(std::string_view line) noexcept {
   return s.empty() || s.front() == '#';
 }
 
-// A printable rendering of a bad cell for messages: at most 32 characters, control
-// and non-ASCII bytes as \xNN.
-std::string quote(std::string_view cell) {
-  std::string s = "'";
-  std::size_t n = 0;
-  for (const char ch : cell) {
-    if (++n > 32) {
-      s += "...";
-      break;
-    }
-    const auto u = static_cast<unsigned char>(ch);
-    if (u >= 0x20 && u < 0x7f) {
-      s += ch;
-    } else {
-      static constexpr char hex[] = "0123456789abcdef";
-      s += "\\x";
-      s += hex[u >> 4];
-      s += hex[u & 0xf];
-    }
-  }
-  return s + "'";
-}
 
 constexpr bool is_digit(char c) noexcept { return c >= '0' && c <= '9'; }
 
@@ -285,7 +263,7 @@ std::optional<Error> CsvReader::open(const std::string& path) {
     for (const char ch : name) {
       const auto u = static_cast<unsigned char>(ch);
       if (u < 0x20 || u == 0x7f) {
-        fail(col, "the header is not text: column name " + quote(name));
+        fail(col, "the header is not text: column name " + quote_cell(name));
         return error_;
       }
     }
@@ -424,7 +402,7 @@ bool CsvReader::parse_row(std::string_view line) {
       bool bad = false;
       const std::string_view cell(p, static_cast<std::size_t>(stop - p));
       const std::optional<double> value = parse_number(cell, bad);
-      if (bad) return fail_row(line, col, "not a decimal number: " + quote(cell));
+      if (bad) return fail_row(line, col, "not a decimal number: " + quote_cell(cell));
       present_[col] = value.has_value() ? 1 : 0;
       values_[col] = value.value_or(0.0);
       texts_[col] = trim(cell);

@@ -14,4 +14,25 @@ std::string Error::to_string() const {
   return s;
 }
 
+std::string quote_cell(std::string_view cell) {
+  std::string s = "'";
+  std::size_t n = 0;
+  for (const char ch : cell) {
+    if (++n > 32) {
+      s += "...";
+      break;
+    }
+    const auto u = static_cast<unsigned char>(ch);
+    if (u >= 0x20 && u < 0x7f) {
+      s += ch;
+    } else {
+      static constexpr char hex[] = "0123456789abcdef";
+      s += "\\x";
+      s += hex[u >> 4];
+      s += hex[u & 0xf];
+    }
+  }
+  return s + "'";
+}
+
 }  // namespace spinroll::io

@@ -47,27 +47,6 @@ bool is_nan_text(std::string_view s) noexcept {
   return lower(s[0]) == 'n' && lower(s[1]) == 'a' && lower(s[2]) == 'n';
 }
 
-// A printable rendering of a bad cell: at most 32 characters, other bytes as \xNN.
-std::string quote(std::string_view cell) {
-  std::string s = "'";
-  std::size_t n = 0;
-  for (const char ch : cell) {
-    if (++n > 32) {
-      s += "...";
-      break;
-    }
-    const auto u = static_cast<unsigned char>(ch);
-    if (u >= 0x20 && u < 0x7f) {
-      s += ch;
-    } else {
-      static constexpr char hex[] = "0123456789abcdef";
-      s += "\\x";
-      s += hex[u >> 4];
-      s += hex[u & 0xf];
-    }
-  }
-  return s + "'";
-}
 
 std::string_view delimiter_name(char d) {
   switch (d) {
@@ -690,7 +669,7 @@ struct ImportReader::Impl {
       }
       bool bad = false;
       const std::optional<double> x = parse_number(cell, bad);
-      if (bad) return fail_slot(slot, "not a decimal number: " + quote(cell));
+      if (bad) return fail_slot(slot, "not a decimal number: " + quote_cell(cell));
       v.v = *x;
     }
     return ReadStatus::row;

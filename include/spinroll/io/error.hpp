@@ -3,6 +3,7 @@
 
 #include <cstddef>
 #include <string>
+#include <string_view>
 
 namespace spinroll::io {
 
@@ -21,5 +22,9 @@ struct Error {
   /// "file:line:column (name): message", leaving out the parts that are unknown.
   [[nodiscard]] std::string to_string() const;
 };
+
+/// A printable rendering of a bad cell for messages, quoted: at most 32 characters,
+/// control and non-ASCII bytes as \xNN.
+[[nodiscard]] std::string quote_cell(std::string_view cell);
 
 }  // namespace spinroll::io
