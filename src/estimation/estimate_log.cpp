@@ -39,6 +39,9 @@ class FileSource final : public RowSource {
   std::unique_ptr<io::SensorLogReader> reader_;
 };
 
+// The delay fit reads at most this much of the log (s) a first time.
+constexpr double kDelayFitS = 120.0;
+
 // Progress is reported every this many rows read.
 constexpr std::uint64_t kProgressEvery = std::uint64_t{1} << 16;
 
@@ -118,13 +121,14 @@ std::optional<io::Error> estimate_rows(RowSource& source, const EstimatorSetting
   }
 
   summary.measured = survey.result();
-  // The magnetometer's delay against the gyro from the whole log, when it can be read
-  // twice: the held rows are a few seconds, often less than one cycle of the rate's
-  // variation that separates the delay from the gyro's drift (the fit's precision grows
-  // with the log). The rows are read again from the start afterwards.
+  // The magnetometer's delay against the gyro from the first two minutes of the log, when
+  // it can be read twice: the held rows are a few seconds, often less than one cycle of the
+  // rate's variation that separates the delay from the gyro's drift (the fit's precision
+  // grows with the stretch). The rows are read again from the start afterwards.
   if (has_mag && more && !settings.magnetometer.delay_s && settings.mode == EstimatorMode::filter &&
       (!picture || picture->adequacy.verdict != MagVerdict::not_usable)) {
     MagnetometerDrift drift(calibration, settings.magnetometer.disturbance_fraction);
+    const double t_first = held.empty() ? 0.0 : held.front().t_s;
     // A saturated gyro's angle is no measure either: the fit ends there too.
     GyroSaturationDetector<double>::Settings gs;
     gs.range_rad_s = settings.gyro.range_rad_s.value_or(0.0);
@@ -139,6 +143,7 @@ std::optional<io::Error> estimate_rows(RowSource& source, const EstimatorSetting
       const io::ReadStatus s = source.next(row);
       if (s == io::ReadStatus::error) return source.error();
       if (s == io::ReadStatus::end) break;
+      if (row.t_s - t_first > kDelayFitS) break;  // long enough; a long log is not read twice
       if (row.has(io::Channel::gyro_x) && saturation.saturated(row[io::Channel::gyro_x])) break;
       drift.add(row);
       if (drift.ended()) break;  // the clean stretch before a disturbance is all it fits
