@@ -256,7 +256,8 @@ INSTANTIATE_TEST_SUITE_P(
     [](const ::testing::TestParamInfo<Variant>& p) { return std::string(p.param.name); });
 
 // All sources on: magnetometer (its field turned 53 deg from "up", so the accelerometers'
-// zero must be measured against it), light sensors (events, source angle configured) and
+// zero must be measured against it), light sensors (resolver and events, source angle
+// configured) and
 // accelerometers (radius 0.01 m, axis horizontal); and the same without the light sensors.
 // 20 seeds each.
 struct AllSourcesMonteCarlo {
@@ -278,7 +279,6 @@ struct AllSourcesMonteCarlo {
     s.geometry.accelerometer_radius_m = 0.01;
     // The light source at 30 deg from the reference's y axis: from the field's zero.
     s.geometry.light_source_angle_deg = 30.0 - field_angle_rad * kDeg;
-    s.optical.mode = OpticalSourceSettings::Mode::events;
     s.optical.enabled = optical;
     for (int seed = 1; seed <= kRuns; ++seed) {
       logs.push_back(simulate(scenario, static_cast<std::uint64_t>(seed)));
@@ -341,20 +341,18 @@ TEST(MonteCarloMagnetometerAndAccelerometers, RollNeesInsideItsBounds) {
     EXPECT_LT(rms_after(mc.logs[static_cast<std::size_t>(i)], mc.runs[static_cast<std::size_t>(i)].est, 10.0), 0.05);
 }
 
-TEST(MonteCarloAllSources, RollNeesNearItsBounds) {
-  // Known limitation: with the light sensors as well the roll is somewhat overconfident
-  // (grand mean about 1.9 against the upper bound 1.71 of 20 runs; the optical events'
-  // variance from the peak fit is optimistic). Guards against it getting worse.
+TEST(MonteCarloAllSources, RollNeesInsideItsBounds) {
   const auto& mc = all_sources_mc();
+  const auto [lo, hi] = chi2_mean_bounds(1.0, mc.kRuns);
   const double nees = roll_nees_mean(mc);
   RecordProperty("roll_nees_mean", std::to_string(nees));
-  EXPECT_GT(nees, chi2_mean_bounds(1.0, mc.kRuns).first);
-  EXPECT_LT(nees, 2.5);
+  EXPECT_GT(nees, lo);
+  EXPECT_LT(nees, hi);
 }
 
 TEST(MonteCarloAllSources, FinalStateNees) {
   // Known limitation: with the accelerometers' centripetal rate the split between bias and
-  // scale factor is about twice as confident as it should be (mean NEES about 6.5 to 9 for
+  // scale factor is about twice as confident as it should be (mean NEES about 6.5 to 8 for
   // 3 states, against the chi-square(60)/20 bounds [2.2, 3.9]). Guards against it getting
   // worse.
   const auto& mc = all_sources_mc();

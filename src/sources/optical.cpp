@@ -166,8 +166,17 @@ std::optional<OpticalResolver::Sample> OpticalResolver::add(double l1, double l2
       }
     }
   }
-  t1_.add(l1, weight);
-  t2_.add(l2, weight);
+  if (!by_revolution_) {
+    t1_.add(l1, weight);
+    t2_.add(l2, weight);
+  } else {
+    rev_sum_[0] += l1;
+    rev_sum_[1] += l2;
+    rev_sq_[0] += l1 * l1;
+    rev_sq_[1] += l2 * l2;
+    rev_weight_ += weight;
+    ++rev_n_;
+  }
   ++n_;
   const double a1 = t1_.amplitude(noise_1);
   const double a2 = t2_.amplitude(noise_2);
@@ -181,6 +190,27 @@ std::optional<OpticalResolver::Sample> OpticalResolver::add(double l1, double l2
   Sample out;
   out.radius = std::hypot(c, s);
   out.theta = std::atan2(s, c);
+  // Once settled sample by sample over a whole window and adequate (so that its angle is a
+  // true one), the trackers take whole revolutions of the resolver's own angle.
+  window_weight_ += weight;
+  if (by_revolution_ || (window_weight_ >= 0.2 && adequate())) {
+    theta_unwrapped_ += by_revolution_ ? wrap_pi(out.theta - last_theta_) : 0.0;
+    last_theta_ = out.theta;
+    if (!by_revolution_) {
+      by_revolution_ = true;
+      rev_start_ = theta_unwrapped_;
+    } else if (std::fabs(theta_unwrapped_ - rev_start_) >= 2.0 * kPi<double> && rev_n_ >= 8) {
+      const double n = static_cast<double>(rev_n_);
+      for (int i = 0; i < 2; ++i) {
+        const double mean = rev_sum_[i] / n;
+        const double var = std::max(0.0, rev_sq_[i] / n - mean * mean);
+        (i == 0 ? t1_ : t2_).add_revolution(mean, var, rev_weight_);
+      }
+      rev_sum_[0] = rev_sum_[1] = rev_sq_[0] = rev_sq_[1] = rev_weight_ = 0.0;
+      rev_n_ = 0;
+      rev_start_ = theta_unwrapped_;
+    }
+  }
   // The shape error is averaged ten times faster than the trackers: it tells how well
   // they fit now, not how they fitted while they settled.
   const double w = std::max(std::min(1.0, 10.0 * weight), 1.0 / static_cast<double>(n_));

@@ -89,9 +89,19 @@ class OpticalEventDetector {
 };
 
 /// Running offset and amplitude of one sinusoidal light signal: exponential averages of
-/// the mean and variance over many revolutions.
+/// the mean and variance over many revolutions. Fed sample by sample, the averages carry a
+/// little of the signal's own fundamental (an exponential average of a sinusoid lags it),
+/// which biases an angle computed from them; fed whole revolutions (add_revolution), they
+/// do not.
 class SinusoidTracker {
  public:
+  /// One whole revolution's mean and variance; `weight` as for its samples together.
+  void add_revolution(double mean, double var, double weight) noexcept {
+    const double w = std::min(1.0, weight);
+    const double d = mean - mean_;
+    mean_ += w * d;
+    var_ += w * ((1.0 - w) * d * d + var - var_);
+  }
   /// `weight`: of a new sample in the long run; the first samples are averaged with
   /// equal weights (1/n) until that is smaller, so the estimates are unbiased early on.
   void add(double light, double weight) noexcept {
@@ -144,6 +154,13 @@ class OpticalResolver {
   double balance_{0.0};
   std::uint64_t n_{0};
   double outlier_weight_{0.0};  // of the consecutive samples off the circle
+  // The revolution being collected (once the resolver gives angles): its sums, its
+  // samples' weight, and its start on the unwrapped angle.
+  double rev_sum_[2]{0.0, 0.0}, rev_sq_[2]{0.0, 0.0}, rev_weight_{0.0};
+  std::uint64_t rev_n_{0};
+  double theta_unwrapped_{0.0}, rev_start_{0.0}, last_theta_{0.0};
+  bool by_revolution_{false};
+  double window_weight_{0.0};  // the samples' weights so far (1: a whole window)
   static constexpr std::uint64_t kSettle = 64;     // samples before the first angle
   static constexpr double kOutlierRadius = 0.3;    // |radius - 1| beyond this: not a sinusoid's
 };
