@@ -114,6 +114,30 @@ TEST(OpticalEvents, TimingAtThePaperRateIsThirtyMicroseconds) {
   EXPECT_LT(rms_us, 40.0);
 }
 
+TEST(OpticalResolver, AngleIsUnbiased) {
+  // Noise-free sinusoids at a varying rate: once the trackers take whole revolutions, the
+  // angle's mean error is far below a milliradian (sample-by-sample averages of the
+  // signal lag it and biased the angle by about 1.5 mrad at 24 rev/s).
+  OpticalResolver res(0.0, std::numbers::pi / 2);
+  const double beta = 0.5;
+  double angle = 0.0, sum = 0.0;
+  int n = 0;
+  for (int k = 0; k < 60000; ++k) {
+    const double t = k * 1e-3;
+    const double w = 150.0 + 21.0 * std::sin(2.0 * std::numbers::pi * 0.1 * t);
+    angle += w * 1e-3;
+    const double l1 = 0.6 + 0.5 * std::cos(angle - beta);
+    const double l2 = 0.6 + 0.5 * std::cos(angle + std::numbers::pi / 2 - beta);
+    const auto o = res.add(l1, l2, 1e-3 / 5.0, 0.0, 0.0);
+    if (!o || t < 20.0) continue;
+    sum += wrap_pi(o->theta + beta - angle);
+    ++n;
+  }
+  ASSERT_GT(n, 30000);
+  EXPECT_TRUE(res.adequate());
+  EXPECT_LT(std::fabs(sum / n), 1e-4);
+}
+
 TEST(OpticalResolver, SinusoidsAreAdequatePulsesAreNot) {
   for (const auto response : {sim::LightModel::Response::sinusoid, sim::LightModel::Response::pulse}) {
     sim::Scenario s = optical_scenario();
