@@ -434,18 +434,24 @@ void RollEstimator::handle_accelerometer(const io::LogRow& row, EstimateRow& out
     const Eigen::Vector3d h(1.0, std::cos(psi_), std::sin(psi_));
     acc_normal_ += h * h.transpose();
     acc_rhs_ += h * row[Channel::acc_y];
-    acc_sum_w2_ += rate * rate;
-    acc_sum_w_ += rate;
+    // The gyro value behind this rate: the revolution's mean rate is formed at its end
+    // with the errors estimated then, so that it is what H = [0, c omega, c] describes.
+    const double g = rate * (1.0 + filter_.errors().scale_error) + filter_.errors().bias_rad_s;
+    acc_sum_w2_ += g * g;
+    acc_sum_w_ += g;
     ++acc_rev_n_;
     if (std::fabs(psi_ - acc_rev_start_psi_) >= kTwoPi<double>) {
       const double n = static_cast<double>(acc_rev_n_);
       const Eigen::Matrix3d inv = acc_normal_.inverse();  // 3x3, well conditioned over a revolution
       const double a0 = (inv * acc_rhs_)(0);
       const double w2_acc = -a0 / r;
-      const double w_mean = acc_sum_w_ / n;
+      const double b = filter_.errors().bias_rad_s;
+      const double g_mean = acc_sum_w_ / n;
+      const double w_mean = c * (g_mean - b);
+      const double w2_filter = c * c * std::max(0.0, acc_sum_w2_ / n - 2.0 * b * g_mean + b * b);
       if (w2_acc > 0.0 && acc_rev_n_ >= 8 && std::fabs(w_mean) > 0.0 && inv.allFinite()) {
         const double w_acc = std::copysign(std::sqrt(w2_acc), w_mean);
-        const double w_filter = std::copysign(std::sqrt(acc_sum_w2_ / n), w_mean);
+        const double w_filter = std::copysign(std::sqrt(w2_filter), w_mean);
         // The fitted constant's noise, and the gravity leaking in, as a rate: psi is off the
         // true revolution by the rate's error (a stretch), which leaks g times the radians
         // it is off into a0.
