@@ -45,6 +45,7 @@ class VectorSource final : public RowSource {
     return io::ReadStatus::row;
   }
   bool has_magnetometer() const override { return has_mag_; }
+  bool can_rewind() const override { return true; }
   bool rewind() override {
     i_ = 0;
     return true;

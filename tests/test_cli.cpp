@@ -345,6 +345,22 @@ TEST(CliEstimate, SimulatedLogOneRowPerGyroRow) {
     ASSERT_EQ(*number(est.rows[i][0]), *number(gyro_t[i])) << "row " << i;
 }
 
+TEST(CliEstimate, APipedLogGivesTheSameEstimateAsTheFile) {
+  // A pipe cannot be read twice: the magnetometer's delay is then fitted on the held rows
+  // only; this log has no delay, so both give the same rows.
+  TempDir dir;
+  write_file(dir.file("s.toml"), scenario_text(20.0));
+  const RunResult sim = run_spinroll({"simulate", dir.file("s.toml"), "-o", dir.file("log.csv")});
+  ASSERT_EQ(sim.status, 0) << sim;
+  const RunResult file = run_spinroll({"estimate", dir.file("log.csv"), "-o", dir.file("file.csv")});
+  ASSERT_EQ(file.status, 0) << file;
+  const RunResult pipe = test::run_program(
+      {"/bin/sh", "-c", "cat '" + dir.file("log.csv") + "' | '" + test::spinroll_binary() + "' estimate /dev/stdin -o '" +
+                            dir.file("pipe.csv") + "'"});
+  ASSERT_EQ(pipe.status, 0) << pipe;
+  EXPECT_EQ(read_file(dir.file("pipe.csv")), read_file(dir.file("file.csv")));
+}
+
 TEST(CliEstimate, MultiRateLog) {
   TempDir dir;
   SyntheticOptions o;

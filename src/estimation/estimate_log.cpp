@@ -21,6 +21,10 @@ class FileSource final : public RowSource {
     return reader_->open(path_, /*read_truth=*/false);
   }
   [[nodiscard]] const io::SensorLogReader& reader() const { return *reader_; }
+  bool can_rewind() const override {
+    std::error_code ec;
+    return std::filesystem::is_regular_file(path_, ec);
+  }
   bool rewind() override { return !open(); }
   std::uint64_t size_bytes() const override {
     std::error_code ec;
@@ -125,7 +129,8 @@ std::optional<io::Error> estimate_rows(RowSource& source, const EstimatorSetting
   // it can be read twice: the held rows are a few seconds, often less than one cycle of the
   // rate's variation that separates the delay from the gyro's drift (the fit's precision
   // grows with the stretch). The rows are read again from the start afterwards.
-  if (has_mag && more && !settings.magnetometer.delay_s && settings.mode == EstimatorMode::filter &&
+  if (has_mag && more && source.can_rewind() && !settings.magnetometer.delay_s &&
+      settings.mode == EstimatorMode::filter &&
       (!picture || picture->adequacy.verdict != MagVerdict::not_usable)) {
     MagnetometerDrift drift(calibration, settings.magnetometer.disturbance_fraction);
     const double t_first = held.empty() ? 0.0 : held.front().t_s;

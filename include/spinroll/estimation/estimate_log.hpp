@@ -52,7 +52,9 @@ class RowSource {
   /// The input's bytes read so far and its size, for progress (0: not known).
   [[nodiscard]] virtual std::uint64_t bytes_read() const { return 0; }
   [[nodiscard]] virtual std::uint64_t size_bytes() const { return 0; }
-  /// Starts again at the first row (a file, a buffer); false when the source cannot.
+  /// Whether the source can start again at its first row (a regular file, a buffer; not a
+  /// pipe), and doing so; rewind() is false when it could not.
+  [[nodiscard]] virtual bool can_rewind() const { return false; }
   [[nodiscard]] virtual bool rewind() { return false; }
 };
 
