@@ -595,6 +595,7 @@ std::vector<SettingLine> effective_settings(const EstimatorSettings& s, const Tu
           t.light_sigma_source);
   add("optical", "max_offset_rad", toml_float(o.max_offset_rad),
       toml_float(d.optical.max_offset_rad));
+  add("optical", "delay_s", toml_float(o.delay_s), toml_float(d.optical.delay_s));
   add("optical", "sensor_angles_deg", toml_floats(s.geometry.light_sensor_angles_deg),
       toml_floats(d.geometry.light_sensor_angles_deg));
   optional("optical", "source_angle_deg", s.geometry.light_source_angle_deg);
@@ -605,6 +606,8 @@ std::vector<SettingLine> effective_settings(const EstimatorSettings& s, const Tu
       toml_float(d.geometry.accelerometer_radius_m));
   derived("accelerometer", "noise_sigma_m_s2", s.accelerometer.noise_sigma_m_s2,
           measured_float(t.acc_sigma_m_s2), t.acc_sigma_source);
+  add("accelerometer", "delay_s", toml_float(s.accelerometer.delay_s), toml_float(d.accelerometer.delay_s));
+  optional("accelerometer", "range_m_s2", s.accelerometer.range_m_s2);
 
   add("gate", "sigma", toml_float(s.gate.sigma), toml_float(d.gate.sigma));
   add("gate", "reacquire_after_s", toml_float(s.gate.reacquire_after_s),
