@@ -374,7 +374,8 @@ void run_section(Html& h, const LogReport& log) {
                                   to_string(t.mag_sigma_source) + "), field " +
                                   general(t.mag_field_strength));
     row("magnetometer delay",
-        general(1e3 * t.mag_delay_s) + " ms (" + to_string(t.mag_delay_source) + ")");
+        general(1e3 * t.mag_delay_s) + " ms (" + to_string(t.mag_delay_source) +
+            (t.mag_delay_refined ? ", against the light sensors' roll" : "") + ")");
     row("magnetometer samples", count(c.mag_samples) + ": " + count(c.mag_accepted) + " used, " +
                                     count(c.mag_rejected) + " rejected, " + count(c.mag_weak) +
                                     " weak, " + count(c.mag_disturbed) + " disturbed; " +
@@ -393,9 +394,12 @@ void run_section(Html& h, const LogReport& log) {
     row("accelerometer noise",
         general(t.acc_sigma_m_s2) + " m/s² (" + to_string(t.acc_sigma_source) + ")");
     row("accelerometer", count(c.acc_samples) + " samples, " + count(c.acc_accepted) + " used, " +
-                             count(c.acc_rejected) + " rejected, " + count(c.acc_rate_updates) +
-                             " rate updates");
+                             count(c.acc_rejected) + " rejected, " + count(c.acc_saturated) +
+                             " clipped, " + count(c.acc_rate_updates) + " rate updates");
   }
+  if (c.saturations > 0)
+    row("gyro saturated", count(c.gyro_saturated) + " rows in " + count(c.saturations) +
+                              " episodes (the rate carried by the other sources)");
   const auto& e = log.summary.final_errors;
   row("final state", "bias " + general(e.bias_rad_s, 6) + " rad/s, scale-factor error " +
                          general(e.scale_error, 6) + ", roll sigma " +
