@@ -166,8 +166,8 @@ void print_summary(const EstimateSummary& s) {
                u(c.optical_rejected), s.final_errors.bias_rad_s, s.final_errors.scale_error,
                s.final_roll_sigma_rad);
   if (c.acc_samples > 0)
-    std::fprintf(stderr, "spinroll: accelerometers: %llu samples, %llu gravity rolls used, %llu rejected, %llu rate updates\n",
-                 u(c.acc_samples), u(c.acc_accepted), u(c.acc_rejected), u(c.acc_rate_updates));
+    std::fprintf(stderr, "spinroll: accelerometers: %llu samples, %llu gravity rolls used, %llu rejected, %llu clipped, %llu rate updates\n",
+                 u(c.acc_samples), u(c.acc_accepted), u(c.acc_rejected), u(c.acc_saturated), u(c.acc_rate_updates));
   if (c.saturations > 0)
     std::fprintf(stderr, "spinroll: gyro saturated: %llu rows in %llu episodes (the rate carried by the other sources)\n",
                  u(c.gyro_saturated), u(c.saturations));
