@@ -301,6 +301,32 @@ UpdateDiagnostics<double> RollEstimator::delayed_roll_update(double measured_rad
                         settings_.gate.sigma);
 }
 
+// The magnetometer's innovations are averaged over blocks of this many samples; the
+// blocks' mean square over this many blocks (exponentially) is compared with white noise's.
+constexpr std::uint64_t kCorrelationBlock = 64;
+constexpr double kCorrelationBlocks = 32.0;
+constexpr double kMaxCorrelationScale = 100.0;
+
+void RollEstimator::track_mag_correlation(const UpdateDiagnostics<double>& d) {
+  // White innovations average out over a block: the block mean's variance is S / N. An
+  // error that holds over many samples (a field that the motor's current turns, a zero
+  // slightly off) does not, and the filter, averaging many samples, would take it for
+  // roll: the magnetometer's variance is scaled by how far the block means exceed white
+  // noise's, so that its many samples count for what they are worth together. A filter
+  // held by the magnetometer alone follows it, its innovations stay white and the scale 1.
+  block_sum_ += d.innovation;
+  block_var_ += d.innovation_variance;
+  if (++block_n_ < kCorrelationBlock) return;
+  const double n = static_cast<double>(block_n_);
+  const double mean = block_sum_ / n;
+  const double white = block_var_ / (n * n);  // the variance of a mean of n white samples
+  block_sum_ = block_var_ = 0.0;
+  block_n_ = 0;
+  const double w = 1.0 / kCorrelationBlocks;
+  block_ratio_ += w * (mean * mean / white - block_ratio_);
+  mag_correlation_scale_ = std::clamp(block_ratio_, 1.0, kMaxCorrelationScale);
+}
+
 void RollEstimator::handle_magnetometer(const io::LogRow& row, EstimateRow& out) {
   ++counts_.mag_samples;
   out.mag_sample = true;
@@ -346,7 +372,8 @@ void RollEstimator::handle_magnetometer(const io::LogRow& row, EstimateRow& out)
   if (accelerometers_) align_accelerometers(row.t_s, wrap_pi(m.roll_rad + filter_.rate() * tuning_.mag_delay_s));
   if (row.t_s - last_optical_t_ < kOpticalRecentS)
     refine_delay(row.t_s, wrap_pi(filter_.roll() - m.roll_rad), filter_.rate());
-  out.mag = delayed_roll_update(m.roll_rad, m.variance_rad2, tuning_.mag_delay_s);
+  out.mag = delayed_roll_update(m.roll_rad, m.variance_rad2 * mag_correlation_scale_, tuning_.mag_delay_s);
+  if (std::isfinite(out.mag.innovation) && out.mag.innovation_variance > 0.0) track_mag_correlation(out.mag);
   if (out.mag.accepted()) {
     ++counts_.mag_accepted;
     absolute_set_by_source_ = true;

@@ -98,6 +98,8 @@ class RollEstimator {
   double gyro_input(double t_s, double gyro_rad_s, double dt_s, bool& saturated);
   void enter_saturation(double t_s);
   void leave_saturation(double t_s);
+  /// Scales the magnetometer's variance by how correlated its innovations are.
+  void track_mag_correlation(const UpdateDiagnostics<double>& d);
   /// A roll measurement of a sensor with the delay `delay_s` against the gyro.
   UpdateDiagnostics<double> delayed_roll_update(double measured_rad, double variance_rad2, double delay_s);
   void handle_magnetometer(const io::LogRow& row, EstimateRow& out);
@@ -155,6 +157,9 @@ class RollEstimator {
   double delay_w0_{0}, delay_s0_{0}, delay_sw_{0}, delay_sww_{0}, delay_sr_{0}, delay_swr_{0}, delay_srr_{0};
   double delay_last_t_{0}, delay_next_t_{0};
   bool delay_started_{false};
+  // the magnetometer innovations' block means against white noise's
+  double block_sum_{0}, block_var_{0}, block_ratio_{1}, mag_correlation_scale_{1};
+  std::uint64_t block_n_{0};
   // magnetometer-only baseline
   UnwrappedAngle<double> mag_roll_{};
   // optical
