@@ -452,7 +452,6 @@ void RollEstimator::handle_accelerometer(const io::LogRow& row, EstimateRow& out
     if (!acc_rev_started_) {
       acc_rev_started_ = true;
       acc_rev_start_psi_ = psi_;
-      acc_rev_start_t_ = row.t_s;
       acc_sum_w2_ = acc_sum_w_ = 0.0;
       acc_normal_.setZero();
       acc_rhs_.setZero();

@@ -182,7 +182,7 @@ class RollEstimator {
   std::uint64_t acc_zero_n_{0};
   bool absolute_set_by_source_{false};  // a magnetometer or optical correction was applied
   // the centripetal rate: sums over one revolution of psi
-  double acc_rev_start_psi_{0}, acc_rev_start_t_{0}, acc_sum_w2_{0}, acc_sum_w_{0};  // of the gyro values
+  double acc_rev_start_psi_{0}, acc_sum_w2_{0}, acc_sum_w_{0};  // sums of the gyro values
   Eigen::Matrix3d acc_normal_{Eigen::Matrix3d::Zero()};  // [1, cos psi, sin psi] normal equations
   Eigen::Vector3d acc_rhs_{Eigen::Vector3d::Zero()};
   std::uint64_t acc_rev_n_{0};
