@@ -7,8 +7,10 @@
 // beside DIR and moved into place at the end (report.html last), so a failure leaves no
 // partial output and an existing report as it was.
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include <cerrno>
+#include <chrono>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -267,6 +269,27 @@ int run(const ReportCommandOptions& o) {
 
   eval::ReportOptions report_options;
   report_options.settle_s = o.settle_s;
+  // On a terminal, a report that takes over a second shows how far it is.
+  using Clock = std::chrono::steady_clock;
+  const auto start = Clock::now();
+  auto last_shown = start;
+  bool shown = false;
+  std::size_t current_log = 0;
+  if (::isatty(STDERR_FILENO) == 1)
+    report_options.progress = [&](const char* estimator, double fraction) {
+      const auto now = Clock::now();
+      if (now - start < std::chrono::seconds(1) || now - last_shown < std::chrono::milliseconds(250)) return;
+      last_shown = now;
+      shown = true;
+      std::fprintf(stderr, "\rspinroll: report: log %zu of %zu, %s %3.0f %%, %.1f s    ", current_log + 1,
+                   o.logs.size(), estimator, fraction >= 0.0 ? 100.0 * fraction : 0.0,
+                   std::chrono::duration<double>(now - start).count());
+      std::fflush(stderr);
+    };
+  const auto end_progress = [&] {
+    if (shown) std::fputc('\n', stderr);
+    shown = false;
+  };
   eval::PlotOptions plot_options;
   plot_options.settle_s = o.settle_s;
   plot_options.encoder_counts_per_rev = settings.geometry.encoder_counts_per_rev;
@@ -284,8 +307,11 @@ int run(const ReportCommandOptions& o) {
       return kFailure;
     }
     eval::LogReport& log = logs[i];
-    if (auto e = eval::build_log_report(o.logs[i], settings, report_options, log_work, log))
+    current_log = i;
+    if (auto e = eval::build_log_report(o.logs[i], settings, report_options, log_work, log)) {
+      end_progress();
       return report(*e);
+    }
     plot::warn_unknown(o.logs[i], log.unknown_columns);
     log.label = o.labels.empty() ? plot::basename(o.logs[i]) : o.labels[i];
     sections[i].log = &log;
@@ -297,6 +323,7 @@ int run(const ReportCommandOptions& o) {
       return status;
     fs::remove_all(log_work, ec);  // the estimates are not part of the report
   }
+  end_progress();
   fs::remove_all(work, ec);
 
   eval::ReportPage page;

@@ -19,8 +19,13 @@ using io::Channel;
 /// Writes estimate rows to an output file, in order.
 class FileSink final : public EstimateSink {
  public:
-  explicit FileSink(io::AtomicFile& file) : file_(file) {
+  FileSink(io::AtomicFile& file, std::function<void(double)> progress)
+      : file_(file), progress_(std::move(progress)) {
     io::append_estimate_header(file_.buffer());
+  }
+  void progress(std::uint64_t rows, double fraction) override {
+    (void)rows;
+    if (progress_) progress_(fraction);
   }
   void begin(const std::vector<std::string>& unknown) override { unknown_ = unknown; }
   void row(const EstimateRow& r) override {
@@ -31,6 +36,7 @@ class FileSink final : public EstimateSink {
 
  private:
   io::AtomicFile& file_;
+  std::function<void(double)> progress_;
   std::vector<std::string> unknown_;
 };
 
@@ -491,7 +497,13 @@ std::optional<io::Error> build_log_report(const std::string& log_path,
     {
       io::AtomicFile file;
       if (auto e = file.open(s.estimate_path)) return e;
-      FileSink sink(file);
+      const char* name = source == ReportSource::filter          ? "full filter"
+                         : source == ReportSource::gyro_only     ? "gyro alone"
+                                                                 : "magnetometer alone";
+      FileSink sink(file, options.progress ? std::function<void(double)>([&options, name](double f) {
+                                                options.progress(name, f);
+                                              })
+                                           : std::function<void(double)>());
       if (auto e = estimate_log(log_path, run, sink, summary)) return e;
       if (auto e = file.commit()) return e;
     }

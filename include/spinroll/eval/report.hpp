@@ -9,6 +9,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -46,6 +47,9 @@ struct SourceScores {
 
 struct ReportOptions {
   double settle_s{10.0};  ///< as `spinroll evaluate --settle`
+  /// Told how far each estimator run is: its name and the fraction of the log done
+  /// (negative when not known). Optional.
+  std::function<void(const char* estimator, double fraction)> progress;
 };
 
 /// Everything the report says about one log.
