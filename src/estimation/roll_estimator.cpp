@@ -165,9 +165,9 @@ bool RollEstimator::process(const io::LogRow& row, EstimateRow& out) {
     // (the updates' corrections of the rate are no acceleration), smoothed over ~20 ms.
     const double gyro = filter_.last_gyro();
     const double c = 1.0 / (1.0 + filter_.errors().scale_error);
-    if (have_rate_) rate_dot_ += std::min(1.0, dt / 0.02) * (c * (gyro - last_rate_) / dt - rate_dot_);
-    last_rate_ = gyro;
-    have_rate_ = true;
+    if (have_rate_dot_gyro_) rate_dot_ += std::min(1.0, dt / 0.02) * (c * (gyro - rate_dot_gyro_) / dt - rate_dot_);
+    rate_dot_gyro_ = gyro;
+    have_rate_dot_gyro_ = true;
   }
   if (accelerometers && row.has(Channel::acc_y) && row.has(Channel::acc_z))
     handle_accelerometer(row, out);

@@ -172,8 +172,8 @@ class RollEstimator {
   std::array<double, 2> phi_rad_{0.0, 1.5707963267948966};
   std::optional<double> source_rad_;
   // accelerometer: the rate's derivative (smoothed) and the zero relative to the roll
-  double last_rate_{0}, rate_dot_{0};  // last_rate_: the previous raw gyro sample
-  bool have_rate_{false};
+  double rate_dot_gyro_{0}, rate_dot_{0};  // the previous gyro value, the rate derivative
+  bool have_rate_dot_gyro_{false};
   std::optional<double> acc_zero_rad_;
   bool accelerometers_{false};  // used: enabled, filter mode, a configured radius
   std::array<GyroSaturationDetector<double>, 2> acc_saturation_{};  // acc_y, acc_z
