@@ -82,9 +82,10 @@ struct PaperMonteCarlo {
   }
 };
 
-double final_nees(const Run& run, const io::LogRow& last) {
+/// e^T P^-1 e at the end of a run; `zero_rad`: the estimate's zero of roll from the truth's.
+double final_nees(const Run& run, const io::LogRow& last, double zero_rad = 0.0) {
   Eigen::Vector3d e;
-  e(0) = wrap_pi(run.est.back().roll_rad - last[Channel::roll_true]);
+  e(0) = wrap_pi(run.est.back().roll_rad - last[Channel::roll_true] + zero_rad);
   e(1) = last[Channel::gyro_scale_error_true] - run.summary.final_errors.scale_error;
   e(2) = last[Channel::gyro_bias_true] - run.summary.final_errors.bias_rad_s;
   return e.dot(run.summary.final_covariance.ldlt().solve(e));
@@ -357,15 +358,9 @@ TEST(MonteCarloAllSources, FinalStateNees) {
   // worse.
   const auto& mc = all_sources_mc();
   double sum = 0.0;
-  for (int i = 0; i < mc.kRuns; ++i) {
-    const auto& run = mc.runs[static_cast<std::size_t>(i)];
-    const auto& last = mc.logs[static_cast<std::size_t>(i)].back();
-    Eigen::Vector3d e;
-    e(0) = wrap_pi(run.est.back().roll_rad - last[Channel::roll_true] + mc.field_angle_rad);
-    e(1) = last[Channel::gyro_scale_error_true] - run.summary.final_errors.scale_error;
-    e(2) = last[Channel::gyro_bias_true] - run.summary.final_errors.bias_rad_s;
-    sum += e.dot(run.summary.final_covariance.ldlt().solve(e));
-  }
+  for (int i = 0; i < mc.kRuns; ++i)
+    sum += final_nees(mc.runs[static_cast<std::size_t>(i)], mc.logs[static_cast<std::size_t>(i)].back(),
+                      mc.field_angle_rad);
   RecordProperty("final_nees_mean", std::to_string(sum / mc.kRuns));
   EXPECT_LT(sum / mc.kRuns, 12.0);
 }
