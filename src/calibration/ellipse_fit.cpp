@@ -10,18 +10,24 @@ namespace spinroll {
 
 const char* to_string(FitFailure f) noexcept {
   switch (f) {
-    case FitFailure::too_few_samples: return "too few samples";
-    case FitFailure::degenerate: return "degenerate: the points lie on a line or at a point";
-    case FitFailure::not_an_ellipse: return "the points do not trace an ellipse";
+    case FitFailure::too_few_samples:
+      return "too few samples";
+    case FitFailure::degenerate:
+      return "degenerate: the points lie on a line or at a point";
+    case FitFailure::not_an_ellipse:
+      return "the points do not trace an ellipse";
   }
   return "unknown";
 }
 
 const char* to_string(MagVerdict v) noexcept {
   switch (v) {
-    case MagVerdict::adequate: return "adequate";
-    case MagVerdict::degraded: return "degraded";
-    case MagVerdict::not_usable: return "not usable";
+    case MagVerdict::adequate:
+      return "adequate";
+    case MagVerdict::degraded:
+      return "degraded";
+    case MagVerdict::not_usable:
+      return "not usable";
   }
   return "unknown";
 }
@@ -97,7 +103,9 @@ EllipseFitter::Result EllipseFitter::fit() const {
   int best = -1;
   double best_cond = 0.0;
   for (int i = 0; i < 3; ++i) {
-    if (std::fabs(es.eigenvalues()(i).imag()) > 1e-9 * (1.0 + std::fabs(es.eigenvalues()(i).real()))) continue;
+    if (std::fabs(es.eigenvalues()(i).imag()) >
+        1e-9 * (1.0 + std::fabs(es.eigenvalues()(i).real())))
+      continue;
     const Eigen::Vector3d a = es.eigenvectors().col(i).real();
     const double cond = 4.0 * a(0) * a(2) - a(1) * a(1);  // > 0 for an ellipse
     if (cond > best_cond) {
@@ -116,8 +124,8 @@ EllipseFitter::Result EllipseFitter::fit() const {
   Eigen::Matrix2d Q;
   Q << A, B / 2.0, B / 2.0, C;
   const Eigen::Vector2d centre = Q.fullPivLu().solve(Eigen::Vector2d(-D / 2.0, -E / 2.0));
-  const double f0 = A * centre(0) * centre(0) + B * centre(0) * centre(1) + C * centre(1) * centre(1) +
-                    D * centre(0) + E * centre(1) + F;
+  const double f0 = A * centre(0) * centre(0) + B * centre(0) * centre(1) +
+                    C * centre(1) * centre(1) + D * centre(0) + E * centre(1) + F;
   // (u - c)^T Q (u - c) = -f0: the unit-circle form is M = Q / (-f0), positive definite.
   Eigen::Matrix2d Mn = Q / (-f0);
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> e2(Mn);
@@ -153,14 +161,16 @@ MagAdequacy assess(const EllipseCalibration& cal, double radius_rms, double nois
   if (expected_strength && *expected_strength > 0.0)
     a.strength_ratio = cal.field_strength() / *expected_strength;
   // Roughness of the calibrated circle beyond what the noise explains.
-  const double excess = std::sqrt(std::max(0.0, radius_rms * radius_rms - noise_radius_rms * noise_radius_rms));
+  const double excess =
+      std::sqrt(std::max(0.0, radius_rms * radius_rms - noise_radius_rms * noise_radius_rms));
   const double strength_error = a.strength_ratio ? std::fabs(*a.strength_ratio - 1.0) : 0.0;
 
   // The score: the product of how far each figure is from its "not usable" limit.
   const auto part = [](double value, double good, double bad) {
     return std::clamp((bad - value) / (bad - good), 0.0, 1.0);
   };
-  a.score = part(excess, 0.0, t.max_excess_rms_degraded) * part(-coverage, -1.0, -t.min_coverage_degraded) *
+  a.score = part(excess, 0.0, t.max_excess_rms_degraded) *
+            part(-coverage, -1.0, -t.min_coverage_degraded) *
             part(a.axis_ratio, 1.0, t.max_axis_ratio_degraded);
 
   if (excess > t.max_excess_rms_degraded) {
@@ -175,8 +185,8 @@ MagAdequacy assess(const EllipseCalibration& cal, double radius_rms, double nois
   } else if (excess > t.max_excess_rms_adequate || coverage < t.min_coverage_adequate ||
              a.axis_ratio > t.max_axis_ratio_adequate || strength_error > t.max_strength_error) {
     a.verdict = MagVerdict::degraded;
-    a.reason = excess > t.max_excess_rms_adequate    ? "the calibrated circle is rough"
-               : coverage < t.min_coverage_adequate  ? "partial coverage of the circle"
+    a.reason = excess > t.max_excess_rms_adequate         ? "the calibrated circle is rough"
+               : coverage < t.min_coverage_adequate       ? "partial coverage of the circle"
                : a.axis_ratio > t.max_axis_ratio_adequate ? "a strongly elongated ellipse"
                                                           : "field strength unlike the expected";
   } else {
@@ -198,7 +208,8 @@ CalibrationPicture calibrate(const std::vector<std::array<double, 2>>& samples,
   if (fixed != nullptr) {
     p.calibration = *fixed;
     // The ellipse a fixed calibration implies: (m - h)^T W^T W (m - h) = 1.
-    const Eigen::Matrix2d W = Eigen::Map<const Eigen::Matrix<double, 2, 2, Eigen::RowMajor>>(fixed->soft_iron.data());
+    const Eigen::Matrix2d W =
+        Eigen::Map<const Eigen::Matrix<double, 2, 2, Eigen::RowMajor>>(fixed->soft_iron.data());
     const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> e(W.transpose() * W);
     if (e.eigenvalues().minCoeff() > 0.0) {
       p.calibration->semi_major = 1.0 / std::sqrt(e.eigenvalues()(0));
@@ -238,15 +249,31 @@ CalibrationPicture calibrate(const std::vector<std::array<double, 2>>& samples,
     p.adequacy.reason = std::string("no calibration: ") + to_string(*p.failure);
     return p;
   }
-  // The picture: roughness of the calibrated circle and the sectors it covers.
+  // The picture: roughness of the calibrated circle and the sectors it covers. A fit maps
+  // the field to the unit circle; a given calibration ("fixed", or "none" for samples
+  // calibrated already) may keep any unit, so the circle's radius is the samples' mean.
+  double radius = 1.0;
+  if (fixed != nullptr && !samples.empty()) {
+    double sum = 0;
+    for (const auto& s : samples) {
+      const auto m = p.calibration->apply(s[0], s[1]);
+      sum += std::hypot(m[0], m[1]);
+    }
+    radius = sum / static_cast<double>(samples.size());
+    if (!(radius > 0.0) || !std::isfinite(radius)) {
+      p.adequacy.verdict = MagVerdict::not_usable;
+      p.adequacy.reason = "no field: the calibrated samples have no radius";
+      return p;
+    }
+  }
   double sq = 0;
   std::array<std::size_t, 36> sectors{};
   for (const auto& s : samples) {
     const auto m = p.calibration->apply(s[0], s[1]);
-    const double r = std::hypot(m[0], m[1]);
+    const double r = std::hypot(m[0], m[1]) / radius;
     sq += (r - 1.0) * (r - 1.0);
-    auto k = static_cast<int>(std::floor((std::atan2(m[1], m[0]) + std::numbers::pi) /
-                                         (2.0 * std::numbers::pi) * 36.0));
+    auto k = static_cast<int>(
+        std::floor((std::atan2(m[1], m[0]) + std::numbers::pi) / (2.0 * std::numbers::pi) * 36.0));
     sectors[static_cast<std::size_t>(std::clamp(k, 0, 35))]++;
   }
   const double n = static_cast<double>(std::max<std::size_t>(samples.size(), 1));

@@ -49,6 +49,49 @@ constexpr double kDelayFitS = 120.0;
 // Progress is reported every this many rows read.
 constexpr std::uint64_t kProgressEvery = std::uint64_t{1} << 16;
 
+// A measured delay is taken when it stands far clear of its uncertainty (the fit's sigma
+// is optimistic: the residual holds the integrated gyro noise, which is not white) and is
+// plausible: 0.3 to 50 ms either way (below 0.3 ms, delays from noise come out of the fit
+// on some logs).
+bool delay_significant(double d, double sigma) {
+  return std::fabs(d) > 10.0 * sigma && std::fabs(d) > 3e-4 && std::fabs(d) < 0.05;
+}
+
+// The magnetometer's and the gyro's delays. The fit measures the magnetometer against the
+// gyro angle integrated by the trapezoid rule: relative to it, a gyro whose sample is the
+// mean over its interval lags by half an interval, and a configured gyro delay adds. What is
+// left is the magnetometer's own delay; a negative one is the gyro lagging more than it was
+// told (no sensor reports what has not happened yet), and is taken as the gyro's delay.
+void resolve_delays(const EstimatorSettings& settings, const NoiseLevels& m, Tuning& t) {
+  if (settings.magnetometer.delay_s) {
+    t.mag_delay_s = *settings.magnetometer.delay_s;
+    t.mag_delay_source = TuningSource::configured;
+    return;
+  }
+  if (!m.mag_delay_s || !m.mag_delay_sigma_s) return;
+  t.mag_delay_sigma_s = *m.mag_delay_sigma_s;
+  const double half =
+      settings.gyro.output == GyroSettings::Output::interval_mean ? 0.5 * t.gyro_dt_s : 0.0;
+  const double known = half + t.gyro_delay_s;
+  const double relative = *m.mag_delay_s;
+  if (!delay_significant(relative, *m.mag_delay_sigma_s)) {
+    // Nothing measurable between the two: the magnetometer is as late as the gyro is.
+    if (known != 0.0) {
+      t.mag_delay_s = known;
+      t.mag_delay_source = TuningSource::measured;
+    }
+    return;
+  }
+  const double mag = relative + known;
+  if (mag >= 0.0 || settings.gyro.delay_s) {
+    t.mag_delay_s = mag;
+    t.mag_delay_source = TuningSource::measured;
+  } else {
+    t.gyro_delay_s = -mag;
+    t.gyro_delay_source = TuningSource::measured;
+  }
+}
+
 }  // namespace
 
 std::optional<io::Error> estimate_rows(RowSource& source, const EstimatorSettings& settings,
@@ -106,7 +149,8 @@ std::optional<io::Error> estimate_rows(RowSource& source, const EstimatorSetting
     EllipseCalibration configured;
     configured.offset = cal.offset;
     configured.soft_iron = cal.soft_iron;
-    const bool fit = settings.magnetometer.calibration == MagnetometerSettings::Calibration::automatic;
+    const bool fit =
+        settings.magnetometer.calibration == MagnetometerSettings::Calibration::automatic;
     const CalibrationPicture first =
         calibrate(raw, 0.0, settings.magnetometer.expected_strength, fit ? nullptr : &configured);
     if (first.calibration) {
@@ -116,9 +160,11 @@ std::optional<io::Error> estimate_rows(RowSource& source, const EstimatorSetting
       for (const io::LogRow& r : held) calibrated.add(r);
       survey = calibrated;
       const NoiseLevels n = survey.result();
-      const double noise_radius =
-          n.mag_radial_sigma && n.mag_field_strength ? *n.mag_radial_sigma / *n.mag_field_strength : 0.0;
-      picture = calibrate(raw, noise_radius, settings.magnetometer.expected_strength, &*first.calibration);
+      const double noise_radius = n.mag_radial_sigma && n.mag_field_strength
+                                      ? *n.mag_radial_sigma / *n.mag_field_strength
+                                      : 0.0;
+      picture = calibrate(raw, noise_radius, settings.magnetometer.expected_strength,
+                          &*first.calibration);
     } else {
       picture = first;
     }
@@ -177,22 +223,8 @@ std::optional<io::Error> estimate_rows(RowSource& source, const EstimatorSetting
       summary.tuning.mag_variance_scale =
           std::clamp(std::pow(a.radius_rms / a.noise_radius_rms, 2), 1.0, 1e4);
   }
-  if (has_mag && summary.tuning.mag_usable) {
-    if (settings.magnetometer.delay_s) {
-      summary.tuning.mag_delay_s = *settings.magnetometer.delay_s;
-      summary.tuning.mag_delay_source = TuningSource::configured;
-    } else if (const auto& m = summary.measured; m.mag_delay_s && m.mag_delay_sigma_s) {
-      const double d = *m.mag_delay_s, sigma = *m.mag_delay_sigma_s;
-      summary.tuning.mag_delay_sigma_s = sigma;
-      // Taken when it stands far clear of its uncertainty (the fit's sigma is optimistic:
-      // the residual holds the integrated gyro noise, which is not white) and is plausible:
-      // 0.3 to 50 ms (below 0.3 ms, delays from noise come out of the fit on some logs).
-      if (d > 10.0 * sigma && d > 3e-4 && d < 0.05) {
-        summary.tuning.mag_delay_s = d;
-        summary.tuning.mag_delay_source = TuningSource::measured;
-      }
-    }
-  }
+  if (has_mag && summary.tuning.mag_usable)
+    resolve_delays(settings, summary.measured, summary.tuning);
   RollEstimator estimator(settings, summary.tuning);
 
   // The held rows go through the filter first; an error later in the input still
@@ -207,7 +239,8 @@ std::optional<io::Error> estimate_rows(RowSource& source, const EstimatorSetting
     if (s == io::ReadStatus::error) return source.error();
     if (s == io::ReadStatus::end) break;
     if (estimator.process(row, out)) sink.row(out);
-    if (++rows_read % kProgressEvery == 0) sink.progress(first_pass_rows + rows_read, done(passes - 1));
+    if (++rows_read % kProgressEvery == 0)
+      sink.progress(first_pass_rows + rows_read, done(passes - 1));
   }
 
   summary.counts = estimator.counts();

@@ -32,6 +32,10 @@ Tuning resolve_tuning(const EstimatorSettings& s, const NoiseLevels& m) {
     t.gyro_sigma_rad_s = 0.01;
   }
   t.gyro_dt_s = m.gyro_dt_s.value_or(1e-3);
+  if (s.gyro.delay_s) {
+    t.gyro_delay_s = *s.gyro.delay_s;
+    t.gyro_delay_source = TuningSource::configured;
+  }
 
   t.mag_field_strength = m.mag_field_strength.value_or(1.0);
   if (s.magnetometer.noise_sigma) {
@@ -74,6 +78,8 @@ Tuning resolve_tuning(const EstimatorSettings& s, const NoiseLevels& m) {
 
 RollEstimator::RollEstimator(const EstimatorSettings& settings, const Tuning& tuning)
     : settings_(settings), tuning_(tuning), filter_(tuning.filter) {
+  interval_mean_ = settings.gyro.output == GyroSettings::Output::interval_mean;
+  gyro_delay_s_ = tuning.gyro_delay_s;
   MagnetometerSource<double>::Settings ms;
   ms.calibration = tuning.mag_calibration;
   ms.variance_scale = tuning.mag_variance_scale;
@@ -111,15 +117,6 @@ RollEstimator::RollEstimator(const EstimatorSettings& settings, const Tuning& tu
 bool RollEstimator::process(const io::LogRow& row, EstimateRow& out) {
   ++counts_.rows;
   const bool has_gyro = row.has(Channel::gyro_x);
-  // The fields that the rest of process() sets only sometimes are reset; the others are
-  // set for every gyro row (clearing the whole row each time is a measurable cost).
-  out.t_s = row.t_s;
-  out.t_text = row.t_text;
-  out.t_text_size = row.t_text_size;
-  out.sources = 0;
-  out.mag_sample = false;
-  out.mag = {};
-  out.optical = {};
   double dt = 0.0;
 
   if (!started_) {
@@ -140,25 +137,35 @@ bool RollEstimator::process(const io::LogRow& row, EstimateRow& out) {
       absolute_set_ = true;
     }
     started_ = true;
-  } else {
+    last_t_ = row.t_s;
+  } else if (has_gyro) {
+    // The state moves on gyro rows only; a correction on a row of its own is referred to
+    // the state's instant (offset_s), so the gyro is never held over part of its interval.
     dt = row.t_s - last_t_;
     const double before = filter_.roll_unwrapped();
     bool saturated = false;
-    const double gyro = has_gyro ? gyro_input(row.t_s, row[Channel::gyro_x], dt, saturated) : filter_.last_gyro();
-    filter_.predict(gyro, dt);
+    const double gyro = gyro_input(row.t_s, row[Channel::gyro_x], dt, saturated);
+    if (interval_mean_ && !saturated) filter_.predict_interval_mean(gyro, dt);
+    else filter_.predict(gyro, dt);
     psi_ += filter_.roll_unwrapped() - before;
     if (saturated) {
-      out.sources |= io::kGyroSaturated;
+      row_.sources |= io::kGyroSaturated;
       ++counts_.gyro_saturated;
     }
+    last_t_ = row.t_s;
   }
-  last_t_ = row.t_s;
+  ahead_s_ = row.t_s - last_t_ + gyro_delay_s_;
 
   if (settings_.magnetometer.enabled && row.has(Channel::mag_y) && row.has(Channel::mag_z))
-    handle_magnetometer(row, out);
+    handle_magnetometer(row, row_);
   if (settings_.optical.enabled && settings_.mode == EstimatorMode::filter &&
-      (row.has(Channel::light_1) || row.has(Channel::light_2)))
-    handle_optical(row, dt, out);
+      (row.has(Channel::light_1) || row.has(Channel::light_2))) {
+    // The resolver weighs a sample by the interval since the previous light sample.
+    const double light_dt = have_light_t_ ? row.t_s - last_light_t_ : 0.0;
+    last_light_t_ = row.t_s;
+    have_light_t_ = true;
+    handle_optical(row, light_dt, row_);
+  }
   const bool accelerometers = accelerometers_;
   if (accelerometers && has_gyro && dt > 0.0) {
     // The rate's derivative, for the accelerometers' tangential term: the gyro's own change
@@ -170,10 +177,23 @@ bool RollEstimator::process(const io::LogRow& row, EstimateRow& out) {
     have_rate_dot_gyro_ = true;
   }
   if (accelerometers && row.has(Channel::acc_y) && row.has(Channel::acc_z))
-    handle_accelerometer(row, out);
+    handle_accelerometer(row, row_);
 
   if (!has_gyro) return false;
   ++counts_.gyro_rows;
+  // The row's estimate: the corrections since the last gyro row, and the state, which is
+  // of the gyro's delay before the row's stamp, brought to the stamp by the rate.
+  out.t_s = row.t_s;
+  out.t_text = row.t_text;
+  out.t_text_size = row.t_text_size;
+  out.sources = row_.sources;
+  out.mag_sample = row_.mag_sample;
+  out.mag = row_.mag;
+  out.optical = row_.optical;
+  row_.sources = 0;
+  row_.mag_sample = false;
+  row_.mag = {};
+  row_.optical = {};
   const auto& e = filter_.errors();
   out.rate_rad_s = filter_.rate();
   out.gyro_bias_rad_s = e.bias_rad_s;
@@ -183,12 +203,23 @@ bool RollEstimator::process(const io::LogRow& row, EstimateRow& out) {
     out.roll_unwrapped_rad = mag_roll_.unwrapped();
     out.rate_rad_s = row[Channel::gyro_x];
     out.roll_sigma_rad = tuning_.mag_sigma / mag_.field_strength();
+  } else if (gyro_delay_s_ != 0.0) {
+    const double ahead = filter_.rate() * gyro_delay_s_;
+    out.roll_rad = wrap_pi(filter_.roll() + ahead);
+    out.roll_unwrapped_rad = filter_.roll_unwrapped() + ahead;
+    out.roll_sigma_rad = std::sqrt(filter_.roll_row_at(gyro_delay_s_) * filter_.covariance() *
+                                   filter_.roll_row_at(gyro_delay_s_).transpose());
   } else {
     out.roll_rad = filter_.roll();
     out.roll_unwrapped_rad = filter_.roll_unwrapped();
     out.roll_sigma_rad = filter_.roll_sigma();
   }
   return true;
+}
+
+double RollEstimator::roll_at(double offset_s) const noexcept {
+  if (offset_s == 0.0) return filter_.roll();
+  return wrap_pi(filter_.roll() + filter_.rate() * offset_s);
 }
 
 // The optical roll counts as present when it corrected the filter this recently, s.
@@ -291,14 +322,16 @@ void RollEstimator::leave_saturation(double t_s) {
 
 UpdateDiagnostics<double> RollEstimator::delayed_roll_update(double measured_rad, double variance_rad2,
                                                              double delay_s) {
-  if (delay_s == 0.0) return filter_.update_roll(measured_rad, variance_rad2, settings_.gate.sigma);
-  // The sample measured the roll `d` before now: z = roll(t - d) - measured, with
-  // roll(t - d) = roll - rate d and d_alpha(t - d) = d_alpha - c (omega dk + db) d.
-  const double rate = filter_.rate();
+  const double offset = offset_s(delay_s);
+  if (offset == 0.0) return filter_.update_roll(measured_rad, variance_rad2, settings_.gate.sigma);
+  // The sample measured the roll at `offset` from the state's instant (negative: before
+  // it): z = roll(offset) - measured, with roll(offset) = roll + rate offset and
+  // d_alpha(offset) = d_alpha + c (omega dk + db) offset. The gyro's white noise over the
+  // offset is not in the error state: it adds to R.
   const double c = 1.0 / (1.0 + filter_.errors().scale_error);
-  const RollFilter<double>::Row3 H(1.0, -c * rate * delay_s, -c * delay_s);
-  return filter_.update(H, wrap_pi(filter_.roll() - rate * delay_s - measured_rad), variance_rad2,
-                        settings_.gate.sigma);
+  const double R = variance_rad2 + tuning_.filter.gyro_noise_psd * c * c * std::fabs(offset);
+  return filter_.update(filter_.roll_row_at(offset), wrap_pi(filter_.roll() + filter_.rate() * offset - measured_rad),
+                        R, settings_.gate.sigma);
 }
 
 // The magnetometer's innovations are averaged over blocks of this many samples; the
@@ -346,7 +379,7 @@ void RollEstimator::handle_magnetometer(const io::LogRow& row, EstimateRow& out)
   m.roll_rad = wrap_pi(m.roll_rad + mag_zero_rad_);
   if (aligning_ > 0) {
     // After a fresh calibration: the new zero is where the filter's roll is.
-    const double d = wrap_pi(filter_.roll() - m.roll_rad);
+    const double d = wrap_pi(roll_at(offset_s(tuning_.mag_delay_s)) - m.roll_rad);
     align_sin_ += std::sin(d);
     align_cos_ += std::cos(d);
     if (--aligning_ == 0) mag_zero_rad_ = wrap_pi(mag_zero_rad_ + std::atan2(align_sin_, align_cos_));
@@ -369,9 +402,10 @@ void RollEstimator::handle_magnetometer(const io::LogRow& row, EstimateRow& out)
     case EstimatorMode::filter:
       break;
   }
-  if (accelerometers_) align_accelerometers(row.t_s, wrap_pi(m.roll_rad + filter_.rate() * tuning_.mag_delay_s));
+  if (accelerometers_)
+    align_accelerometers(row.t_s, wrap_pi(m.roll_rad - filter_.rate() * offset_s(tuning_.mag_delay_s)));
   if (row.t_s - last_optical_t_ < kOpticalRecentS)
-    refine_delay(row.t_s, wrap_pi(filter_.roll() - m.roll_rad), filter_.rate());
+    refine_delay(row.t_s, wrap_pi(roll_at(ahead_s_) - m.roll_rad), filter_.rate());
   out.mag = delayed_roll_update(m.roll_rad, m.variance_rad2 * mag_correlation_scale_, tuning_.mag_delay_s);
   if (std::isfinite(out.mag.innovation) && out.mag.innovation_variance > 0.0) track_mag_correlation(out.mag);
   if (out.mag.accepted()) {
@@ -440,7 +474,7 @@ void RollEstimator::handle_accelerometer(const io::LogRow& row, EstimateRow& out
   // centripetal term cannot be told from gravity.
   const double r = settings_.geometry.accelerometer_radius_m;
   // The samples are of t - delay: the rate then (the acceleration known from the gyro).
-  const double rate = filter_.rate() - rate_dot_ * settings_.accelerometer.delay_s;
+  const double rate = filter_.rate() + rate_dot_ * offset_s(settings_.accelerometer.delay_s);
   const double c = 1.0 / (1.0 + filter_.errors().scale_error);
   const auto& P = filter_.covariance();
 
@@ -457,7 +491,8 @@ void RollEstimator::handle_accelerometer(const io::LogRow& row, EstimateRow& out
       acc_rhs_.setZero();
       acc_rev_n_ = 0;
     }
-    const Eigen::Vector3d h(1.0, std::cos(psi_), std::sin(psi_));
+    const double psi = ahead_s_ == 0.0 ? psi_ : psi_ + filter_.rate() * ahead_s_;
+    const Eigen::Vector3d h(1.0, std::cos(psi), std::sin(psi));
     acc_normal_ += h * h.transpose();
     acc_rhs_ += h * row[Channel::acc_y];
     // The gyro value behind this rate: the revolution's mean rate is formed at its end
@@ -515,7 +550,7 @@ void RollEstimator::handle_accelerometer(const io::LogRow& row, EstimateRow& out
   // align_accelerometers: not against the filter's roll, which the gravity roll itself
   // pulls), and the gravity roll is used once that has settled. When the other sources
   // drop out, the zero stays and gravity carries the roll.
-  acc_minus_filter_ = wrap_pi(m->roll_rad - filter_.roll());
+  acc_minus_filter_ = wrap_pi(m->roll_rad - roll_at(offset_s(settings_.accelerometer.delay_s)));
   acc_minus_t_ = row.t_s;
   if (absolute_set_by_source_) {
     if (acc_zero_n_ < kAccZeroSettleSamples) return;
@@ -674,8 +709,11 @@ void RollEstimator::handle_optical(const io::LogRow& row, double dt_s, EstimateR
       // The source angle is configured, or was fixed by the first event, or is fixed
       // now: the first resolver sample keeps the roll where it is (a standard angle).
       if (!optical_source_rad_)
-        optical_source_rad_ = source_rad_ ? *source_rad_ : wrap_pi(filter_.roll() - r->theta);
-      if (accelerometers_) align_accelerometers(row.t_s, wrap_pi(r->theta + *optical_source_rad_));
+        optical_source_rad_ =
+            source_rad_ ? *source_rad_ : wrap_pi(roll_at(offset_s(settings_.optical.delay_s)) - r->theta);
+      if (accelerometers_)
+        align_accelerometers(row.t_s, wrap_pi(r->theta + *optical_source_rad_ -
+                                              filter_.rate() * offset_s(settings_.optical.delay_s)));
       out.optical = delayed_roll_update(wrap_pi(r->theta + *optical_source_rad_), r->variance,
                                         settings_.optical.delay_s);
       ++counts_.resolver_updates;
@@ -691,10 +729,12 @@ void RollEstimator::handle_optical(const io::LogRow& row, double dt_s, EstimateR
   }
   // The event detectors follow the signals all the time, so that they are ready when
   // the resolver fails its adequacy test.
+  // The gyro-only roll at the row's stamp, which the detectors locate the peaks on.
+  const double psi = ahead_s_ == 0.0 ? psi_ : psi_ + filter_.rate() * ahead_s_;
   for (int i = 0; i < 2; ++i) {
     const Channel c = i == 0 ? Channel::light_1 : Channel::light_2;
     if (!use[static_cast<std::size_t>(i)] || !row.has(c)) continue;
-    const auto event = detectors_[static_cast<std::size_t>(i)].add(psi_, row[c]);
+    const auto event = detectors_[static_cast<std::size_t>(i)].add(psi, row[c]);
     if (!event) continue;
     ++counts_.optical_events;
     if (event->status != OpticalEventStatus::valid) {
@@ -720,16 +760,16 @@ void RollEstimator::apply_event(int sensor, const OpticalEvent& event, EstimateR
   if (!optical_source_rad_)
     optical_source_rad_ = source_rad_ ? *source_rad_ : roll_at_peak + phi_rad_[k];
   const double standard = *optical_source_rad_ - phi_rad_[k];
-  // The roll error at the peak, taken back from now: d_alpha(peak) = d_alpha(now) -
-  // c (omega dk + db) (t_now - t_peak).
+  // The roll error at the peak, taken back from the state's instant (or forward, for a
+  // peak located after it, between gyro rows): d_alpha(peak) = d_alpha(state) -
+  // c (omega dk + db) (t_state - t_peak).
   const double rate = filter_.rate();
-  const double since_s = (rate != 0.0 ? std::max(0.0, (psi_ - event.psi_peak) / rate) : 0.0) + d_optical;
+  const double since_s = (rate != 0.0 ? (psi_ - event.psi_peak) / rate : 0.0) + d_optical;
   const double c = 1.0 / (1.0 + filter_.errors().scale_error);
-  const RollFilter<double>::Row3 H(1.0, -c * rate * since_s, -c * since_s);
   const double z = wrap_pi(roll_at_peak - standard);
-  // The gyro noise between the peak and now is not in the error state: add it to R.
-  const double R = event.variance + tuning_.filter.gyro_noise_psd * c * c * since_s;
-  out.optical = filter_.update(H, z, R, settings_.gate.sigma);
+  // The gyro noise between the peak and the state is not in the error state: add it to R.
+  const double R = event.variance + tuning_.filter.gyro_noise_psd * c * c * std::fabs(since_s);
+  out.optical = filter_.update(filter_.roll_row_at(-since_s), z, R, settings_.gate.sigma);
   if (out.optical.accepted()) {
     ++counts_.optical_accepted;
     out.sources |= io::kSourceOptical;

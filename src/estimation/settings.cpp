@@ -9,9 +9,12 @@ std::optional<std::string> EstimatorSettings::validate() const {
     return "gyro.noise_sigma_rad_s must be positive";
   if (!(gyro.scale_rw >= 0.0)) return "gyro.scale_rw must be non-negative";
   if (!(gyro.bias_rw_rad_s >= 0.0)) return "gyro.bias_rw_rad_s must be non-negative";
-  if (!(gyro.initial_bias_sigma_rad_s > 0.0)) return "gyro.initial_bias_sigma_rad_s must be positive";
+  if (!(gyro.initial_bias_sigma_rad_s > 0.0))
+    return "gyro.initial_bias_sigma_rad_s must be positive";
   if (!(gyro.initial_scale_sigma > 0.0)) return "gyro.initial_scale_sigma must be positive";
   if (!(gyro.initial_scale_error > -1.0)) return "gyro.initial_scale_error must be above -1";
+  if (gyro.delay_s && !(std::fabs(*gyro.delay_s) <= kMaxDelayS))
+    return "gyro.delay_s must lie within +-0.1 s";
   if (magnetometer.noise_sigma && !(*magnetometer.noise_sigma > 0.0))
     return "magnetometer.noise_sigma must be positive";
   const auto& a = magnetometer.soft_iron;

@@ -379,6 +379,7 @@ void run_section(Html& h, const LogReport& log) {
     row("magnetometer noise", general(t.mag_sigma) + " per component (" +
                                   to_string(t.mag_sigma_source) + "), field " +
                                   general(t.mag_field_strength));
+    row("gyro delay", general(1e3 * t.gyro_delay_s) + " ms (" + to_string(t.gyro_delay_source) + ")");
     row("magnetometer delay",
         general(1e3 * t.mag_delay_s) + " ms (" + to_string(t.mag_delay_source) +
             (t.mag_delay_refined ? ", against the light sensors' roll" : "") + ")");
@@ -554,6 +555,9 @@ std::vector<SettingLine> effective_settings(const EstimatorSettings& s, const Tu
         {section, key, v ? toml_float(*v) : std::string(), v ? "configured" : "default"});
   };
 
+  add("gyro", "output", toml_quoted(s.gyro.output == GyroSettings::Output::interval_mean ? "interval_mean" : "rate"),
+      toml_quoted("rate"));
+  derived("gyro", "delay_s", s.gyro.delay_s, measured_float(t.gyro_delay_s), t.gyro_delay_source);
   derived("gyro", "noise_sigma_rad_s", s.gyro.noise_sigma_rad_s, measured_float(t.gyro_sigma_rad_s),
           t.gyro_sigma_source);
   add("gyro", "scale_rw", toml_float(s.gyro.scale_rw), toml_float(d.gyro.scale_rw));

@@ -16,6 +16,10 @@ std::optional<Error> load_estimator_config(const std::string& path, EstimatorSet
            : mode == "magnetometer_only" ? EstimatorMode::magnetometer_only
                                          : EstimatorMode::filter;
 
+  std::string output = "rate";
+  r.get("gyro", "output", output, {"rate", "interval_mean"});
+  s.gyro.output = output == "interval_mean" ? GyroSettings::Output::interval_mean : GyroSettings::Output::rate;
+  r.get("gyro", "delay_s", s.gyro.delay_s, -kMaxDelayS, kMaxDelayS);
   r.get("gyro", "noise_sigma_rad_s", s.gyro.noise_sigma_rad_s, 0.0, 1e300, true);
   r.get("gyro", "scale_rw", s.gyro.scale_rw, 0.0);
   r.get("gyro", "bias_rw_rad_s", s.gyro.bias_rw_rad_s, 0.0);

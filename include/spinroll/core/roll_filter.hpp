@@ -70,8 +70,7 @@ class RollFilter {
   static constexpr int kScale = 1;
   static constexpr int kBias = 2;
 
-  explicit RollFilter(const RollFilterSettings<T>& settings = {}) noexcept
-      : settings_(settings) {
+  explicit RollFilter(const RollFilterSettings<T>& settings = {}) noexcept : settings_(settings) {
     initialise(T(0), GyroErrors<T>{}, T(0));
   }
 
@@ -98,25 +97,25 @@ class RollFilter {
     if (!(dt_s > T(0)) || !std::isfinite(dt_s) || !std::isfinite(gyro_rad_s)) return;
     const T rate_prev = correct_rate(last_gyro_, errors_);
     const T rate_now = correct_rate(gyro_rad_s, errors_);
-    const T rate_mid = T(0.5) * (rate_prev + rate_now);
-    roll_.add(rate_mid * dt_s);
+    propagate(T(0.5) * (rate_prev + rate_now), dt_s);
     last_gyro_ = gyro_rad_s;
+  }
 
-    // F P F^T + Q with F = I + row 0 [0, f1, f2] (eq. 9): rows and columns 1, 2 of P
-    // stay, row and column 0 become f P. Equal to the dense product (tested).
-    const Mat3 F = transition(rate_mid, dt_s);
-    const T f1 = F(kRoll, kScale);
-    const T f2 = F(kRoll, kBias);
-    const T p01 = P_(0, 1) + f1 * P_(1, 1) + f2 * P_(2, 1);
-    const T p02 = P_(0, 2) + f1 * P_(1, 2) + f2 * P_(2, 2);
-    const T p00 = P_(0, 0) + f1 * (P_(1, 0) + p01) + f2 * (P_(2, 0) + p02);
-    const Mat3 Q = process_noise(rate_mid, dt_s);
-    P_(0, 0) = p00 + Q(0, 0);
-    P_(0, 1) = P_(1, 0) = p01 + Q(0, 1);
-    P_(0, 2) = P_(2, 0) = p02 + Q(0, 2);
-    P_(1, 1) += Q(1, 1);
-    P_(2, 2) += Q(2, 2);
-    P_(1, 2) = P_(2, 1) = P_(1, 2) + Q(1, 2);
+  /// predict() for a gyro whose sample is the mean rate over the `dt_s` since the previous
+  /// one (a delta-angle output over its interval): the roll advances by exactly the
+  /// corrected mean rate times dt, with no lag.
+  void predict_interval_mean(T gyro_mean_rad_s, T dt_s) noexcept {
+    if (!(dt_s > T(0)) || !std::isfinite(dt_s) || !std::isfinite(gyro_mean_rad_s)) return;
+    propagate(correct_rate(gyro_mean_rad_s, errors_), dt_s);
+    last_gyro_ = gyro_mean_rad_s;
+  }
+
+  /// The roll error at `offset_s` after the state's instant, by the corrected rate held
+  /// over it: H x = d_alpha + c (omega dk + db) offset_s, the row a measurement of that
+  /// instant's roll has (eq. 9 over the offset; negative for an instant before the state).
+  [[nodiscard]] Row3 roll_row_at(T offset_s) const noexcept {
+    const T c = T(1) / (T(1) + errors_.scale_error);
+    return Row3(T(1), c * rate() * offset_s, c * offset_s);
   }
 
   /// Roll measurement (magnetometer eq. 11-13, optical eq. 14): z = roll - measured,
@@ -132,8 +131,7 @@ class RollFilter {
   UpdateDiagnostics<T> update(const Row3& H, T z, T variance, T gate_sigma) noexcept {
     UpdateDiagnostics<T> d;
     d.innovation = z;
-    if (!std::isfinite(z) || !std::isfinite(variance) || !(variance > T(0)) ||
-        !H.allFinite()) {
+    if (!std::isfinite(z) || !std::isfinite(variance) || !(variance > T(0)) || !H.allFinite()) {
       d.status = UpdateStatus::rejected_non_finite;
       return d;
     }
@@ -151,9 +149,9 @@ class RollFilter {
       d.status = UpdateStatus::rejected_gate;
       return d;
     }
-    const Vec3 K = PHt / S;  // eq. 16, a scalar division: nothing to invert
-    const Mat3 P_new = joseph(K, H, variance);                                        // eq. 17
-    const Vec3 dx = K * z;                                                            // eq. 18
+    const Vec3 K = PHt / S;                     // eq. 16, a scalar division: nothing to invert
+    const Mat3 P_new = joseph(K, H, variance);  // eq. 17
+    const Vec3 dx = K * z;                      // eq. 18
     if (!P_new.allFinite() || !dx.allFinite()) {
       d.status = UpdateStatus::rejected_non_finite;
       return d;
@@ -222,7 +220,8 @@ class RollFilter {
   /// Replaces the gyro error estimates and their 2x2 covariance [scale, bias],
   /// decorrelated from the roll (after the gyro was out of its range, say). The corrected
   /// rate of the latest sample stays what it was, so the roll goes on without a jump.
-  void restore_errors(const GyroErrors<T>& errors, const Eigen::Matrix<T, 2, 2>& covariance) noexcept {
+  void restore_errors(const GyroErrors<T>& errors,
+                      const Eigen::Matrix<T, 2, 2>& covariance) noexcept {
     const T rate_now = rate();
     errors_ = errors;
     last_gyro_ = rate_now * (T(1) + errors.scale_error) + errors.bias_rad_s;
@@ -233,6 +232,26 @@ class RollFilter {
 
  private:
   static constexpr T sq(T v) noexcept { return v * v; }
+
+  /// Advances the roll by `rate_mid * dt_s` and the covariance by eq. 15.
+  void propagate(T rate_mid, T dt_s) noexcept {
+    roll_.add(rate_mid * dt_s);
+    // F P F^T + Q with F = I + row 0 [0, f1, f2] (eq. 9): rows and columns 1, 2 of P
+    // stay, row and column 0 become f P. Equal to the dense product (tested).
+    const Mat3 F = transition(rate_mid, dt_s);
+    const T f1 = F(kRoll, kScale);
+    const T f2 = F(kRoll, kBias);
+    const T p01 = P_(0, 1) + f1 * P_(1, 1) + f2 * P_(2, 1);
+    const T p02 = P_(0, 2) + f1 * P_(1, 2) + f2 * P_(2, 2);
+    const T p00 = P_(0, 0) + f1 * (P_(1, 0) + p01) + f2 * (P_(2, 0) + p02);
+    const Mat3 Q = process_noise(rate_mid, dt_s);
+    P_(0, 0) = p00 + Q(0, 0);
+    P_(0, 1) = P_(1, 0) = p01 + Q(0, 1);
+    P_(0, 2) = P_(2, 0) = p02 + Q(0, 2);
+    P_(1, 1) += Q(1, 1);
+    P_(2, 2) += Q(2, 2);
+    P_(1, 2) = P_(2, 1) = P_(1, 2) + Q(1, 2);
+  }
 
   /// (I - K H) P (I - K H)^T + K R K^T. For a roll measurement, H = [1, 0, 0], the same
   /// products are formed with H's zeros left out: A = P - K P_row0, then A - A_col0 K^T.

@@ -35,9 +35,14 @@ struct Tuning {
   /// The magnetometer's calibration (fitted, configured or identity) and its picture.
   MagCalibration2D<double> mag_calibration{};
   std::optional<CalibrationPicture> mag_picture;
-  bool mag_usable{true};          ///< false: the adequacy verdict is "not usable"
-  double mag_variance_scale{1};   ///< above 1 for a degraded calibration
-  double mag_delay_s{0};          ///< the magnetometer's delay against the gyro
+  bool mag_usable{true};         ///< false: the adequacy verdict is "not usable"
+  double mag_variance_scale{1};  ///< above 1 for a degraded calibration
+  /// The gyro's own delay, s: configured, or measured as a magnetometer that leads the
+  /// gyro (no sensor reports a rate before it happened: the gyro lags). The state is of
+  /// this much before each gyro row's stamp, and the estimate is brought to the stamp.
+  double gyro_delay_s{0};
+  TuningSource gyro_delay_source{TuningSource::fallback};
+  double mag_delay_s{0};                    ///< the magnetometer's delay against the gyro
   std::optional<double> mag_delay_sigma_s;  ///< its standard error, when measured
   TuningSource mag_delay_source{TuningSource::fallback};
   /// Refined while filtering against the optical roll (no anti-alias filter on the light
@@ -60,22 +65,23 @@ struct EstimatorCounts {
   std::uint64_t mag_accepted{0};
   std::uint64_t mag_rejected{0};
   std::uint64_t mag_weak{0};
-  std::uint64_t mag_disturbed{0};      ///< samples flagged by the field-strength check
-  std::uint64_t mag_recalibrations{0}; ///< lasting field changes calibrated afresh
-  std::uint64_t mag_refinements{0};    ///< windowed refits of the calibration taken
+  std::uint64_t mag_disturbed{0};       ///< samples flagged by the field-strength check
+  std::uint64_t mag_recalibrations{0};  ///< lasting field changes calibrated afresh
+  std::uint64_t mag_refinements{0};     ///< windowed refits of the calibration taken
   std::uint64_t reacquisitions{0};
-  std::uint64_t optical_events{0};     ///< events located (valid or not)
-  std::uint64_t optical_rejected{0};   ///< events invalid or gated out
-  std::uint64_t optical_accepted{0};   ///< updates from events and the resolver
+  std::uint64_t optical_events{0};    ///< events located (valid or not)
+  std::uint64_t optical_rejected{0};  ///< events invalid or gated out
+  std::uint64_t optical_accepted{0};  ///< updates from events and the resolver
   std::uint64_t resolver_updates{0};
   std::uint64_t acc_samples{0};
   std::uint64_t acc_accepted{0};
   std::uint64_t acc_rejected{0};
-  std::uint64_t acc_rate_updates{0};   ///< centripetal rate measurements accepted
-  std::uint64_t acc_saturated{0};      ///< samples out of the accelerometers' range (not used)
-  std::uint64_t gyro_saturated{0};     ///< gyro rows out of range (not used)
-  std::uint64_t saturations{0};        ///< episodes of saturation
-  std::uint64_t mag_delay_refinements{0};  ///< magnetometer delays measured against the optical roll
+  std::uint64_t acc_rate_updates{0};  ///< centripetal rate measurements accepted
+  std::uint64_t acc_saturated{0};     ///< samples out of the accelerometers' range (not used)
+  std::uint64_t gyro_saturated{0};    ///< gyro rows out of range (not used)
+  std::uint64_t saturations{0};       ///< episodes of saturation
+  std::uint64_t mag_delay_refinements{
+      0};  ///< magnetometer delays measured against the optical roll
 };
 
 using io::EstimateRow;
@@ -100,8 +106,15 @@ class RollEstimator {
   void leave_saturation(double t_s);
   /// Scales the magnetometer's variance by how correlated its innovations are.
   void track_mag_correlation(const UpdateDiagnostics<double>& d);
-  /// A roll measurement of a sensor with the delay `delay_s` against the gyro.
-  UpdateDiagnostics<double> delayed_roll_update(double measured_rad, double variance_rad2, double delay_s);
+  /// A roll measurement of the current row by a sensor with the delay `delay_s`: it
+  /// measured the roll at offset_s(delay_s) from the state's instant.
+  UpdateDiagnostics<double> delayed_roll_update(double measured_rad, double variance_rad2,
+                                                double delay_s);
+  /// The instant a sample of the current row with the delay `delay_s` measured, relative
+  /// to the state's instant (the last gyro row's, less the gyro's own delay).
+  [[nodiscard]] double offset_s(double delay_s) const noexcept { return ahead_s_ - delay_s; }
+  /// The filter's roll at `offset_s` from the state's instant, wrapped.
+  [[nodiscard]] double roll_at(double offset_s) const noexcept;
   void handle_magnetometer(const io::LogRow& row, EstimateRow& out);
   /// During a disturbance: collects the new field, and calibrates afresh when it lasts.
   void follow_disturbance(const io::LogRow& row);
@@ -121,7 +134,18 @@ class RollEstimator {
   MagnetometerSource<double> mag_;
   EstimatorCounts counts_{};
   bool started_{false};
+  // The state's time line: the time stamp of the last gyro row, the gyro's own delay (the
+  // state is of that much before it), and how far the current row's stamp lies after the
+  // state's instant. Corrections between gyro rows are referred to the state's instant by
+  // the rate; the state moves on gyro rows only.
   double last_t_{0};
+  double gyro_delay_s_{0};
+  double ahead_s_{0};
+  bool interval_mean_{false};
+  // The estimate row being assembled: the corrections of the rows since the last gyro row.
+  EstimateRow row_{};
+  double last_light_t_{0};
+  bool have_light_t_{false};
   std::optional<RollMeasurement<double>> pending_mag_;  // a sample seen before the first gyro
   bool absolute_set_{false};
   // A lasting disturbance: its start, the new field's samples, and after a fresh
@@ -154,7 +178,8 @@ class RollEstimator {
   // magnetometer delay against the optical roll: exponentially weighted sums of the
   // magnetometer's residual r on the rate w (centred at w0)
   double last_optical_t_{-1e300};
-  double delay_w0_{0}, delay_s0_{0}, delay_sw_{0}, delay_sww_{0}, delay_sr_{0}, delay_swr_{0}, delay_srr_{0};
+  double delay_w0_{0}, delay_s0_{0}, delay_sw_{0}, delay_sww_{0}, delay_sr_{0}, delay_swr_{0},
+      delay_srr_{0};
   double delay_last_t_{0}, delay_next_t_{0};
   bool delay_started_{false};
   // the magnetometer innovations' block means against white noise's

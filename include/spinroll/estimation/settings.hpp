@@ -9,6 +9,9 @@
 
 namespace spinroll {
 
+/// The largest delay of a sensor against the gyro, s, configured or measured.
+inline constexpr double kMaxDelayS = 0.1;
+
 enum class EstimatorMode {
   filter,             ///< the Kalman filter with every enabled correction source
   gyro_only,          ///< raw gyro integration (baseline); an absolute source only sets the start
@@ -16,6 +19,15 @@ enum class EstimatorMode {
 };
 
 struct GyroSettings {
+  /// What a gyro sample is: the rate at its time stamp ("rate"), or the mean rate over the
+  /// interval since the previous sample ("interval_mean": a delta-angle output divided by
+  /// the interval, the usual MEMS case; integrated exactly, it does not lag).
+  enum class Output { rate, interval_mean };
+  Output output = Output::rate;
+  /// The gyro's own delay, s: the group delay of its digital low-pass and its latency. A
+  /// sample then reports the rate `delay_s` before its time stamp. Measured against the
+  /// magnetometer when absent (a magnetometer that leads the gyro means the gyro lags).
+  std::optional<double> delay_s;
   /// Per-sample white-noise 1-sigma, rad/s. Measured from the log when absent.
   std::optional<double> noise_sigma_rad_s;
   /// Scale-factor random walk, 1/sqrt(s) (continuous-time 1-sigma density).
