@@ -174,10 +174,12 @@ void print_summary(const EstimateSummary& s) {
 }
 
 void print_calibration(const EstimateSummary& s) {
+  std::fprintf(stderr, "spinroll: gyro delay %.4g ms (%s%s); accelerometer delay %.4g ms (%s)\n",
+               1e3 * s.tuning.gyro_delay_s, to_string(s.tuning.gyro_delay_source),
+               s.tuning.gyro_delay_refined ? ", against the light sensors' roll" : "",
+               1e3 * s.tuning.acc_delay_s, to_string(s.tuning.acc_delay_source));
   const auto& p = s.tuning.mag_picture;
   if (!p) return;
-  std::fprintf(stderr, "spinroll: gyro delay %.4g ms (%s)\n", 1e3 * s.tuning.gyro_delay_s,
-               to_string(s.tuning.gyro_delay_source));
   std::fprintf(stderr, "spinroll: magnetometer delay %.4g ms (%s%s)\n", 1e3 * s.tuning.mag_delay_s,
                to_string(s.tuning.mag_delay_source),
                s.tuning.mag_delay_sigma_s

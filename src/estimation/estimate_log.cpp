@@ -33,6 +33,7 @@ class FileSource final : public RowSource {
   }
   io::ReadStatus next(io::LogRow& row) override { return reader_->next(row); }
   io::Error error() const override { return reader_->error(); }
+  bool has_channel(io::Channel c) const override { return reader_->has_column(c); }
   bool has_magnetometer() const override {
     return reader_->has_column(io::Channel::mag_y) && reader_->has_column(io::Channel::mag_z);
   }
@@ -83,7 +84,7 @@ void resolve_delays(const EstimatorSettings& settings, const NoiseLevels& m, Tun
     return;
   }
   const double mag = relative + known;
-  if (mag >= 0.0 || settings.gyro.delay_s) {
+  if (mag >= 0.0 || t.gyro_delay_source != TuningSource::fallback) {
     t.mag_delay_s = mag;
     t.mag_delay_source = TuningSource::measured;
   } else {
@@ -171,14 +172,43 @@ std::optional<io::Error> estimate_rows(RowSource& source, const EstimatorSetting
   }
 
   summary.measured = survey.result();
-  // The magnetometer's delay against the gyro from the first two minutes of the log, when
-  // it can be read twice: the held rows are a few seconds, often less than one cycle of the
-  // rate's variation that separates the delay from the gyro's drift (the fit's precision
-  // grows with the stretch). The rows are read again from the start afterwards.
-  if (has_mag && more && source.can_rewind() && !settings.magnetometer.delay_s &&
-      settings.mode == EstimatorMode::filter &&
-      (!picture || picture->adequacy.verdict != MagVerdict::not_usable)) {
+  // The tuning from the measured levels and the calibration; the delays come after.
+  const auto tuning_of = [&](const NoiseLevels& measured) {
+    Tuning t = resolve_tuning(settings, measured);
+    t.mag_calibration = calibration;
+    t.mag_picture = picture;
+    if (picture) {
+      const auto& a = picture->adequacy;
+      t.mag_usable = a.verdict != MagVerdict::not_usable;
+      if (a.verdict == MagVerdict::degraded && a.noise_radius_rms > 0.0)
+        t.mag_variance_scale = std::clamp(std::pow(a.radius_rms / a.noise_radius_rms, 2), 1.0, 1e4);
+    }
+    return t;
+  };
+
+  // The delays from the first two minutes of the log, when it can be read twice (the rows
+  // are read again from the start afterwards): the held rows are a few seconds, often less
+  // than one cycle of the rate's variation that separates a delay from the gyro's drift
+  // (the fits' precision grows with the stretch). The magnetometer's is fitted against the
+  // raw gyro angle; the gyro's against the light sensors' roll and the accelerometers'
+  // against the filter's roll come from the estimator run over the stretch (a dry run,
+  // its output discarded), so that the run itself has them from its first row.
+  const bool fit_mag_delay = has_mag && !settings.magnetometer.delay_s &&
+                             (!picture || picture->adequacy.verdict != MagVerdict::not_usable);
+  const bool has_light = settings.optical.enabled && (source.has_channel(io::Channel::light_1) ||
+                                                      source.has_channel(io::Channel::light_2));
+  const bool has_acc =
+      settings.accelerometer.enabled && settings.geometry.accelerometer_radius_m > 0.0 &&
+      source.has_channel(io::Channel::acc_y) && source.has_channel(io::Channel::acc_z);
+  const bool dry_run =
+      (has_light && !settings.gyro.delay_s) || (has_acc && !settings.accelerometer.delay_s);
+  std::optional<Tuning> dry_tuning;
+  if ((fit_mag_delay || dry_run) && more && source.can_rewind() &&
+      settings.mode == EstimatorMode::filter) {
     MagnetometerDrift drift(calibration, settings.magnetometer.disturbance_fraction);
+    std::optional<RollEstimator> dry;
+    if (dry_run) dry.emplace(settings, tuning_of(summary.measured));
+    EstimateRow discarded;
     const double t_first = held.empty() ? 0.0 : held.front().t_s;
     // A saturated gyro's angle is no measure either: the fit ends there too.
     GyroSaturationDetector<double>::Settings gs;
@@ -188,16 +218,25 @@ std::optional<io::Error> estimate_rows(RowSource& source, const EstimatorSetting
     GyroSaturationDetector<double> saturation(gs);
     for (const io::LogRow& r : held)
       if (r.has(io::Channel::gyro_x)) (void)saturation.saturated(r[io::Channel::gyro_x]);
-    for (const io::LogRow& r : held) drift.add(r);
+    for (const io::LogRow& r : held) {
+      if (fit_mag_delay) drift.add(r);
+      if (dry) (void)dry->process(r, discarded);
+    }
     std::uint64_t read = held.size();
+    bool saturated = false;
     for (;;) {
       const io::ReadStatus s = source.next(row);
       if (s == io::ReadStatus::error) return source.error();
       if (s == io::ReadStatus::end) break;
       if (row.t_s - t_first > kDelayFitS) break;  // long enough; a long log is not read twice
-      if (row.has(io::Channel::gyro_x) && saturation.saturated(row[io::Channel::gyro_x])) break;
-      drift.add(row);
-      if (drift.ended()) break;  // the clean stretch before a disturbance is all it fits
+      saturated = saturated ||
+                  (row.has(io::Channel::gyro_x) && saturation.saturated(row[io::Channel::gyro_x]));
+      // The clean stretch before a disturbance or a saturation is all the fit takes.
+      if (fit_mag_delay && !saturated && !drift.ended()) drift.add(row);
+      if (dry)
+        (void)dry->process(row, discarded);
+      else if (saturated || drift.ended())
+        break;
       if (++read % kProgressEvery == 0) sink.progress(read, done(0));
     }
     passes = 2;
@@ -208,20 +247,24 @@ std::optional<io::Error> estimate_rows(RowSource& source, const EstimatorSetting
       return e;
     }
     held.clear();
-    if (const auto f = drift.regression().fit()) {
+    if (const auto f = drift.regression().fit(); fit_mag_delay && f) {
       summary.measured.mag_delay_s = f->delay_s;
       summary.measured.mag_delay_sigma_s = f->sigma_s;
     }
+    if (dry) dry_tuning = dry->tuning();
   }
-  summary.tuning = resolve_tuning(settings, summary.measured);
-  summary.tuning.mag_calibration = calibration;
-  summary.tuning.mag_picture = picture;
-  if (picture) {
-    const auto& a = picture->adequacy;
-    summary.tuning.mag_usable = a.verdict != MagVerdict::not_usable;
-    if (a.verdict == MagVerdict::degraded && a.noise_radius_rms > 0.0)
-      summary.tuning.mag_variance_scale =
-          std::clamp(std::pow(a.radius_rms / a.noise_radius_rms, 2), 1.0, 1e4);
+  summary.tuning = tuning_of(summary.measured);
+  if (dry_tuning) {
+    // What the dry run measured, the run keeps (and measures no more).
+    if (dry_tuning->gyro_delay_source == TuningSource::measured) {
+      summary.tuning.gyro_delay_s = dry_tuning->gyro_delay_s;
+      summary.tuning.gyro_delay_source = TuningSource::measured;
+      summary.tuning.gyro_delay_refined = dry_tuning->gyro_delay_refined;
+    }
+    if (dry_tuning->acc_delay_source == TuningSource::measured) {
+      summary.tuning.acc_delay_s = dry_tuning->acc_delay_s;
+      summary.tuning.acc_delay_source = TuningSource::measured;
+    }
   }
   if (has_mag && summary.tuning.mag_usable)
     resolve_delays(settings, summary.measured, summary.tuning);
@@ -244,6 +287,13 @@ std::optional<io::Error> estimate_rows(RowSource& source, const EstimatorSetting
   }
 
   summary.counts = estimator.counts();
+  // The delays measured while filtering are the ones the run ended with.
+  const Tuning& ran = estimator.tuning();
+  summary.tuning.gyro_delay_s = ran.gyro_delay_s;
+  summary.tuning.gyro_delay_source = ran.gyro_delay_source;
+  summary.tuning.gyro_delay_refined = ran.gyro_delay_refined;
+  summary.tuning.acc_delay_s = ran.acc_delay_s;
+  summary.tuning.acc_delay_source = ran.acc_delay_source;
   if (estimator.tuning().mag_delay_refined) {
     const auto& t = estimator.tuning();
     summary.tuning.mag_delay_s = t.mag_delay_s;

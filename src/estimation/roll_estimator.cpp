@@ -65,6 +65,10 @@ Tuning resolve_tuning(const EstimatorSettings& s, const NoiseLevels& m) {
     t.acc_sigma_m_s2 = std::sqrt(0.5 * (*m.acc_sigma[0] * *m.acc_sigma[0] + *m.acc_sigma[1] * *m.acc_sigma[1]));
     t.acc_sigma_source = TuningSource::measured;
   }
+  if (s.accelerometer.delay_s) {
+    t.acc_delay_s = *s.accelerometer.delay_s;
+    t.acc_delay_source = TuningSource::configured;
+  }
 
   // Per-sample variance sigma^2 at interval dt is a white-noise intensity sigma^2 dt.
   t.filter.gyro_noise_psd = t.gyro_sigma_rad_s * t.gyro_sigma_rad_s * t.gyro_dt_s;
@@ -79,6 +83,9 @@ Tuning resolve_tuning(const EstimatorSettings& s, const NoiseLevels& m) {
 RollEstimator::RollEstimator(const EstimatorSettings& settings, const Tuning& tuning)
     : settings_(settings), tuning_(tuning), filter_(tuning.filter) {
   interval_mean_ = settings.gyro.output == GyroSettings::Output::interval_mean;
+  // Delays not configured, nor measured before the run, are measured while it goes.
+  measure_gyro_delay_ = tuning.gyro_delay_source == TuningSource::fallback;
+  measure_acc_delay_ = tuning.acc_delay_source == TuningSource::fallback;
   gyro_delay_s_ = tuning.gyro_delay_s;
   MagnetometerSource<double>::Settings ms;
   ms.calibration = tuning.mag_calibration;
@@ -145,8 +152,11 @@ bool RollEstimator::process(const io::LogRow& row, EstimateRow& out) {
     const double before = filter_.roll_unwrapped();
     bool saturated = false;
     const double gyro = gyro_input(row.t_s, row[Channel::gyro_x], dt, saturated);
+    const double raw_before = filter_.last_gyro();
     if (interval_mean_ && !saturated) filter_.predict_interval_mean(gyro, dt);
     else filter_.predict(gyro, dt);
+    if (dt > 0.0) raw_angle_ += (interval_mean_ ? gyro : 0.5 * (raw_before + gyro)) * dt;
+    if (saturated) drift_started_ = false;  // the held rate is no gyro angle
     psi_ += filter_.roll_unwrapped() - before;
     if (saturated) {
       row_.sources |= io::kGyroSaturated;
@@ -215,6 +225,54 @@ bool RollEstimator::process(const io::LogRow& row, EstimateRow& out) {
     out.roll_sigma_rad = filter_.roll_sigma();
   }
   return true;
+}
+
+// The gyro's delay against the light sensors' roll: fitted on [1, t, psi, g] as the
+// magnetometer's is before filtering (delay_regression.hpp), with the raw gyro angle psi,
+// over an exponential window. The light sensors see the source without an anti-alias
+// filter, so their roll holds the true time line; a fit that puts them before the gyro
+// measures the gyro's lag.
+constexpr double kDriftWindowS = 30.0;
+constexpr double kDriftEveryS = 2.0;
+constexpr double kDriftSignificance = 10.0;  // the delay in its standard errors
+constexpr double kDriftTrendS = 0.2;         // the residual's recent trend, s
+constexpr double kDriftOutlierRad = 0.1;    // a sample this far off it is not used
+constexpr double kDriftGapS = 0.5;           // a longer gap starts the fit afresh
+
+void RollEstimator::track_gyro_delay(double t_s, double measured_rad, double variance_rad2,
+                                     double raw_offset_s) {
+  if (!measure_gyro_delay_ || saturated_) return;
+  const double angle = raw_angle_ + filter_.last_gyro() * raw_offset_s;
+  const double r = wrap_pi(measured_rad - angle);
+  // After a gap (the source hidden) the residual's revolutions are not known: start afresh.
+  if (drift_started_ && !(std::fabs(t_s - drift_last_t_) < kDriftGapS)) drift_started_ = false;
+  if (!drift_started_) {
+    drift_started_ = true;
+    drift_residual_ = r;
+    drift_trend_ = r;
+    drift_last_t_ = t_s;
+    drift_next_t_ = t_s + kDriftEveryS;
+    optical_drift_.reset(t_s, angle);
+  }
+  // The residual drifts with the gyro's errors as the filter knows them; a sample far off
+  // its recent trend is glare or a wrong peak, not a measure.
+  const double drift = (filter_.rate() - filter_.last_gyro()) * (t_s - drift_last_t_);
+  const double off = wrap_pi(r - (drift_trend_ + drift));
+  if (std::fabs(off) > std::max(kDriftOutlierRad, 10.0 * std::sqrt(variance_rad2))) return;
+  drift_trend_ += drift + std::min(1.0, std::fabs(t_s - drift_last_t_) / kDriftTrendS + 0.01) * off;
+  drift_residual_ += drift + wrap_pi(r - (drift_residual_ + drift));
+  optical_drift_.decay(std::exp(-std::fabs(t_s - drift_last_t_) / kDriftWindowS));
+  drift_last_t_ = t_s;
+  optical_drift_.add(t_s, angle, filter_.last_gyro(), drift_residual_);
+  if (t_s < drift_next_t_) return;
+  drift_next_t_ = t_s + kDriftEveryS;
+  const auto f = optical_drift_.fit();
+  if (!f || !(std::fabs(f->delay_s) > kDriftSignificance * f->sigma_s) || !(std::fabs(f->delay_s) < 0.05)) return;
+  gyro_delay_s_ = settings_.optical.delay_s - f->delay_s;
+  tuning_.gyro_delay_s = gyro_delay_s_;
+  tuning_.gyro_delay_source = TuningSource::measured;
+  tuning_.gyro_delay_refined = true;
+  ++counts_.gyro_delay_refinements;
 }
 
 double RollEstimator::roll_at(double offset_s) const noexcept {
@@ -433,7 +491,8 @@ void RollEstimator::handle_magnetometer(const io::LogRow& row, EstimateRow& out)
   const double resultant = std::hypot(disagreement_sin_, disagreement_cos_) / static_cast<double>(disagreement_n_);
   const double spread = std::sqrt(std::max(0.0, -2.0 * std::log(std::max(resultant, 1e-12))));
   if (spread < std::max(0.05, 5.0 * std::sqrt(m.variance_rad2))) {
-    filter_.reset_roll(m.roll_rad, m.variance_rad2);
+    // The sample's roll brought to the state's instant (its delay and its row's offset).
+    filter_.reset_roll(wrap_pi(m.roll_rad - filter_.rate() * offset_s(tuning_.mag_delay_s)), m.variance_rad2);
     ++counts_.reacquisitions;
   }
   rejecting_ = false;
@@ -474,7 +533,7 @@ void RollEstimator::handle_accelerometer(const io::LogRow& row, EstimateRow& out
   // centripetal term cannot be told from gravity.
   const double r = settings_.geometry.accelerometer_radius_m;
   // The samples are of t - delay: the rate then (the acceleration known from the gyro).
-  const double rate = filter_.rate() + rate_dot_ * offset_s(settings_.accelerometer.delay_s);
+  const double rate = filter_.rate() + rate_dot_ * offset_s(tuning_.acc_delay_s);
   const double c = 1.0 / (1.0 + filter_.errors().scale_error);
   const auto& P = filter_.covariance();
 
@@ -550,7 +609,19 @@ void RollEstimator::handle_accelerometer(const io::LogRow& row, EstimateRow& out
   // align_accelerometers: not against the filter's roll, which the gravity roll itself
   // pulls), and the gravity roll is used once that has settled. When the other sources
   // drop out, the zero stays and gravity carries the roll.
-  acc_minus_filter_ = wrap_pi(m->roll_rad - roll_at(offset_s(settings_.accelerometer.delay_s)));
+  acc_minus_filter_ = wrap_pi(m->roll_rad - roll_at(offset_s(tuning_.acc_delay_s)));
+  if (absolute_set_by_source_ && measure_acc_delay_) {
+    // The gravity roll as of its stamp against the filter's roll there, which another
+    // absolute source holds: -omega d_acc plus the zero, followed across the circle.
+    const double res = wrap_pi(m->roll_rad - roll_at(ahead_s_));
+    acc_residual_ = have_acc_residual_ ? acc_residual_ + wrap_pi(res - acc_residual_) : res;
+    have_acc_residual_ = true;
+    if (const auto e = acc_delay_tracker_.add(row.t_s, filter_.rate(), acc_residual_)) {
+      tuning_.acc_delay_s = e->delay_s;
+      tuning_.acc_delay_source = TuningSource::measured;
+      ++counts_.acc_delay_refinements;
+    }
+  }
   acc_minus_t_ = row.t_s;
   if (absolute_set_by_source_) {
     if (acc_zero_n_ < kAccZeroSettleSamples) return;
@@ -558,7 +629,7 @@ void RollEstimator::handle_accelerometer(const io::LogRow& row, EstimateRow& out
     acc_zero_rad_ = 0.0;
   }
   const auto d = delayed_roll_update(wrap_pi(m->roll_rad + *acc_zero_rad_), m->variance_rad2,
-                                     settings_.accelerometer.delay_s);
+                                     tuning_.acc_delay_s);
   if (d.accepted()) {
     ++counts_.acc_accepted;
     out.sources |= io::kSourceAccelerometer;
@@ -717,6 +788,8 @@ void RollEstimator::handle_optical(const io::LogRow& row, double dt_s, EstimateR
       out.optical = delayed_roll_update(wrap_pi(r->theta + *optical_source_rad_), r->variance,
                                         settings_.optical.delay_s);
       ++counts_.resolver_updates;
+      track_gyro_delay(row.t_s, wrap_pi(r->theta + *optical_source_rad_), r->variance,
+                       row.t_s - settings_.optical.delay_s - last_t_);
       if (out.optical.accepted()) {
         ++counts_.optical_accepted;
         out.sources |= io::kSourceOptical;
@@ -770,6 +843,7 @@ void RollEstimator::apply_event(int sensor, const OpticalEvent& event, EstimateR
   // The gyro noise between the peak and the state is not in the error state: add it to R.
   const double R = event.variance + tuning_.filter.gyro_noise_psd * c * c * std::fabs(since_s);
   out.optical = filter_.update(filter_.roll_row_at(-since_s), z, R, settings_.gate.sigma);
+  track_gyro_delay(last_t_, standard, event.variance, -(since_s + gyro_delay_s_));
   if (out.optical.accepted()) {
     ++counts_.optical_accepted;
     out.sources |= io::kSourceOptical;

@@ -379,7 +379,9 @@ void run_section(Html& h, const LogReport& log) {
     row("magnetometer noise", general(t.mag_sigma) + " per component (" +
                                   to_string(t.mag_sigma_source) + "), field " +
                                   general(t.mag_field_strength));
-    row("gyro delay", general(1e3 * t.gyro_delay_s) + " ms (" + to_string(t.gyro_delay_source) + ")");
+    row("gyro delay", general(1e3 * t.gyro_delay_s) + " ms (" + to_string(t.gyro_delay_source) +
+                          (t.gyro_delay_refined ? ", against the light sensors' roll" : "") + ")");
+    row("accelerometer delay", general(1e3 * t.acc_delay_s) + " ms (" + to_string(t.acc_delay_source) + ")");
     row("magnetometer delay",
         general(1e3 * t.mag_delay_s) + " ms (" + to_string(t.mag_delay_source) +
             (t.mag_delay_refined ? ", against the light sensors' roll" : "") + ")");
@@ -626,7 +628,7 @@ std::vector<SettingLine> effective_settings(const EstimatorSettings& s, const Tu
       toml_float(d.geometry.accelerometer_radius_m));
   derived("accelerometer", "noise_sigma_m_s2", s.accelerometer.noise_sigma_m_s2,
           measured_float(t.acc_sigma_m_s2), t.acc_sigma_source);
-  add("accelerometer", "delay_s", toml_float(s.accelerometer.delay_s), toml_float(d.accelerometer.delay_s));
+  derived("accelerometer", "delay_s", s.accelerometer.delay_s, measured_float(t.acc_delay_s), t.acc_delay_source);
   optional("accelerometer", "range_m_s2", s.accelerometer.range_m_s2);
 
   add("gate", "sigma", toml_float(s.gate.sigma), toml_float(d.gate.sigma));

@@ -59,7 +59,7 @@ std::optional<Error> load_estimator_config(const std::string& path, EstimatorSet
   r.get("accelerometer", "enabled", s.accelerometer.enabled);
   r.get("accelerometer", "noise_sigma_m_s2", s.accelerometer.noise_sigma_m_s2, 0.0, 1e300, true);
   r.get("accelerometer", "range_m_s2", s.accelerometer.range_m_s2, 0.0, 1e300, true);
-  r.get("accelerometer", "delay_s", s.accelerometer.delay_s, -1.0, 1.0);
+  r.get("accelerometer", "delay_s", s.accelerometer.delay_s, -1.0, 1.0, true);
   r.get("optical", "sensor_angles_deg", s.geometry.light_sensor_angles_deg);
   r.get("optical", "enabled", s.optical.enabled);
   std::string optical_mode = "auto";

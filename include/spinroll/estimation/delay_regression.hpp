@@ -36,21 +36,31 @@ class DelayRegression {
   /// magnetometer roll minus that angle, followed continuously across revolutions.
   void add(double t_s, double gyro_angle_rad, double gyro_rad_s, double residual_rad) noexcept {
     // Scaled regressors keep the normal equations well conditioned.
-    const Eigen::Vector4d h(1.0, (t_s - t0_) / 10.0, (gyro_angle_rad - angle0_) / 1000.0, gyro_rad_s / 100.0);
+    const Eigen::Vector4d h(1.0, (t_s - t0_) / 10.0, (gyro_angle_rad - angle0_) / 1000.0,
+                            gyro_rad_s / 100.0);
     normal_ += h * h.transpose();
     rhs_ += h * residual_rad;
     ee_ += residual_rad * residual_rad;
+    weight_ += 1.0;
     ++n_;
+  }
+  /// Forgets: every sum so far counts `factor` (in (0, 1]) of what it did (an exponential
+  /// window when called as the samples come).
+  void decay(double factor) noexcept {
+    normal_ *= factor;
+    rhs_ *= factor;
+    ee_ *= factor;
+    weight_ *= factor;
   }
   [[nodiscard]] std::size_t samples() const noexcept { return n_; }
 
   /// The delay and its standard error, once there are enough samples and they separate it.
   [[nodiscard]] std::optional<Fit> fit() const {
-    if (n_ < 256) return std::nullopt;
+    if (n_ < 256 || !(weight_ > 8.0)) return std::nullopt;
     const Eigen::FullPivLU<Eigen::Matrix4d> lu(normal_);
     if (!lu.isInvertible()) return std::nullopt;
     const Eigen::Vector4d x = lu.solve(rhs_);
-    const double var = std::max(0.0, ee_ - x.dot(rhs_)) / static_cast<double>(n_ - 4);
+    const double var = std::max(0.0, ee_ - x.dot(rhs_)) / (weight_ - 4.0);
     const Eigen::Matrix4d cov = lu.inverse() * var;
     const double one_plus_k = 1.0 / (1.0 + x(2) / 1000.0);  // x(2) / 1000 = -k / (1 + k)
     Fit f;
@@ -65,6 +75,7 @@ class DelayRegression {
   Eigen::Matrix4d normal_{Eigen::Matrix4d::Zero()};
   Eigen::Vector4d rhs_{Eigen::Vector4d::Zero()};
   double ee_{0};
+  double weight_{0};
   std::size_t n_{0};
 };
 
@@ -75,7 +86,8 @@ class DelayRegression {
 /// difference cannot be followed across the gap): the fit is of the clean stretch before.
 class MagnetometerDrift {
  public:
-  explicit MagnetometerDrift(const MagCalibration2D<double>& calibration = {}, double disturbance_fraction = 0.0)
+  explicit MagnetometerDrift(const MagCalibration2D<double>& calibration = {},
+                             double disturbance_fraction = 0.0)
       : cal_(calibration), disturbance_fraction_(disturbance_fraction) {}
   /// A disturbance ended the fit.
   [[nodiscard]] bool ended() const noexcept { return ended_; }
@@ -90,13 +102,16 @@ class MagnetometerDrift {
     const double t = row.t_s;
     if (row.has(Channel::gyro_x)) {
       const double g = row[Channel::gyro_x];
-      if (have_gyro_) angle_ += 0.5 * (g + gyro_) * (t - gyro_t_);
-      else first_t_ = t;
+      if (have_gyro_)
+        angle_ += 0.5 * (g + gyro_) * (t - gyro_t_);
+      else
+        first_t_ = t;
       have_gyro_ = true;
       gyro_t_ = t;
       gyro_ = g;
     }
-    if (ended_ || !row.has(Channel::mag_y) || !row.has(Channel::mag_z) || !have_gyro_) return std::nullopt;
+    if (ended_ || !row.has(Channel::mag_y) || !row.has(Channel::mag_z) || !have_gyro_)
+      return std::nullopt;
     const auto m = cal_.apply(row[Channel::mag_y], row[Channel::mag_z]);
     const double r = std::hypot(m[0], m[1]);
     if (!(r > 0.0)) return std::nullopt;
@@ -111,8 +126,10 @@ class MagnetometerDrift {
     // The gyro angle at this instant (rate held since the last gyro sample).
     const double angle = angle_ + gyro_ * (t - gyro_t_);
     double residual = wrap_pi(magnetometer_roll(m[0], m[1]) - angle);
-    if (have_mag_) residual = last_residual_ + wrap_pi(residual - last_residual_);
-    else fit_.reset(first_t_, 0.0);
+    if (have_mag_)
+      residual = last_residual_ + wrap_pi(residual - last_residual_);
+    else
+      fit_.reset(first_t_, 0.0);
     have_mag_ = true;
     last_residual_ = residual;
     fit_.add(t, angle, gyro_, residual);

@@ -49,6 +49,11 @@ class RowSource {
   [[nodiscard]] virtual io::Error error() const { return {}; }
   /// Whether the source has any magnetometer samples at all (from a header, say).
   [[nodiscard]] virtual bool has_magnetometer() const { return true; }
+  /// Whether the source has a column for the channel at all (unknown: true).
+  [[nodiscard]] virtual bool has_channel(io::Channel c) const {
+    (void)c;
+    return true;
+  }
   /// The input's bytes read so far and its size, for progress (0: not known).
   [[nodiscard]] virtual std::uint64_t bytes_read() const { return 0; }
   [[nodiscard]] virtual std::uint64_t size_bytes() const { return 0; }

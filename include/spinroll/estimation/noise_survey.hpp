@@ -16,11 +16,11 @@
 namespace spinroll {
 
 struct NoiseLevels {
-  std::optional<double> gyro_sigma_rad_s;      ///< per-sample white noise of the gyro
-  std::optional<double> gyro_dt_s;             ///< median gyro sample interval
-  std::optional<double> mag_angle_sigma_rad;   ///< tangential noise of the magnetometer roll
-  std::optional<double> mag_radial_sigma;      ///< radial noise, log units (after calibration)
-  std::optional<double> mag_field_strength;    ///< mean transverse field, log units
+  std::optional<double> gyro_sigma_rad_s;     ///< per-sample white noise of the gyro
+  std::optional<double> gyro_dt_s;            ///< median gyro sample interval
+  std::optional<double> mag_angle_sigma_rad;  ///< tangential noise of the magnetometer roll
+  std::optional<double> mag_radial_sigma;     ///< radial noise, log units (after calibration)
+  std::optional<double> mag_field_strength;   ///< mean transverse field, log units
   std::array<std::optional<double>, 2> light_sigma;  ///< per-sample noise of light_1, light_2
   std::array<std::optional<double>, 2> acc_sigma;    ///< per-sample noise of acc_y, acc_z
   /// The magnetometer's delay against the gyro and its standard error (see NoiseSurvey).

@@ -10,6 +10,8 @@
 #include "spinroll/calibration/ellipse_fit.hpp"
 #include "spinroll/core/diagnostics.hpp"
 #include "spinroll/core/roll_filter.hpp"
+#include "spinroll/estimation/delay_regression.hpp"
+#include "spinroll/estimation/delay_tracker.hpp"
 #include "spinroll/estimation/noise_survey.hpp"
 #include "spinroll/estimation/settings.hpp"
 #include "spinroll/io/estimate_file.hpp"
@@ -50,6 +52,12 @@ struct Tuning {
   bool mag_delay_refined{false};
   std::array<double, 2> light_sigma{0.0, 0.0};  ///< per-sample noise of light_1, light_2
   TuningSource light_sigma_source{TuningSource::fallback};
+  /// The accelerometers' delay, s: configured, or measured against the roll another
+  /// absolute source holds while filtering.
+  double acc_delay_s{0};
+  TuningSource acc_delay_source{TuningSource::fallback};
+  /// The gyro's delay was measured against the light sensors' roll while filtering.
+  bool gyro_delay_refined{false};
   double acc_sigma_m_s2{0.05};  ///< per-axis noise of the accelerometers
   TuningSource acc_sigma_source{TuningSource::fallback};
   RollFilterSettings<double> filter{};
@@ -80,8 +88,11 @@ struct EstimatorCounts {
   std::uint64_t acc_saturated{0};     ///< samples out of the accelerometers' range (not used)
   std::uint64_t gyro_saturated{0};    ///< gyro rows out of range (not used)
   std::uint64_t saturations{0};       ///< episodes of saturation
-  std::uint64_t mag_delay_refinements{
-      0};  ///< magnetometer delays measured against the optical roll
+  /// Delays measured while filtering: the magnetometer's and the gyro's against the
+  /// optical roll, the accelerometers' against the filter's.
+  std::uint64_t mag_delay_refinements{0};
+  std::uint64_t gyro_delay_refinements{0};
+  std::uint64_t acc_delay_refinements{0};
 };
 
 using io::EstimateRow;
@@ -113,6 +124,10 @@ class RollEstimator {
   /// The instant a sample of the current row with the delay `delay_s` measured, relative
   /// to the state's instant (the last gyro row's, less the gyro's own delay).
   [[nodiscard]] double offset_s(double delay_s) const noexcept { return ahead_s_ - delay_s; }
+  /// Measures the gyro's delay against an optical roll `measured_rad` (gated or not: the
+  /// fit is of the raw gyro angle, not of the filter) of the instant `raw_offset_s` from
+  /// the last gyro row's stamp.
+  void track_gyro_delay(double t_s, double measured_rad, double variance_rad2, double raw_offset_s);
   /// The filter's roll at `offset_s` from the state's instant, wrapped.
   [[nodiscard]] double roll_at(double offset_s) const noexcept;
   void handle_magnetometer(const io::LogRow& row, EstimateRow& out);
@@ -146,6 +161,16 @@ class RollEstimator {
   EstimateRow row_{};
   double last_light_t_{0};
   bool have_light_t_{false};
+  // The gyro's delay against the light sensors' roll, the accelerometers' against the
+  // filter's when another absolute source holds it (unless configured).
+  DelayRegression optical_drift_;
+  double raw_angle_{0};  // the raw gyro integrated (no error removed), as the filter does
+  double drift_residual_{0}, drift_trend_{0}, drift_last_t_{0}, drift_next_t_{0};
+  bool drift_started_{false};
+  DelayTracker acc_delay_tracker_;
+  bool measure_gyro_delay_{false}, measure_acc_delay_{false};
+  double acc_residual_{0};
+  bool have_acc_residual_{false};
   std::optional<RollMeasurement<double>> pending_mag_;  // a sample seen before the first gyro
   bool absolute_set_{false};
   // A lasting disturbance: its start, the new field's samples, and after a fresh

@@ -104,8 +104,9 @@ struct AccelerometerSourceSettings {
   bool enabled = true;
   /// Per-axis white noise, m/s^2. Measured when absent.
   std::optional<double> noise_sigma_m_s2;
-  /// The accelerometers' delay against the gyro, s (latency plus anti-alias lag).
-  double delay_s = 0.0;
+  /// The accelerometers' delay, s (latency plus anti-alias lag). Measured while filtering
+  /// when absent, against the roll another absolute source holds.
+  std::optional<double> delay_s;
   /// Measurement range, m/s^2: a sample within 0.1 % of it on either axis is saturated and
   /// not used. Flat tops (the same value at the largest magnitude, far above the noise,
   /// several samples in a row) are recognised without it.
