@@ -794,7 +794,7 @@ INSTANTIATE_TEST_SUITE_P(
                     "simulation.duration_s"},
         BadScenario{"NegativeSeed", "simulation", "seed", "seed = -1", "simulation.seed"},
         // Cross-key checks (the scenario's validate()) are located at a key's line too.
-        BadScenario{"RateDoesNotDivide", "gyro", "rate_hz", "rate_hz = 300.0", "gyro.rate_hz"},
+        BadScenario{"PhaseBeyondThePeriod", "gyro", "phase_s", "phase_s = 0.002", "gyro.phase_s"},
         BadScenario{"JitterTooLarge", "simulation", "timestamp_jitter_s",
                     "timestamp_jitter_s = 0.5", "simulation.timestamp_jitter_s"},
         BadScenario{"SyntaxError", "simulation", "duration_s", "duration_s = = 1.0", ""},

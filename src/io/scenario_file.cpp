@@ -12,6 +12,7 @@ using detail::TomlReader;
 void read_chain(TomlReader& r, std::string_view section, sim::SensorChain& c) {
   r.get(section, "enabled", c.enabled);
   r.get(section, "rate_hz", c.rate_hz, 0.0, 1e7, true);
+  r.get(section, "phase_s", c.phase_s, 0.0, 1.0);
   r.get(section, "latency_s", c.latency_s, 0.0, 1.0);
   r.get(section, "lowpass_hz", c.lowpass_hz, 0.0);
   r.get(section, "range", c.range, 0.0, 1e300, true);
@@ -40,7 +41,7 @@ std::optional<Error> load_scenario(const std::string& path, sim::Scenario& s) {
   TomlReader r(path);
   if (!r.ok()) return r.error();
   r.sections({"simulation", "body", "torque", "site", "gyro", "accelerometer", "magnetometer",
-              "light", "encoder", "output"});
+              "light", "encoder", "host", "output"});
 
   r.get("simulation", "name", s.name);
   r.get("simulation", "duration_s", s.duration_s, 0.0, 1e7, true);
@@ -82,6 +83,11 @@ std::optional<Error> load_scenario(const std::string& path, sim::Scenario& s) {
 
   auto& g = s.gyro;
   read_chain(r, "gyro", g.chain);
+  std::string output = "rate";
+  r.get("gyro", "output", output, {"rate", "interval_mean"});
+  g.output = output == "interval_mean" ? sim::GyroModel::Output::interval_mean
+                                       : sim::GyroModel::Output::rate;
+  r.get("gyro", "digital_lowpass_hz", g.digital_lowpass_hz, 0.0);
   r.get("gyro", "bias_rad_s", g.bias_rad_s);
   r.get("gyro", "bias_sigma_rad_s", g.bias_sigma_rad_s, 0.0);
   r.get("gyro", "scale_error", g.scale_error, -0.99, 10.0);
@@ -179,7 +185,20 @@ std::optional<Error> load_scenario(const std::string& path, sim::Scenario& s) {
   r.get("encoder", "rate_hz", e.rate_hz, 0.0, 1e7, true);
   r.get("encoder", "edge_jitter_s", e.edge_jitter_s, 0.0);
 
+  auto& h = s.host;
+  h.enabled = r.has("host");
+  r.get("host", "enabled", h.enabled);
+  r.get("host", "read_interval_s", h.read_interval_s);
+  r.get("host", "sample_read_s", h.sample_read_s, 0.0, 1e-3, true);
+  r.get("host", "clock_drift_ppm", h.clock_drift_ppm, -1e4, 1e4);
+  r.get("host", "clock_offset_s", h.clock_offset_s, -1e9, 1e9);
+
   r.get("output", "truth", s.write_truth);
+  if (r.has("output", "t_true")) {
+    bool t_true = false;
+    r.get("output", "t_true", t_true);
+    s.write_sample_time = t_true;
+  }
   r.finish();
   if (!r.ok()) return r.error();
   if (auto msg = s.validate()) {

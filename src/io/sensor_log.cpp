@@ -9,9 +9,20 @@ namespace spinroll::io {
 namespace {
 
 constexpr std::array<std::string_view, kChannelCount> kNames = {
-    "gyro_x",  "acc_y",   "acc_z",   "mag_x",     "mag_y",          "mag_z",
-    "light_1", "light_2", "encoder", "roll_true", "rate_true", "gyro_bias_true",
+    "gyro_x",
+    "acc_y",
+    "acc_z",
+    "mag_x",
+    "mag_y",
+    "mag_z",
+    "light_1",
+    "light_2",
+    "encoder",
+    "roll_true",
+    "rate_true",
+    "gyro_bias_true",
     "gyro_scale_error_true",
+    "t_true",
 };
 
 }  // namespace

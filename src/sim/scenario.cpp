@@ -42,10 +42,12 @@ bool divides(double base_hz, double rate_hz) {
   return k >= 1.0 - 1e-9 && std::fabs(k - std::round(k)) < 1e-9 * k;
 }
 
-std::optional<std::string> check_chain(const SensorChain& c, const char* name, double base_hz) {
+std::optional<std::string> check_chain(const SensorChain& c, const char* name) {
   if (!c.enabled) return std::nullopt;
   const std::string n(name);
-  if (!divides(base_hz, c.rate_hz)) return n + ".rate_hz must divide simulation.rate_hz";
+  if (!(c.rate_hz > 0.0) || !std::isfinite(c.rate_hz)) return n + ".rate_hz must be positive";
+  if (!(c.phase_s >= 0.0) || !(c.phase_s < 1.0 / c.rate_hz))
+    return n + ".phase_s must be in [0, 1 / rate_hz)";
   if (!(c.latency_s >= 0.0) || c.latency_s > 1.0) return n + ".latency_s must be in [0, 1] s";
   if (!(c.lowpass_hz >= 0.0)) return n + ".lowpass_hz must be non-negative";
   if (!(c.range > 0.0)) return n + ".range must be positive";
@@ -76,20 +78,21 @@ std::optional<std::string> Scenario::validate() const {
   if (std::fabs(site.latitude_deg) > 90.0) return "site.latitude_deg must be in [-90, 90]";
   if (std::fabs(site.axis_elevation_deg) > 90.0) return "site.axis_elevation_deg must be in [-90, 90]";
 
-  if (auto e = check_chain(gyro.chain, "gyro", rate_hz)) return e;
+  if (auto e = check_chain(gyro.chain, "gyro")) return e;
   if (!(gyro.scale_error > -1.0)) return "gyro.scale_error must be above -1";
   if (!(gyro.noise_sigma_rad_s >= 0.0)) return "gyro.noise_sigma_rad_s must be non-negative";
   if (!(gyro.bias_correlation_s > 0.0)) return "gyro.bias_correlation_s must be positive";
-  if (auto e = check_chain(accelerometer.chain, "accelerometer", rate_hz)) return e;
+  if (!(gyro.digital_lowpass_hz >= 0.0)) return "gyro.digital_lowpass_hz must be non-negative";
+  if (auto e = check_chain(accelerometer.chain, "accelerometer")) return e;
   if (!(accelerometer.noise_sigma_m_s2 >= 0.0)) return "accelerometer.noise_sigma_m_s2 must be non-negative";
-  if (auto e = check_chain(magnetometer.chain, "magnetometer", rate_hz)) return e;
+  if (auto e = check_chain(magnetometer.chain, "magnetometer")) return e;
   if (!(magnetometer.noise_relative >= 0.0)) return "magnetometer.noise_relative must be non-negative";
   for (const auto& d : magnetometer.disturbances) {
     if (!(d.end_s > d.start_s)) return "magnetometer.disturbances: end_s must be after start_s";
     if (!(d.period_s >= 0.0) || !(d.duty >= 0.0 && d.duty <= 1.0))
       return "magnetometer.disturbances: period_s >= 0 and duty in [0, 1]";
   }
-  if (auto e = check_chain(light.chain, "light", rate_hz)) return e;
+  if (auto e = check_chain(light.chain, "light")) return e;
   if (!(light.fov_deg > 0.0 && light.fov_deg <= 360.0)) return "light.fov_deg must be in (0, 360]";
   if (!(light.pulse_width_deg > 0.0)) return "light.pulse_width_deg must be positive";
   if (!(light.noise_relative >= 0.0)) return "light.noise_relative must be non-negative";
@@ -99,6 +102,18 @@ std::optional<std::string> Scenario::validate() const {
       return "encoder.rate_hz must divide simulation.rate_hz";
     if (!(encoder.edge_jitter_s >= 0.0) || encoder.edge_jitter_s > 0.1 / rate_hz)
       return "encoder.edge_jitter_s must be in [0, 0.1 / rate_hz]";
+  }
+  if (host.enabled) {
+    const auto& r = host.read_interval_s;
+    if (!(r[0] > 0.0) || !(r[1] >= r[0]) || r[1] > 60.0)
+      return "host.read_interval_s must be [min, max] with 0 < min <= max <= 60 s";
+    if (!(host.sample_read_s > 0.0) || !(host.sample_read_s <= 1e-3))
+      return "host.sample_read_s must be in (0, 1e-3] s";
+    if (!(std::fabs(host.clock_drift_ppm) <= 1e4))
+      return "host.clock_drift_ppm must be in [-1e4, 1e4]";
+    if (!std::isfinite(host.clock_offset_s)) return "host.clock_offset_s must be finite";
+    if (timestamp_jitter_s > 0.0)
+      return "simulation.timestamp_jitter_s must be 0 with [host]: the host stamps the samples";
   }
   return std::nullopt;
 }

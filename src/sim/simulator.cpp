@@ -23,7 +23,38 @@ enum Stream : std::uint64_t {
   kLight = 13,
   kEncoder = 14,
   kStamps = 15,
+  kHost = 16,
 };
+
+// Samples closer than this to a logger tick are taken on the tick's row.
+constexpr double kSameInstant_s = 1e-9;
+
+bool on_ticks(const SensorChain& c, double base_hz) {
+  const double k = base_hz / c.rate_hz;
+  return c.phase_s == 0.0 && k >= 1.0 - 1e-9 && std::fabs(k - std::round(k)) < 1e-9 * k;
+}
+
+// The host device whose FIFO holds a channel: 0 gyro and accelerometer, 1 magnetometer,
+// 2 light sensors, 3 encoder; -1 for truth columns.
+int device_of(Channel c) {
+  switch (c) {
+    case Channel::gyro_x:
+    case Channel::acc_y:
+    case Channel::acc_z:
+      return 0;
+    case Channel::mag_x:
+    case Channel::mag_y:
+    case Channel::mag_z:
+      return 1;
+    case Channel::light_1:
+    case Channel::light_2:
+      return 2;
+    case Channel::encoder:
+      return 3;
+    default:
+      return -1;
+  }
+}
 
 std::uint64_t every(double base_hz, double rate_hz) {
   return std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::llround(base_hz / rate_hz)));
@@ -58,7 +89,8 @@ Simulator::Simulator(const Scenario& scenario, std::uint64_t seed, const Referen
       mag_noise_(seed, kMagnetometer),
       light_noise_(seed, kLight),
       encoder_noise_(seed, kEncoder),
-      stamp_noise_(seed, kStamps) {
+      stamp_noise_(seed, kStamps),
+      host_rng_(seed, kHost) {
   inertia_ = Eigen::Vector3d(s_.body.inertia_kg_m2[0], s_.body.inertia_kg_m2[1],
                              s_.body.inertia_kg_m2[2]);
   body_.attitude = Eigen::Quaterniond(Eigen::AngleAxisd(s_.body.initial_roll_rad, Eigen::Vector3d::UnitX()));
@@ -73,7 +105,8 @@ Simulator::Simulator(const Scenario& scenario, std::uint64_t seed, const Referen
   gyro_scale_ = s_.gyro.scale_error + s_.gyro.scale_sigma * params.gaussian();
   if (s_.gyro.bias_instability_rad_s > 0.0) gyro_gm_ = s_.gyro.bias_instability_rad_s * params.gaussian();
 
-  gyro_chain_.configure(s_.gyro.chain);
+  const bool interval_mean = s_.gyro.output == GyroModel::Output::interval_mean;
+  gyro_chain_.configure(s_.gyro.chain, interval_mean ? 1.0 / s_.gyro.chain.rate_hz : 0.0);
   acc_chain_.configure(s_.accelerometer.chain);
   mag_chain_.configure(s_.magnetometer.chain);
   light_chain_.configure(s_.light.chain);
@@ -84,6 +117,14 @@ Simulator::Simulator(const Scenario& scenario, std::uint64_t seed, const Referen
   light_every_ = every(s_.rate_hz, s_.light.chain.rate_hz);
   encoder_every_ = every(s_.rate_hz, s_.encoder.rate_hz);
   ticks_ = static_cast<std::uint64_t>(std::floor(s_.duration_s * s_.rate_hz + 1e-9)) + 1;
+  for (std::size_t i = 0; i < kSensors; ++i) {
+    const SensorChain& c = chain(i);
+    own_[i] = OwnSchedule{c.enabled && !on_ticks(c, s_.rate_hz), 0, c.rate_hz, c.phase_s};
+  }
+  if (s_.host.enabled) {
+    const auto& r = s_.host.read_interval_s;
+    next_read_s_ = r[0] + (r[1] - r[0]) * host_rng_.uniform();
+  }
 
   const Eigen::Vector3d& b = fields_.magnetic;
   mag_sigma_ = s_.magnetometer.noise_relative * std::hypot(b.y(), b.z());
@@ -105,7 +146,8 @@ Simulator::Simulator(const Scenario& scenario, std::uint64_t seed, const Referen
     const double lowpass_s = c->lowpass_hz > 0.0 ? 8.0 / (2.0 * std::numbers::pi * c->lowpass_hz) : 0.0;
     memory_s = std::max(memory_s, c->latency_s + lowpass_s);
   }
-  memory_s = std::min(memory_s, 0.2);
+  if (s_.gyro.chain.enabled && interval_mean) memory_s += 1.0 / s_.gyro.chain.rate_hz;
+  memory_s = std::min(memory_s, 0.2 + (interval_mean ? 1.0 / s_.gyro.chain.rate_hz : 0.0));
   const double w = body_.rate_rad_s.norm();
   const int steps = memory_s > 0.0 ? std::max(2, static_cast<int>(std::ceil(memory_s * std::max(w, 1.0) / s_.body.max_step_rad))) : 0;
   const Eigen::Vector3d axis = w > 0.0 ? Eigen::Vector3d(body_.rate_rad_s / w) : Eigen::Vector3d::UnitX();
@@ -117,6 +159,19 @@ Simulator::Simulator(const Scenario& scenario, std::uint64_t seed, const Referen
     sense(truth, i == steps ? 0.0 : memory_s / std::max(steps, 1));
   }
   rate_dot_ = rigid_body_derivative(body_, inertia_, body_torque(0.0, body_)).rate_dot;
+}
+
+const SensorChain& Simulator::chain(std::size_t sensor) const noexcept {
+  switch (sensor) {
+    case kOwnGyro:
+      return s_.gyro.chain;
+    case kOwnAccelerometer:
+      return s_.accelerometer.chain;
+    case kOwnMagnetometer:
+      return s_.magnetometer.chain;
+    default:
+      return s_.light.chain;
+  }
 }
 
 double Simulator::spin_torque(double t) const { return s_.torque.spin.at(t) + torque_noise_; }
@@ -158,6 +213,7 @@ std::vector<Channel> Simulator::columns() const {
     c.push_back(Channel::gyro_bias_true);
     c.push_back(Channel::gyro_scale_error_true);
   }
+  if (s_.writes_sample_time()) c.push_back(Channel::t_true);
   return c;
 }
 
@@ -266,78 +322,203 @@ void Simulator::advance_to(double t_end) {
   }
 }
 
+void Simulator::sample_gyro(io::LogRow& row, double t, double dt_g, bool first) {
+  const auto& g = s_.gyro;
+  if (!first) {
+    gyro_rrw_ += g.rate_random_walk * std::sqrt(dt_g) * gyro_noise_.gaussian();
+    if (g.bias_instability_rad_s > 0.0) {
+      const double a = std::exp(-dt_g / g.bias_correlation_s);
+      gyro_gm_ =
+          a * gyro_gm_ + std::sqrt(1.0 - a * a) * g.bias_instability_rad_s * gyro_noise_.gaussian();
+    }
+  }
+  const double signal =
+      g.output == GyroModel::Output::interval_mean ? gyro_chain_.mean(t)(0) : gyro_chain_.at(t)(0);
+  const double bias = gyro_bias_ + gyro_rrw_ + gyro_gm_;
+  double v = (1.0 + gyro_scale_) * signal + bias + g.noise_sigma_rad_s * gyro_noise_.gaussian();
+  if (g.digital_lowpass_hz > 0.0) {
+    // y_n = y_{n-1} + a (x_n - y_{n-1}), started in its steady state.
+    const double a = 1.0 - std::exp(-2.0 * std::numbers::pi * g.digital_lowpass_hz * dt_g);
+    gyro_dlpf_ = gyro_dlpf_started_ ? gyro_dlpf_ + a * (v - gyro_dlpf_) : v;
+    gyro_dlpf_started_ = true;
+    v = gyro_dlpf_;
+  }
+  row.set(Channel::gyro_x, digitise(v, g.chain));
+}
+
+void Simulator::sample_accelerometer(io::LogRow& row, double t) {
+  const auto& a = s_.accelerometer;
+  const Eigen::Vector2d f = acc_chain_.at(t);
+  for (int i = 0; i < 2; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    const double v = (1.0 + a.scale_error[k]) * f(i) + a.bias_m_s2[k] +
+                     a.noise_sigma_m_s2 * acc_noise_.gaussian();
+    row.set(i == 0 ? Channel::acc_y : Channel::acc_z, digitise(v, a.chain));
+  }
+}
+
+void Simulator::sample_magnetometer(io::LogRow& row, double t) {
+  const auto& m = s_.magnetometer;
+  const Eigen::Vector3d b = mag_chain_.at(t);
+  const double nx = mag_sigma_ * mag_noise_.gaussian();
+  const double ny = mag_sigma_ * mag_noise_.gaussian();
+  const double nz = mag_sigma_ * mag_noise_.gaussian();
+  if (m.axial) row.set(Channel::mag_x, digitise(b.x() + nx, m.chain));
+  row.set(Channel::mag_y, digitise(b.y() + ny, m.chain));
+  row.set(Channel::mag_z, digitise(b.z() + nz, m.chain));
+}
+
+void Simulator::sample_light(io::LogRow& row, double t) {
+  const auto& l = s_.light;
+  const Eigen::Vector2d v = light_chain_.at(t);
+  const double sigma = l.noise_relative * l.amplitude;
+  row.set(Channel::light_1, digitise(v(0) + sigma * light_noise_.gaussian(), l.chain));
+  row.set(Channel::light_2, digitise(v(1) + sigma * light_noise_.gaussian(), l.chain));
+}
+
+void Simulator::sample_truth(io::LogRow& row, double t) {
+  if (!s_.write_truth) return;
+  row.set(Channel::roll_true, roll_unwrapped_);
+  row.set(Channel::rate_true, body_.rate_rad_s.x());
+  row.set(Channel::gyro_bias_true, gyro_bias_ + gyro_rrw_ + gyro_gm_);
+  row.set(Channel::gyro_scale_error_true, gyro_scale_);
+  if (s_.writes_sample_time()) row.set(Channel::t_true, s_.host.clock(t));
+}
+
 void Simulator::emit_tick(io::LogRow& row) {
   const double dt = 1.0 / s_.rate_hz;
   const double t = static_cast<double>(tick_) * dt;
   row.mask = 0;
   row.t_s = t + s_.timestamp_jitter_s * stamp_noise_.gaussian();
-  const auto& g = s_.gyro;
-  if (g.chain.enabled && tick_ % gyro_every_ == 0) {
-    const double dt_g = static_cast<double>(gyro_every_) * dt;
-    if (tick_ > 0) {
-      gyro_rrw_ += g.rate_random_walk * std::sqrt(dt_g) * gyro_noise_.gaussian();
-      if (g.bias_instability_rad_s > 0.0) {
-        const double a = std::exp(-dt_g / g.bias_correlation_s);
-        gyro_gm_ = a * gyro_gm_ + std::sqrt(1.0 - a * a) * g.bias_instability_rad_s * gyro_noise_.gaussian();
-      }
-    }
-    const double signal = gyro_chain_.at(t)(0);
-    const double bias = gyro_bias_ + gyro_rrw_ + gyro_gm_;
-    row.set(Channel::gyro_x,
-            digitise((1.0 + gyro_scale_) * signal + bias + g.noise_sigma_rad_s * gyro_noise_.gaussian(), g.chain));
-  }
-  const auto& a = s_.accelerometer;
-  if (a.chain.enabled && tick_ % acc_every_ == 0) {
-    const Eigen::Vector2d f = acc_chain_.at(t);
-    for (int i = 0; i < 2; ++i) {
-      const auto k = static_cast<std::size_t>(i);
-      const double v = (1.0 + a.scale_error[k]) * f(i) + a.bias_m_s2[k] + a.noise_sigma_m_s2 * acc_noise_.gaussian();
-      row.set(i == 0 ? Channel::acc_y : Channel::acc_z, digitise(v, a.chain));
-    }
-  }
-  const auto& m = s_.magnetometer;
-  if (m.chain.enabled && tick_ % mag_every_ == 0) {
-    const Eigen::Vector3d b = mag_chain_.at(t);
-    const double nx = mag_sigma_ * mag_noise_.gaussian();
-    const double ny = mag_sigma_ * mag_noise_.gaussian();
-    const double nz = mag_sigma_ * mag_noise_.gaussian();
-    if (m.axial) row.set(Channel::mag_x, digitise(b.x() + nx, m.chain));
-    row.set(Channel::mag_y, digitise(b.y() + ny, m.chain));
-    row.set(Channel::mag_z, digitise(b.z() + nz, m.chain));
-  }
-  const auto& l = s_.light;
-  if (l.chain.enabled && tick_ % light_every_ == 0) {
-    const Eigen::Vector2d v = light_chain_.at(t);
-    const double sigma = l.noise_relative * l.amplitude;
-    row.set(Channel::light_1, digitise(v(0) + sigma * light_noise_.gaussian(), l.chain));
-    row.set(Channel::light_2, digitise(v(1) + sigma * light_noise_.gaussian(), l.chain));
-  }
+  if (s_.gyro.chain.enabled && !own_[kOwnGyro].own && tick_ % gyro_every_ == 0)
+    sample_gyro(row, t, static_cast<double>(gyro_every_) * dt, tick_ == 0);
+  if (s_.accelerometer.chain.enabled && !own_[kOwnAccelerometer].own && tick_ % acc_every_ == 0)
+    sample_accelerometer(row, t);
+  if (s_.magnetometer.chain.enabled && !own_[kOwnMagnetometer].own && tick_ % mag_every_ == 0)
+    sample_magnetometer(row, t);
+  if (s_.light.chain.enabled && !own_[kOwnLight].own && tick_ % light_every_ == 0)
+    sample_light(row, t);
   if (s_.encoder.enabled && !s_.encoder.edges && tick_ % encoder_every_ == 0)
     row.set(Channel::encoder, static_cast<double>(encoder_count_));
-  if (s_.write_truth) {
-    row.set(Channel::roll_true, roll_unwrapped_);
-    row.set(Channel::rate_true, body_.rate_rad_s.x());
-    row.set(Channel::gyro_bias_true, gyro_bias_ + gyro_rrw_ + gyro_gm_);
-    row.set(Channel::gyro_scale_error_true, gyro_scale_);
+  // Sensors of their own whose sample falls on this tick share its row.
+  if (next_own_s() <= t + kSameInstant_s) emit_own(row, t);
+  sample_truth(row, t);
+}
+
+double Simulator::next_own_s() const noexcept {
+  double next = kInf;
+  for (const auto& o : own_)
+    if (o.own && o.next_s() <= s_.duration_s + 1e-9) next = std::min(next, o.next_s());
+  return next;
+}
+
+void Simulator::emit_own(io::LogRow& row, double t) {
+  for (std::size_t i = 0; i < kSensors; ++i) {
+    OwnSchedule& o = own_[i];
+    if (!o.own || o.next_s() > s_.duration_s + 1e-9 || o.next_s() > t + kSameInstant_s) continue;
+    switch (i) {
+      case kOwnGyro:
+        sample_gyro(row, t, 1.0 / o.rate_hz, o.n == 0);
+        break;
+      case kOwnAccelerometer:
+        sample_accelerometer(row, t);
+        break;
+      case kOwnMagnetometer:
+        sample_magnetometer(row, t);
+        break;
+      default:
+        sample_light(row, t);
+        break;
+    }
+    ++o.n;
   }
 }
 
 bool Simulator::next(io::LogRow& row) {
-  if (pending_.empty()) {
-    if (tick_ >= ticks_) return false;
-    const double t = static_cast<double>(tick_) / s_.rate_hz;
-    advance_to(t);
+  return s_.host.enabled ? next_arrival(row) : next_sample(row);
+}
+
+bool Simulator::next_sample(io::LogRow& row) {
+  while (pending_.empty()) {
+    const bool ticks_left = tick_ < ticks_;
+    const double t_tick = ticks_left ? static_cast<double>(tick_) / s_.rate_hz : kInf;
+    const double t_own = next_own_s();
+    if (!ticks_left && t_own == kInf) return false;
+    if (t_own < t_tick - kSameInstant_s) {
+      // A sample of a sensor on rows of its own, between two logger ticks.
+      advance_to(t_own);
+      io::LogRow own_row;
+      own_row.t_s = t_own + s_.timestamp_jitter_s * stamp_noise_.gaussian();
+      emit_own(own_row, t_own);
+      sample_truth(own_row, t_own);
+      pending_.push_back(own_row);
+      continue;
+    }
+    advance_to(t_tick);
     io::LogRow tick_row;
     emit_tick(tick_row);
     if (tick_row.mask != 0) pending_.push_back(tick_row);
     ++tick_;
-    if (pending_.empty()) return next(row);
   }
   row = pending_.front();
   pending_.pop_front();
   // Written time stamps stay strictly increasing whatever the jitter.
   if (!(row.t_s > last_stamp_)) row.t_s = std::nextafter(last_stamp_, 1e300);
   last_stamp_ = row.t_s;
+  return true;
+}
+
+bool Simulator::next_arrival(io::LogRow& row) {
+  const double read_s = s_.host.sample_read_s;
+  const auto& interval = s_.host.read_interval_s;
+  while (arrived_.empty()) {
+    std::size_t waiting = 0;
+    for (const auto& f : fifo_) waiting += f.size();
+    // Take the samples until one is later than any FIFO read of this burst can begin.
+    while (!samples_done_ &&
+           !(last_sample_s_ > next_read_s_ + static_cast<double>(waiting + 1) * read_s)) {
+      io::LogRow r;
+      if (!next_sample(r)) {
+        samples_done_ = true;
+        break;
+      }
+      last_sample_s_ = r.t_s;
+      std::array<io::LogRow, 4> part{};
+      for (std::size_t c = 0; c < io::kChannelCount; ++c) {
+        const auto ch = static_cast<Channel>(c);
+        if (!r.has(ch)) continue;
+        const int d = device_of(ch);
+        if (d < 0) continue;
+        part[static_cast<std::size_t>(d)].set(ch, r[ch]);
+      }
+      for (std::size_t d = 0; d < part.size(); ++d) {
+        if (part[d].mask == 0) continue;
+        part[d].t_s = r.t_s;  // the sample instant until it is read
+        for (std::size_t c = 0; c < io::kChannelCount; ++c)
+          if (io::is_truth(static_cast<Channel>(c)) && r.has(static_cast<Channel>(c)))
+            part[d].set(static_cast<Channel>(c), r[static_cast<Channel>(c)]);
+        fifo_[d].push_back(part[d]);
+        ++waiting;
+      }
+    }
+    if (samples_done_ && waiting == 0) return false;
+    // One read: each FIFO in turn, every sample taken before its read began, oldest first.
+    double clock = next_read_s_;
+    for (auto& f : fifo_) {
+      const double begin = clock;
+      while (!f.empty() && f.front().t_s <= begin) {
+        clock += read_s;
+        io::LogRow r = f.front();
+        f.pop_front();
+        r.t_s = s_.host.clock(clock);
+        arrived_.push_back(r);
+      }
+    }
+    next_read_s_ = std::max(
+        next_read_s_ + interval[0] + (interval[1] - interval[0]) * host_rng_.uniform(), clock);
+  }
+  row = arrived_.front();
+  arrived_.pop_front();
   return true;
 }
 

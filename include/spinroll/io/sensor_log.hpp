@@ -31,6 +31,7 @@ enum class Channel : std::uint8_t {
   rate_true,
   gyro_bias_true,
   gyro_scale_error_true,
+  t_true,
   count_
 };
 inline constexpr std::size_t kChannelCount = static_cast<std::size_t>(Channel::count_);
@@ -66,7 +67,7 @@ struct LogRow {
 /// Whether a channel is a simulation truth column (CONTRACT.md section 2).
 [[nodiscard]] constexpr bool is_truth(Channel c) noexcept {
   return c == Channel::roll_true || c == Channel::rate_true || c == Channel::gyro_bias_true ||
-         c == Channel::gyro_scale_error_true;
+         c == Channel::gyro_scale_error_true || c == Channel::t_true;
 }
 
 class SensorLogReader {

@@ -68,7 +68,11 @@ struct Site {
 /// What every sensor shares: sampling and the analogue/digital chain.
 struct SensorChain {
   bool enabled{true};
-  double rate_hz{1000.0};   ///< must divide the logger rate
+  /// Sample rate. A sensor whose rate divides the logger rate and whose phase is 0 samples
+  /// on the logger's ticks; any other sensor writes rows of its own.
+  double rate_hz{1000.0};
+  /// Sample instants `phase_s + n / rate_hz`, n = 0, 1, ... (0 <= phase_s < 1 / rate_hz).
+  double phase_s{0.0};
   double latency_s{0.0};    ///< the sample reports the signal this long before its time stamp
   double lowpass_hz{0.0};   ///< first-order anti-alias filter corner, 0: none
   double range{kInf};       ///< saturation at +-range (sensor units)
@@ -77,6 +81,15 @@ struct SensorChain {
 
 struct GyroModel {
   SensorChain chain{};
+  /// What a sample reports: the rate at its instant, or the mean rate over the sample
+  /// interval ending at it (a delta-angle output divided by the interval: it lags the
+  /// instantaneous rate by half a sample).
+  enum class Output { rate, interval_mean };
+  Output output{Output::rate};
+  /// First-order digital low-pass filter on the output samples (after noise), corner in Hz,
+  /// 0: none. Its group delay at low frequencies is (1 - a) / a samples with
+  /// a = 1 - exp(-2 pi f_c / rate_hz).
+  double digital_lowpass_hz{0.0};
   double bias_rad_s{0.01};           ///< zero bias b
   double bias_sigma_rad_s{0.0};      ///< parameter perturbation of b (parameter seed)
   double scale_error{-0.05};         ///< scale-factor error k
@@ -152,6 +165,26 @@ struct EncoderModel {
   double edge_jitter_s{0.0};   ///< edge time-stamp noise (edge rows)
 };
 
+/// A host logger that reads the sensors' FIFOs in bursts and stamps every sample with
+/// the host's clock when it arrives. The sensors sample on the simulation's time base;
+/// the host reads at instants `read_interval_s` apart (uniform in [min, max], host seed
+/// stream), each device's FIFO in turn (the gyro and accelerometer, the magnetometer, the
+/// light sensors, the encoder), every sample taken before that FIFO's read began, oldest
+/// first, `sample_read_s` apart. Its clock reads `clock_offset_s + t (1 + clock_drift_ppm
+/// 1e-6)` at simulation time t.
+struct HostModel {
+  bool enabled{false};
+  std::array<double, 2> read_interval_s{0.02, 0.06};
+  double sample_read_s{20e-6};
+  double clock_drift_ppm{0.0};
+  double clock_offset_s{0.0};
+
+  /// The host clock at simulation time t.
+  [[nodiscard]] double clock(double t_s) const noexcept {
+    return clock_offset_s + t_s * (1.0 + clock_drift_ppm * 1e-6);
+  }
+};
+
 struct Scenario {
   std::string name;
   double duration_s{60.0};
@@ -168,8 +201,17 @@ struct Scenario {
   MagnetometerModel magnetometer;
   LightModel light;
   EncoderModel encoder;
+  HostModel host;
   bool gravity{true};      ///< accelerometers see gravity (WGS84 normal gravity at the site)
   bool write_truth{true};
+  /// Write the truth column `t_true` (the instant each row's samples were taken, on the
+  /// log's time base); default: with the truth when the host stamps arrivals.
+  std::optional<bool> write_sample_time;
+
+  /// Whether `t_true` is written.
+  [[nodiscard]] bool writes_sample_time() const noexcept {
+    return write_truth && write_sample_time.value_or(host.enabled);
+  }
 
   [[nodiscard]] std::optional<std::string> validate() const;
 };

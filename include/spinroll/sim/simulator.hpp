@@ -3,6 +3,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
 #include <cstdint>
 #include <deque>
 #include <optional>
@@ -38,7 +39,8 @@ class Simulator {
   /// With the scenario's explicit magnetic field and gravity at the site.
   Simulator(const Scenario& scenario, std::uint64_t seed);
 
-  /// The next row in time order; false after the last one.
+  /// The next row in time order (the order of the time stamps: of arrival when a host
+  /// stamps the samples); false after the last one.
   bool next(io::LogRow& row);
 
   /// Columns this simulator writes, in order.
@@ -50,9 +52,38 @@ class Simulator {
   [[nodiscard]] const ReferenceFields& fields() const noexcept { return fields_; }
 
  private:
+  // A sensor sampled on rows of its own: its rate does not divide the logger's, or it has a
+  // sampling phase.
+  struct OwnSchedule {
+    bool own{false};
+    std::uint64_t n{0};  // the next sample's index
+    double rate_hz{0};
+    double phase_s{0};
+    [[nodiscard]] double next_s() const noexcept {
+      return phase_s + static_cast<double>(n) / rate_hz;
+    }
+  };
+  enum OwnSensor : std::size_t {
+    kOwnGyro,
+    kOwnAccelerometer,
+    kOwnMagnetometer,
+    kOwnLight,
+    kSensors
+  };
+
+  bool next_sample(io::LogRow& row);
+  bool next_arrival(io::LogRow& row);
   void advance_to(double t_end);
   void sense(const TruthSample& truth, double h);
   void emit_tick(io::LogRow& row);
+  void emit_own(io::LogRow& row, double t);
+  void sample_gyro(io::LogRow& row, double t, double dt_s, bool first);
+  void sample_accelerometer(io::LogRow& row, double t);
+  void sample_magnetometer(io::LogRow& row, double t);
+  void sample_light(io::LogRow& row, double t);
+  void sample_truth(io::LogRow& row, double t);
+  [[nodiscard]] double next_own_s() const noexcept;
+  [[nodiscard]] const SensorChain& chain(std::size_t sensor) const noexcept;
   [[nodiscard]] Eigen::Vector3d body_torque(double t, const RigidBodyState& x) const;
   [[nodiscard]] double spin_torque(double t) const;
 
@@ -80,11 +111,24 @@ class Simulator {
   std::int64_t encoder_count_{0};
   double encoder_prev_roll_{0};
 
+  double gyro_dlpf_{0};
+  bool gyro_dlpf_started_{false};
+  std::array<OwnSchedule, kSensors> own_{};
+
   std::uint64_t tick_{0};
   std::uint64_t ticks_{0};
   std::uint64_t gyro_every_{1}, acc_every_{1}, mag_every_{1}, light_every_{1}, encoder_every_{1};
   double last_stamp_{-1e300};
   std::deque<io::LogRow> pending_;  // encoder edge rows before the next tick
+
+  // The host logger: each device's FIFO (gyro and accelerometer, magnetometer, light,
+  // encoder) holds the samples taken and not yet read, stamped with their instant.
+  Random host_rng_;
+  std::array<std::deque<io::LogRow>, 4> fifo_;
+  std::deque<io::LogRow> arrived_;
+  double next_read_s_{0};  // simulation time of the next read
+  double last_sample_s_{-1e300};
+  bool samples_done_{false};
 };
 
 }  // namespace spinroll::sim
