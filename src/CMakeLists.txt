@@ -22,6 +22,8 @@ spinroll_library(spinroll_io
   io/scenario_file.cpp io/import.cpp)
 target_link_libraries(spinroll_io PRIVATE FastFloat::fast_float tomlplusplus::tomlplusplus
                                            spinroll_estimation_settings spinroll_sim_model)
+# Sample instants rebuilt from arrival stamps (timing/restamp.hpp), on the log's rows.
+target_sources(spinroll_io PRIVATE timing/restamp.cpp)
 
 # Settings and scenario structs have small implementations (validate) shared by io.
 spinroll_library(spinroll_estimation_settings estimation/settings.cpp)
