@@ -1,8 +1,11 @@
-// spinroll import RAW -o LOG.csv --map MAP.toml [-v]: a logger's own CSV or fixed-size
-// binary records into the sensor log of CONTRACT.md section 2 (docs/import.md).
+// spinroll import RAW [RAW2 ...] -o LOG.csv --map MAP.toml [-v]: a logger's own CSV or
+// fixed-size binary records into the sensor log of CONTRACT.md section 2 (docs/import.md);
+// several files (one per sensor, each with its own time column) merged by time with a
+// merged map.
 #include <cstdio>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "common.hpp"
 #include "spinroll/io/import.hpp"
@@ -11,18 +14,30 @@ namespace spinroll::cli {
 namespace {
 
 struct ImportOptions {
-  std::string raw;
+  std::vector<std::string> raws;
   std::string output;
   std::string map;
   bool verbose{false};
 };
 
 int run(const ImportOptions& o) {
-  io::ImportMap map;
-  if (auto e = io::load_import_map(o.map, map)) return report(*e);
+  io::MergedImportMap maps;
+  if (auto e = io::load_import_maps(o.map, maps)) return report(*e);
+  if (maps.files.size() != o.raws.size()) {
+    std::fprintf(stderr, "spinroll import: %s maps %zu file(s)%s, %zu given\n", o.map.c_str(),
+                 maps.files.size(), maps.merged() ? " ([merge] files)" : "", o.raws.size());
+    return kUsage;
+  }
   io::ImportSummary summary;
-  const std::string comment = "spinroll import " + o.raw + " --map " + o.map;
-  if (auto e = io::import_log(map, o.raw, o.output, comment, summary)) return report(*e);
+  std::string comment = "spinroll import";
+  for (const auto& raw : o.raws) comment += " " + raw;
+  comment += " --map " + o.map;
+  if (!maps.merged()) {
+    if (auto e = io::import_log(maps.files.front(), o.raws.front(), o.output, comment, summary))
+      return report(*e);
+  } else if (auto e = io::import_merged_log(maps, o.raws, o.output, comment, summary)) {
+    return report(*e);
+  }
   if (o.verbose)
     std::fprintf(stderr,
                  "spinroll: %zu rows over %.6g s; wrap-arounds: time counter %zu, encoder "
@@ -37,7 +52,9 @@ void add_import(CLI::App& app, int& exit_code) {
   auto o = std::make_shared<ImportOptions>();
   CLI::App* cmd = app.add_subcommand(
       "import", "Convert a logger's own CSV or binary records into a sensor log");
-  cmd->add_option("RAW", o->raw, "The logger's file (CSV or fixed-size binary records)")
+  cmd->add_option("RAW", o->raws,
+                  "The logger's file (CSV or fixed-size binary records); several with a merged "
+                  "map ([merge] files, in its order)")
       ->required();
   cmd->add_option("-o,--output", o->output, "Sensor log to write (CSV)")->required();
   cmd->add_option("--map", o->map, "Map of fields, scales, ticks and wraps (TOML, docs/import.md)")

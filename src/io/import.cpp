@@ -1,11 +1,13 @@
 #include "spinroll/io/import.hpp"
 
+#include <algorithm>
 #include <array>
 #include <bit>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <memory>
 
 #include "io/toml_reader.hpp"
 #include "spinroll/io/atomic_file.hpp"
@@ -89,7 +91,10 @@ std::string channel_list() {
 
 class MapLoader {
  public:
-  MapLoader(const std::string& path, ImportMap& map) : r_(path), path_(path), map_(map) {}
+  /// `prefix`: the file's name and a dot in a merged map ("imu."), whose sections are
+  /// [imu.input], [imu.time], [imu.gyro_x], ...; the caller then calls r.finish().
+  MapLoader(detail::TomlReader& r, const std::string& path, ImportMap& map, std::string prefix = {})
+      : r_(r), path_(path), map_(map), prefix_(std::move(prefix)) {}
 
   std::optional<Error> load() {
     if (!r_.ok()) return r_.error();
@@ -98,27 +103,30 @@ class MapLoader {
     if (auto e = check_sections()) return e;
     read_input();
     if (auto e = pending()) return e;
-    if (!r_.has("time"))
-      return file_error("the map has no [time] section (the time-stamp field and tick_rate_hz)");
+    if (!r_.has(sec("time")))
+      return file_error("the map has no [" + sec("time") +
+                        "] section (the time-stamp field and tick_rate_hz)");
     read_time();
     if (auto e = pending()) return e;
     for (std::size_t i = 0; i < kChannelCount; ++i) {
       const auto c = static_cast<Channel>(i);
-      if (r_.has(channel_name(c))) read_column(c);
+      if (r_.has(sec(channel_name(c)))) read_column(c);
       if (auto e = pending()) return e;
     }
-    r_.finish();
+    if (prefix_.empty()) r_.finish();
     if (auto e = pending()) return e;
     if (map_.columns.empty())
       return file_error(
           "the map names no sensor-log column: add one section per column, e.g. "
-          "[gyro_x] (columns: " +
-          channel_list() + ")");
+          "[" +
+          sec("gyro_x") + "] (columns: " + channel_list() + ")");
     if (auto msg = map_.validate()) return file_error(*msg);
     return std::nullopt;
   }
 
  private:
+  [[nodiscard]] std::string sec(std::string_view name) const { return prefix_ + std::string(name); }
+
   [[nodiscard]] std::optional<Error> pending() {
     if (!r_.ok()) return r_.error();
     if (error_) return error_;
@@ -140,14 +148,14 @@ class MapLoader {
   }
 
   [[nodiscard]] std::size_t section_line(std::string_view section) const {
-    const toml::node* n = r_.root().get(section);
+    const toml::node* n = r_.root().at_path(section).node();
     return n == nullptr ? 0 : n->source().begin.line;
   }
 
   /// An error located at the section's header (a required key is absent).
   void section_error(std::string_view section, const std::string& message) {
     if (error_ || !r_.ok()) return;
-    if (const toml::node* n = r_.root().get(section)) {
+    if (const toml::node* n = r_.root().at_path(section).node()) {
       error_ = located(n->source(), "[" + std::string(section) + "] " + message);
     } else {
       error_ = file_error("[" + std::string(section) + "] " + message);
@@ -162,7 +170,14 @@ class MapLoader {
   }
 
   std::optional<Error> check_sections() {
-    for (const auto& [k, v] : r_.root()) {
+    const toml::table* sections = &r_.root();
+    if (!prefix_.empty()) {
+      const std::string file = prefix_.substr(0, prefix_.size() - 1);
+      sections = r_.root().get_as<toml::table>(file);
+      if (sections == nullptr)
+        return file_error("the map has no [" + file + ".input] section for the file " + file);
+    }
+    for (const auto& [k, v] : *sections) {
       const std::string name(k.str());
       if (name == "t")
         return located(k.source(), "the time stamp 't' is mapped in the [time] section, not [t]");
@@ -173,50 +188,51 @@ class MapLoader {
       if (!v.is_table())
         return located(k.source(), "'" + name + "' must be a table ([" + name + "])");
     }
-    if (!r_.has("input"))
-      return file_error("the map has no [input] section (format = \"csv\" or \"binary\")");
+    if (!r_.has(sec("input")))
+      return file_error("the map has no [" + sec("input") +
+                        "] section (format = \"csv\" or \"binary\")");
     return std::nullopt;
   }
 
   void read_input() {
+    const std::string in = sec("input");
     std::string format;
-    r_.get("input", "format", format, {"csv", "binary"});
+    r_.get(in, "format", format, {"csv", "binary"});
     if (format.empty()) {
-      section_error("input", "needs format = \"csv\" or \"binary\"");
+      section_error(in, "needs format = \"csv\" or \"binary\"");
       return;
     }
     if (format == "csv") {
       map_.format = ImportMap::Format::csv;
       std::string delimiter = ",";
-      r_.get("input", "delimiter", delimiter);
+      r_.get(in, "delimiter", delimiter);
       if (delimiter == "," || delimiter == ";" || delimiter == "|" || delimiter == "\t") {
         map_.delimiter = delimiter.front();
       } else if (delimiter == "tab") {
         map_.delimiter = '\t';
       } else {
-        r_.fail("input", "delimiter", "must be \",\", \";\", \"|\" or \"\\t\" (or \"tab\")");
+        r_.fail(in, "delimiter", "must be \",\", \";\", \"|\" or \"\\t\" (or \"tab\")");
       }
-      r_.get("input", "header", map_.header);
-      r_.get("input", "comment", map_.comment);
-      if (r_.has("input", "comment") && map_.comment.empty())
-        r_.fail("input", "comment", "must not be empty (leave it out for no comment lines)");
+      r_.get(in, "header", map_.header);
+      r_.get(in, "comment", map_.comment);
+      if (r_.has(in, "comment") && map_.comment.empty())
+        r_.fail(in, "comment", "must not be empty (leave it out for no comment lines)");
       int skip = 0;
-      r_.get("input", "skip_lines", skip, 0, 1000000L);
+      r_.get(in, "skip_lines", skip, 0, 1000000L);
       map_.skip_lines = static_cast<std::size_t>(skip);
-      reject("input", {"record_size", "endian", "header_bytes"},
+      reject(in, {"record_size", "endian", "header_bytes"},
              "is for binary input (format = \"binary\")");
     } else {
       map_.format = ImportMap::Format::binary;
       int record_size = 0;
-      r_.get("input", "record_size", record_size, 1, 1L << 20);
-      if (r_.ok() && record_size == 0)
-        section_error("input", "needs record_size (bytes per record)");
+      r_.get(in, "record_size", record_size, 1, 1L << 20);
+      if (r_.ok() && record_size == 0) section_error(in, "needs record_size (bytes per record)");
       map_.record_size = static_cast<std::size_t>(record_size);
       std::string endian = "little";
-      r_.get("input", "endian", endian, {"little", "big"});
+      r_.get(in, "endian", endian, {"little", "big"});
       map_.big_endian = endian == "big";
-      r_.get("input", "header_bytes", map_.header_bytes);
-      reject("input", {"delimiter", "header", "comment", "skip_lines"},
+      r_.get(in, "header_bytes", map_.header_bytes);
+      reject(in, {"delimiter", "header", "comment", "skip_lines"},
              "is for CSV input (format = \"csv\")");
     }
   }
@@ -288,23 +304,24 @@ class MapLoader {
   }
 
   void read_time() {
+    const std::string time = sec("time");
     ImportTime& t = map_.time;
-    read_field("time", t.field);
+    read_field(time, t.field);
     std::optional<double> rate;
-    r_.get("time", "tick_rate_hz", rate, 0.0, 1e300, true);
+    r_.get(time, "tick_rate_hz", rate, 0.0, 1e300, true);
     if (r_.ok() && !rate)
-      section_error("time", "needs tick_rate_hz (ticks per second; 1 for seconds)");
+      section_error(time, "needs tick_rate_hz (ticks per second; 1 for seconds)");
     if (rate) t.tick_rate_hz = *rate;
-    read_wrap("time", t.wrap);
-    r_.get("time", "zero_ticks", t.zero_ticks);
-    r_.get("time", "max_step_s", t.max_step_s, 0.0, 1e300, true);
-    reject("time", {"scale", "offset"},
+    read_wrap(time, t.wrap);
+    r_.get(time, "zero_ticks", t.zero_ticks);
+    r_.get(time, "max_step_s", t.max_step_s, 0.0, 1e300, true);
+    reject(time, {"scale", "offset"},
            "does not apply to the time stamp: t = (ticks - zero_ticks) / tick_rate_hz");
-    reject("time", {"missing"}, "does not apply: every record needs a time stamp");
+    reject(time, {"missing"}, "does not apply: every record needs a time stamp");
   }
 
   void read_column(Channel channel) {
-    const std::string section(channel_name(channel));
+    const std::string section = sec(channel_name(channel));
     ImportColumn c;
     c.channel = channel;
     read_field(section, c.field);
@@ -328,9 +345,10 @@ class MapLoader {
     map_.columns.push_back(std::move(c));
   }
 
-  detail::TomlReader r_;
+  detail::TomlReader& r_;
   std::string path_;
   ImportMap& map_;
+  std::string prefix_;
   std::optional<Error> error_;
 };
 
@@ -442,7 +460,8 @@ std::optional<std::string> ImportMap::validate() const {
 }
 
 std::optional<Error> load_import_map(const std::string& path, ImportMap& map) {
-  return MapLoader(path, map).load();
+  detail::TomlReader r(path);
+  return MapLoader(r, path, map).load();
 }
 
 struct ImportReader::Impl {
@@ -472,6 +491,7 @@ struct ImportReader::Impl {
   double prev_tick{0.0};
   double ticks{0.0};  // unwrapped
   double zero{0.0};
+  double first_tick{0.0};
   double last_t{0.0};
   bool encoder_seen{false};
   double encoder_prev{0.0};
@@ -743,6 +763,7 @@ struct ImportReader::Impl {
       if (auto msg = check_counter(0, tick, tm.wrap)) return fail_slot(0, *msg);
     if (rows == 0) {
       ticks = tick;
+      first_tick = tick;
       zero = tm.zero_ticks.value_or(tick);
     } else {
       double step = tick - prev_tick;
@@ -859,6 +880,10 @@ const Error& ImportReader::error() const noexcept {
 std::size_t ImportReader::rows_read() const noexcept {
   return impl_->rows;
 }
+double ImportReader::first_tick() const noexcept {
+  return impl_->first_tick;
+}
+
 std::size_t ImportReader::time_wraps() const noexcept {
   return impl_->time_wraps;
 }
@@ -908,6 +933,195 @@ std::optional<Error> import_log(const ImportMap& map, const std::string& raw_pat
   summary.rows = reader.rows_read();
   summary.time_wraps = reader.time_wraps();
   summary.encoder_wraps = reader.encoder_wraps();
+  return std::nullopt;
+}
+
+// ---------------------------------------------------------------------------------------
+// Several files, one map
+
+std::vector<Channel> MergedImportMap::channels() const {
+  std::vector<Channel> out;
+  for (const ImportMap& m : files)
+    for (const ImportColumn& c : m.columns) out.push_back(c.channel);
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+std::optional<Error> load_import_maps(const std::string& path, MergedImportMap& maps) {
+  maps = MergedImportMap{};
+  maps.path = path;
+  detail::TomlReader r(path);
+  if (!r.ok()) return r.error();
+  if (!r.has("merge")) {
+    maps.files.emplace_back();
+    return MapLoader(r, path, maps.files.back()).load();
+  }
+  const auto at = [&](const toml::node* n, std::string message) {
+    Error e;
+    e.file = path;
+    e.message = std::move(message);
+    if (n != nullptr) {
+      e.line = n->source().begin.line;
+      e.column = n->source().begin.column;
+    }
+    return e;
+  };
+  r.get("merge", "files", maps.names);
+  r.get("merge", "start_at_zero", maps.start_at_zero);
+  if (!r.ok()) return r.error();
+  const toml::node* files_node = r.root().at_path("merge.files").node();
+  if (maps.names.size() < 2)
+    return at(files_node != nullptr ? files_node : r.root().get("merge"),
+              "[merge] files must name two or more files, e.g. files = [\"imu\", \"mag\"] "
+              "(a single file needs no [merge])");
+  for (std::size_t i = 0; i < maps.names.size(); ++i) {
+    const std::string& n = maps.names[i];
+    const bool word = !n.empty() && std::all_of(n.begin(), n.end(), [](char c) {
+      return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
+             c == '_' || c == '-';
+    });
+    if (!word || n == "merge")
+      return at(files_node, "[merge] files: '" + n +
+                                "' is not a file name (letters, digits, '_', '-'; not 'merge')");
+    for (std::size_t j = 0; j < i; ++j)
+      if (maps.names[j] == n) return at(files_node, "[merge] files names '" + n + "' twice");
+  }
+  for (const auto& [k, v] : r.root()) {
+    const std::string name(k.str());
+    if (name == "merge") continue;
+    if (std::find(maps.names.begin(), maps.names.end(), name) == maps.names.end())
+      return at(
+          &v,
+          "section '" + name +
+              "' is not a file of [merge] files (in a merged map every section is [file.section])");
+  }
+  for (const std::string& n : maps.names) r.group(n);
+  for (const std::string& n : maps.names) {
+    maps.files.emplace_back();
+    if (auto e = MapLoader(r, path, maps.files.back(), n + ".").load()) return e;
+    ImportMap& m = maps.files.back();
+    // Files stamped by one clock stay aligned: ticks count from tick 0, not each file's first.
+    if (!m.time.zero_ticks) m.time.zero_ticks = 0.0;
+  }
+  r.finish();
+  if (!r.ok()) return r.error();
+  for (std::size_t i = 0; i < maps.files.size(); ++i)
+    for (const ImportColumn& c : maps.files[i].columns)
+      for (std::size_t j = 0; j < i; ++j)
+        for (const ImportColumn& d : maps.files[j].columns)
+          if (c.channel == d.channel) {
+            const std::string col(channel_name(c.channel));
+            return at(r.root().at_path(maps.names[i] + "." + col).node(),
+                      "[" + maps.names[i] + "." + col + "]: column " + col +
+                          " is mapped by the file " + maps.names[j] +
+                          " too; a column comes from one file");
+          }
+  return std::nullopt;
+}
+
+std::optional<Error> import_merged_log(const MergedImportMap& maps,
+                                       const std::vector<std::string>& raw_paths,
+                                       const std::string& output_path, std::string_view comment,
+                                       ImportSummary& summary) {
+  summary = ImportSummary{};
+  if (raw_paths.size() != maps.files.size()) {
+    Error e;
+    e.file = maps.path;
+    e.message = "the map is for " + std::to_string(maps.files.size()) + " file(s), " +
+                std::to_string(raw_paths.size()) + " given";
+    return e;
+  }
+  const std::size_t n = raw_paths.size();
+  // With start_at_zero, each file's zero tick is moved to the earliest first record's
+  // instant, so that every t is a difference of ticks over the file's own tick rate.
+  std::vector<ImportMap> files = maps.files;
+  std::vector<std::unique_ptr<ImportReader>> readers;
+  std::vector<LogRow> head(n);
+  std::vector<bool> live(n, false);
+  const auto advance = [&](std::size_t i) -> std::optional<Error> {
+    const ReadStatus s = readers[i]->next(head[i]);
+    if (s == ReadStatus::error) return readers[i]->error();
+    live[i] = s == ReadStatus::row;
+    return std::nullopt;
+  };
+  const auto open_all = [&]() -> std::optional<Error> {
+    readers.clear();
+    for (std::size_t i = 0; i < n; ++i) {
+      readers.push_back(std::make_unique<ImportReader>());
+      if (auto e = readers[i]->open(raw_paths[i], files[i])) return e;
+      if (auto e = advance(i)) return e;
+    }
+    return std::nullopt;
+  };
+  if (auto e = open_all()) return e;
+  if (maps.start_at_zero) {
+    std::optional<std::size_t> earliest;
+    for (std::size_t i = 0; i < n; ++i)
+      if (live[i] && (!earliest || head[i].t_s < head[*earliest].t_s)) earliest = i;
+    if (earliest) {
+      const ImportTime& k = files[*earliest].time;
+      const double first = readers[*earliest]->first_tick();
+      const double since_zero = first - k.zero_ticks.value_or(0.0);  // ticks of file k
+      for (std::size_t i = 0; i < n; ++i) {
+        ImportTime& ti = files[i].time;
+        ti.zero_ticks = i == *earliest ? first
+                                       : ti.zero_ticks.value_or(0.0) +
+                                             since_zero * ti.tick_rate_hz / k.tick_rate_hz;
+      }
+      if (auto e = open_all()) return e;
+    }
+  }
+  AtomicFile file;  // removed again unless committed
+  if (auto e = file.open(output_path)) return e;
+  std::string& out = file.buffer();
+  for (std::size_t pos = 0; pos < comment.size();) {
+    std::size_t nl = comment.find('\n', pos);
+    if (nl == std::string_view::npos) nl = comment.size();
+    out += "# ";
+    out += comment.substr(pos, nl - pos);
+    out += '\n';
+    pos = nl + 1;
+  }
+  const std::vector<Channel> channels = maps.channels();
+  append_log_header(out, channels);
+  char number[kMaxNumberChars];
+  bool first = true;
+  double first_t = 0.0;
+  for (;;) {
+    // The earliest head; every file whose head has that time stamp joins its row.
+    std::optional<std::size_t> next;
+    for (std::size_t i = 0; i < n; ++i)
+      if (live[i] && (!next || head[i].t_s < head[*next].t_s)) next = i;
+    if (!next) break;
+    const double t_raw = head[*next].t_s;
+    LogRow row;
+    row.mask = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!live[i] || head[i].t_s != t_raw) continue;
+      for (const Channel c : channels)
+        if (head[i].has(c)) row.set(c, head[i][c]);
+      if (auto e = advance(i)) return e;
+    }
+    const double t = t_raw;
+    if (first) first_t = t;
+    first = false;
+    summary.duration_s = t - first_t;
+    ++summary.rows;
+    out.append(number, format_shortest(number, t));
+    for (const Channel c : channels) {
+      out += ',';
+      if (!row.has(c)) continue;
+      out.append(number, c == Channel::encoder ? format_fixed(number, row[c], 0)
+                                               : format_shortest(number, row[c]));
+    }
+    out += '\n';
+    file.written();
+  }
+  if (auto e = file.commit()) return e;
+  for (const auto& r : readers) {
+    summary.time_wraps += r->time_wraps();
+    summary.encoder_wraps += r->encoder_wraps();
+  }
   return std::nullopt;
 }
 

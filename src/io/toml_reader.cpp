@@ -105,7 +105,9 @@ void TomlReader::sections(std::initializer_list<std::string_view> names) {
 }
 
 bool TomlReader::has(std::string_view section) const {
-  return root_.get(section) != nullptr;
+  if (root_.get(section) != nullptr) return true;
+  // A section in a group, "group.name".
+  return section.find('.') != std::string_view::npos && table(section) != nullptr;
 }
 
 bool TomlReader::has(std::string_view section, std::string_view key) const {
@@ -116,7 +118,12 @@ bool TomlReader::has(std::string_view section, std::string_view key) const {
 const toml::table* TomlReader::table(std::string_view section) const {
   for (const auto& [name, t] : nested_)
     if (name == section) return t;
-  return root_.get_as<toml::table>(section);
+  if (const toml::table* t = root_.get_as<toml::table>(section)) return t;
+  const auto dot = section.find('.');
+  if (dot == std::string_view::npos || !groups_.count(std::string(section.substr(0, dot))))
+    return nullptr;
+  const toml::table* g = root_.get_as<toml::table>(section.substr(0, dot));
+  return g == nullptr ? nullptr : g->get_as<toml::table>(section.substr(dot + 1));
 }
 
 const toml::node* TomlReader::node(std::string_view section, std::string_view key) {
@@ -246,8 +253,49 @@ void TomlReader::get(std::string_view section, std::string_view key, std::vector
   v = std::move(out);
 }
 
+void TomlReader::get(std::string_view section, std::string_view key, std::vector<std::string>& v) {
+  const toml::node* n = node(section, key);
+  if (n == nullptr) return;
+  const std::string name = std::string(section) + "." + std::string(key);
+  const auto* a = n->as_array();
+  if (a == nullptr) {
+    fail_at(n->source(), "'" + name + "' must be an array of strings");
+    return;
+  }
+  std::vector<std::string> out;
+  for (const toml::node& e : *a) {
+    const auto* str = e.as_string();
+    if (str == nullptr) {
+      fail_at(e.source(), "'" + name + "' must hold only strings");
+      return;
+    }
+    out.push_back(str->get());
+  }
+  v = std::move(out);
+}
+
 void TomlReader::finish() {
   if (error_) return;
+  for (const auto& [group, node] : root_) {
+    const std::string g(group.str());
+    const toml::table* gt = node.as_table();
+    if (!groups_.count(g) || gt == nullptr) continue;
+    for (const auto& [section, value] : *gt) {
+      const toml::table* t = value.as_table();
+      const std::string prefix = g + "." + std::string(section.str());
+      if (t == nullptr) {
+        fail_at(section.source(), "unknown key '" + prefix + "'");
+        return;
+      }
+      for (const auto& [k, v] : *t) {
+        const std::string name = prefix + "." + std::string(k.str());
+        if (!seen_.count(name)) {
+          fail_at(k.source(), "unknown key '" + name + "'");
+          return;
+        }
+      }
+    }
+  }
   for (const auto& [prefix, t] : nested_) {
     for (const auto& [k, value] : *t) {
       const std::string name = prefix + "." + std::string(k.str());
@@ -259,7 +307,7 @@ void TomlReader::finish() {
   }
   for (const auto& [section, table] : root_) {
     const toml::table* t = table.as_table();
-    if (t == nullptr) continue;
+    if (t == nullptr || groups_.count(std::string(section.str()))) continue;
     for (const auto& [k, value] : *t) {
       const std::string name = std::string(section.str()) + "." + std::string(k.str());
       if (!seen_.count(name)) {

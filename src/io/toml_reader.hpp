@@ -53,6 +53,12 @@ class TomlReader {
   template <typename Fn>
   void each_table(std::string_view section, std::string_view key, const Fn& read);
 
+  /// An array of strings.
+  void get(std::string_view section, std::string_view key, std::vector<std::string>& v);
+  /// A top-level table whose tables are sections of their own, named "group.name"
+  /// (e.g. [imu.input]); finish() checks their keys.
+  void group(std::string_view name) { groups_.insert(std::string(name)); }
+
   /// After all getters: reports the first key that no getter asked for.
   void finish();
 
@@ -74,6 +80,7 @@ class TomlReader {
   std::optional<Error> error_;
   std::set<std::string> seen_;
   std::vector<std::string> sections_;
+  std::set<std::string> groups_;
   std::vector<std::pair<std::string, const toml::table*>> nested_;  // tables of each_table()
 };
 

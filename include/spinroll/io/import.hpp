@@ -116,6 +116,8 @@ class ImportReader {
   [[nodiscard]] const Error& error() const noexcept;
 
   [[nodiscard]] std::size_t rows_read() const noexcept;
+  /// The first record's raw tick (where the unwrapped count starts).
+  [[nodiscard]] double first_tick() const noexcept;
   /// Wrap-arounds of the time counter and of the encoder counter so far.
   [[nodiscard]] std::size_t time_wraps() const noexcept;
   [[nodiscard]] std::size_t encoder_wraps() const noexcept;
@@ -140,5 +142,37 @@ struct ImportSummary {
 [[nodiscard]] std::optional<Error> import_log(const ImportMap& map, const std::string& raw_path,
                                               const std::string& output_path,
                                               std::string_view comment, ImportSummary& summary);
+
+/// Several raw files with one map, merged by time into one log: a logger that writes a
+/// file per sensor, each with its own time column. The map's `[merge] files` names the
+/// files in the order they are given; each file's map is a single-file map whose sections
+/// carry the file's name, [imu.input], [imu.time], [imu.gyro_x] (docs/import.md).
+struct MergedImportMap {
+  std::vector<std::string> names;  ///< the files' names, in command-line order
+  std::vector<ImportMap> files;    ///< each file's map; one unnamed map for a single file
+  /// The merged log starts at t = 0 (the earliest record of any file); false: the files'
+  /// own times (ticks from tick 0 when a file sets no zero_ticks).
+  bool start_at_zero{true};
+  std::string path;  ///< the map file, for messages
+
+  [[nodiscard]] bool merged() const noexcept { return !names.empty(); }
+  /// The contract columns of all files, in the contract's order.
+  [[nodiscard]] std::vector<Channel> channels() const;
+};
+
+/// Reads a map file: a single-file map (one unnamed file) or a merged one ([merge]).
+/// In a merged map a file's `[name.time] zero_ticks` defaults to 0, so that files stamped
+/// by one clock stay aligned; a column mapped by two files is an error.
+[[nodiscard]] std::optional<Error> load_import_maps(const std::string& path, MergedImportMap& maps);
+
+/// Imports `raw_paths` (one per file of `maps`, in its order) into one log: the records of
+/// all files in time order, records of equal time stamps on one row, the columns of all
+/// files. Errors name the raw file and its position as import_log() does; the output
+/// appears only when complete.
+[[nodiscard]] std::optional<Error> import_merged_log(const MergedImportMap& maps,
+                                                     const std::vector<std::string>& raw_paths,
+                                                     const std::string& output_path,
+                                                     std::string_view comment,
+                                                     ImportSummary& summary);
 
 }  // namespace spinroll::io
