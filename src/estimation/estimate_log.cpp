@@ -194,6 +194,7 @@ std::optional<io::Error> estimate_rows(RowSource& source, const EstimatorSetting
     }
   }
   RollEstimator estimator(settings, summary.tuning);
+  estimator.set_filter_observer(sink.filter_observer());
 
   // The held rows go through the filter first; an error later in the input still
   // stops everything, and the caller discards the partial output.

@@ -59,6 +59,26 @@ struct RollFilterSettings {
 };
 
 template <typename T>
+class RollFilter;
+
+/// Told of every change the filter makes to its state, after it is made: a recorder of
+/// the forward pass for an offline smoother, say. Optional (RollFilter::set_observer);
+/// the filter works the same without one.
+template <typename T>
+class RollFilterObserver {
+ public:
+  using Mat3 = Eigen::Matrix<T, 3, 3>;
+  virtual ~RollFilterObserver() = default;
+  /// A linear map of the error state: F of a prediction (its Q is in the covariance now),
+  /// or diag(1, 0, 0) of restore_errors() (the roll goes on, the gyro errors start afresh).
+  virtual void transition(const RollFilter<T>& filter, const Mat3& F) = 0;
+  /// An accepted update: the error estimate was fed back and reset.
+  virtual void updated(const RollFilter<T>& filter) = 0;
+  /// initialise() or reset_roll(): the state has no link to the one before.
+  virtual void restarted(const RollFilter<T>& filter) = 0;
+};
+
+template <typename T>
 class RollFilter {
  public:
   using Vec3 = Eigen::Matrix<T, 3, 1>;
@@ -85,7 +105,11 @@ class RollFilter {
     P_(kRoll, kRoll) = sq(settings_.initial_roll_sigma_rad);
     P_(kScale, kScale) = sq(settings_.initial_scale_sigma);
     P_(kBias, kBias) = sq(settings_.initial_bias_sigma_rad_s);
+    if (observer_ != nullptr) observer_->restarted(*this);
   }
+
+  /// Tells `observer` (not owned; nullptr: nobody) of every change of the state from now on.
+  void set_observer(RollFilterObserver<T>* observer) noexcept { observer_ = observer; }
 
   void set_settings(const RollFilterSettings<T>& settings) noexcept { settings_ = settings; }
   [[nodiscard]] const RollFilterSettings<T>& settings() const noexcept { return settings_; }
@@ -117,6 +141,7 @@ class RollFilter {
     P_(1, 1) += Q(1, 1);
     P_(2, 2) += Q(2, 2);
     P_(1, 2) = P_(2, 1) = P_(1, 2) + Q(1, 2);
+    if (observer_ != nullptr) observer_->transition(*this, F);
   }
 
   /// Roll measurement (magnetometer eq. 11-13, optical eq. 14): z = roll - measured,
@@ -165,6 +190,7 @@ class RollFilter {
     errors_.scale_error += dx(kScale);
     errors_.bias_rad_s += dx(kBias);
     d.status = UpdateStatus::accepted;
+    if (observer_ != nullptr) observer_->updated(*this);
     return d;
   }
 
@@ -217,6 +243,7 @@ class RollFilter {
     P_.row(kRoll).setZero();
     P_.col(kRoll).setZero();
     P_(kRoll, kRoll) = variance_rad2;
+    if (observer_ != nullptr) observer_->restarted(*this);
   }
 
   /// Replaces the gyro error estimates and their 2x2 covariance [scale, bias],
@@ -229,6 +256,11 @@ class RollFilter {
     P_.template block<1, 2>(kRoll, kScale).setZero();
     P_.template block<2, 1>(kScale, kRoll).setZero();
     P_.template block<2, 2>(kScale, kScale) = covariance;
+    if (observer_ != nullptr) {
+      Mat3 D = Mat3::Zero();
+      D(kRoll, kRoll) = T(1);
+      observer_->transition(*this, D);
+    }
   }
 
  private:
@@ -251,6 +283,7 @@ class RollFilter {
   GyroErrors<T> errors_;
   T last_gyro_{0};
   Mat3 P_ = Mat3::Zero();
+  RollFilterObserver<T>* observer_{nullptr};
 };
 
 }  // namespace spinroll

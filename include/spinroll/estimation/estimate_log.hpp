@@ -29,6 +29,8 @@ class EstimateSink {
     (void)rows_read;
     (void)fraction_done;
   }
+  /// An observer of the filter's every step (a smoother's recorder), or nullptr.
+  virtual RollFilterObserver<double>* filter_observer() { return nullptr; }
 };
 
 struct EstimateSummary {

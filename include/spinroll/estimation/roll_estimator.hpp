@@ -89,6 +89,10 @@ class RollEstimator {
   bool process(const io::LogRow& row, EstimateRow& out);
 
   [[nodiscard]] const RollFilter<double>& filter() const noexcept { return filter_; }
+  /// Tells `observer` (not owned, may be nullptr) of every change of the filter's state.
+  void set_filter_observer(RollFilterObserver<double>* observer) noexcept {
+    filter_.set_observer(observer);
+  }
   [[nodiscard]] const Tuning& tuning() const noexcept { return tuning_; }
   [[nodiscard]] const EstimatorCounts& counts() const noexcept { return counts_; }
 
