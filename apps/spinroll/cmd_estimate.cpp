@@ -1,16 +1,19 @@
-// spinroll estimate LOG.csv -o EST.csv [--config FILTER.toml]
+// spinroll estimate LOG.csv -o EST.csv [--config FILTER.toml] [--smooth]
 #include <unistd.h>
 
 #include <chrono>
 #include <condition_variable>
 #include <cstdio>
 #include <deque>
+#include <filesystem>
 #include <iostream>
 #include <mutex>
 #include <thread>
 
 #include "common.hpp"
+#include "interrupt.hpp"
 #include "spinroll/estimation/estimate_log.hpp"
+#include "spinroll/estimation/smoother.hpp"
 #include "spinroll/io/atomic_file.hpp"
 #include "spinroll/io/estimate_file.hpp"
 #include "spinroll/io/estimator_config.hpp"
@@ -25,6 +28,7 @@ struct EstimateOptions {
   std::string baseline;
   bool diagnostics{false};
   bool verbose{false};
+  bool smooth{false};
 };
 
 /// Writes estimate rows to the atomic output file. Formatting and writing run on a
@@ -203,13 +207,24 @@ int run(const EstimateOptions& o) {
   if (o.baseline == "gyro") settings.mode = EstimatorMode::gyro_only;
   if (o.baseline == "magnetometer") settings.mode = EstimatorMode::magnetometer_only;
 
+  remove_files_on_interrupt();
   io::AtomicFile file;
   if (auto e = file.open(o.output)) return report(*e);
+  const RemoveOnInterrupt remove_temporary(file.temp_path());
   EstimateSummary summary;
+  SmoothSummary smooth_summary;
   std::optional<io::Error> error;
   {
     FileSink sink(file, o.log, o.diagnostics, ::isatty(STDERR_FILENO) == 1);
-    error = estimate_log(o.log, settings, sink, summary);
+    if (o.smooth) {
+      // The smoother's scratch files go beside the output, on its file system.
+      SmoothOptions options;
+      const std::filesystem::path dir = std::filesystem::path(o.output).parent_path();
+      options.scratch_dir = dir.empty() ? std::string(".") : dir.string();
+      error = smooth_log(o.log, settings, options, sink, summary, &smooth_summary);
+    } else {
+      error = estimate_log(o.log, settings, sink, summary);
+    }
     sink.finish();
     sink.end_progress(summary.counts.gyro_rows, !error);
   }
@@ -221,6 +236,14 @@ int run(const EstimateOptions& o) {
   if (o.verbose) {
     print_summary(summary);
     print_calibration(summary);
+    if (o.smooth)
+      std::fprintf(stderr,
+                   "spinroll: smoothed: %llu filter steps, %llu breaks (restarts), %llu singular; "
+                   "scratch files %.1f MB\n",
+                   static_cast<unsigned long long>(smooth_summary.steps),
+                   static_cast<unsigned long long>(smooth_summary.breaks),
+                   static_cast<unsigned long long>(smooth_summary.singular),
+                   1e-6 * static_cast<double>(smooth_summary.scratch_bytes));
   }
   return kOk;
 }
@@ -237,8 +260,14 @@ void add_estimate(CLI::App& app, int& exit_code) {
                   "Write a single-source baseline instead of the filter: 'gyro' (raw integration) "
                   "or 'magnetometer' (magnetometer roll alone)")
       ->check(CLI::IsMember({"gyro", "magnetometer"}));
-  cmd->add_flag("--diagnostics", opts->diagnostics,
-                "Add each source's innovation and test ratio to every row");
+  auto* diagnostics = cmd->add_flag("--diagnostics", opts->diagnostics,
+                                    "Add each source's innovation and test ratio to every row");
+  auto* baseline = cmd->get_option("--baseline");
+  cmd->add_flag("--smooth", opts->smooth,
+                "Smooth over the whole log (Rauch-Tung-Striebel): every row's roll from the "
+                "measurements before and after it; scratch files beside the output")
+      ->excludes(baseline)
+      ->excludes(diagnostics);
   cmd->add_flag("-v,--verbose", opts->verbose, "Print the tuning and counts to stderr");
   cmd->callback([opts, &exit_code] { exit_code = run(*opts); });
 }

@@ -32,6 +32,8 @@ class AtomicFile {
   void discard() noexcept;
 
   [[nodiscard]] const std::string& path() const noexcept { return path_; }
+  /// The temporary file beside the target while open (empty after commit or discard).
+  [[nodiscard]] const std::string& temp_path() const noexcept { return temp_path_; }
 
  private:
   [[nodiscard]] bool flush_buffer();

@@ -1,0 +1,348 @@
+// The offline smoother (estimate --smooth): its accuracy against the forward filter on
+// the paper's magnetometer scenarios, its consistency (Monte Carlo roll NEES inside the
+// chi-square bounds, fixed seeds), the last row equal to the forward filter's, and the
+// command line's scratch files: none left after a failure or an interrupted run.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <thread>
+#include <vector>
+
+#include "cli_helpers.hpp"
+#include "estimation_helpers.hpp"
+#include "spinroll/core/angle.hpp"
+#include "spinroll/estimation/smoother.hpp"
+
+namespace spinroll {
+namespace {
+
+using io::Channel;
+using test::CollectSink;
+using test::simulate;
+using test::VectorSource;
+
+struct Smoothed {
+  std::vector<EstimateRow> forward;
+  std::vector<EstimateRow> smoothed;
+  EstimateSummary summary;
+  SmoothSummary smooth;
+};
+
+Smoothed run_both(const std::vector<io::LogRow>& log, const EstimatorSettings& settings = {}) {
+  Smoothed r;
+  r.forward = test::run_estimator(log, settings).est;
+  VectorSource src(log);
+  CollectSink sink;
+  test::TempDir dir;
+  SmoothOptions options;
+  options.scratch_dir = dir.path();
+  options.block_steps = 1000;  // many blocks: their joints are exercised
+  const auto e = smooth_rows(src, settings, options, sink, r.summary, &r.smooth);
+  EXPECT_FALSE(e) << (e ? e->to_string() : "");
+  r.smoothed = std::move(sink.rows);
+  EXPECT_TRUE(dir.entries().empty()) << "the scratch files have no name";
+  return r;
+}
+
+double rms_after(const std::vector<io::LogRow>& log, const std::vector<EstimateRow>& est) {
+  return test::error_stats(test::roll_errors(log, est, 10.0)).rms_deg;
+}
+
+std::vector<io::LogRow> scenario_log(const char* name) {
+  const sim::Scenario s = test::load_scenario(name);
+  return simulate(s, s.seed);
+}
+
+void expect_one_row_per_gyro_row(const std::vector<io::LogRow>& log, const Smoothed& r) {
+  ASSERT_EQ(r.smoothed.size(), r.forward.size());
+  for (std::size_t i = 0; i < r.forward.size(); ++i)
+    ASSERT_EQ(r.smoothed[i].t_s, r.forward[i].t_s) << i;
+  std::size_t gyro_rows = 0;
+  for (const auto& row : log) gyro_rows += row.has(Channel::gyro_x) ? 1 : 0;
+  EXPECT_EQ(r.smoothed.size(), gyro_rows);
+}
+
+TEST(Smoother, PaperMagnetometerScenarioAtMostThreeQuartersOfTheForwardRms) {
+  // The optimal smoother of the paper's model gets about 0.68 x the forward filter's RMS.
+  const auto log = scenario_log("paper-fig3-magnetometer.toml");
+  const Smoothed r = run_both(log);
+  expect_one_row_per_gyro_row(log, r);
+  const double forward = rms_after(log, r.forward);
+  const double smoothed = rms_after(log, r.smoothed);
+  RecordProperty("forward_rms_deg", std::to_string(forward));
+  RecordProperty("smoothed_rms_deg", std::to_string(smoothed));
+  RecordProperty("ratio", std::to_string(smoothed / forward));
+  EXPECT_LE(smoothed, 0.75 * forward)
+      << "forward " << forward << " deg, smoothed " << smoothed << " deg";
+  // The smoothed covariance is never above the forward one.
+  EXPECT_LE(r.smooth.max_sigma_ratio, 1.0 + 1e-9);
+  EXPECT_EQ(r.smooth.singular, 0u);
+}
+
+TEST(Smoother, RawMagnetometerScenarioAtMostThreeQuartersOfTheForwardRms) {
+  // Calibrated on the first revolutions, refined as it goes; the optimal smoother gets
+  // about 0.75 x.
+  const auto log = scenario_log("raw-magnetometer.toml");
+  const Smoothed r = run_both(log);
+  expect_one_row_per_gyro_row(log, r);
+  const double forward = rms_after(log, r.forward);
+  const double smoothed = rms_after(log, r.smoothed);
+  RecordProperty("forward_rms_deg", std::to_string(forward));
+  RecordProperty("smoothed_rms_deg", std::to_string(smoothed));
+  RecordProperty("ratio", std::to_string(smoothed / forward));
+  EXPECT_LE(smoothed, 0.75 * forward)
+      << "forward " << forward << " deg, smoothed " << smoothed << " deg";
+}
+
+TEST(Smoother, LastRowEqualsTheForwardFilters) {
+  // Nothing comes after the last row: its smoothed state is the forward one, exactly.
+  const auto log = scenario_log("paper-fig3-magnetometer.toml");
+  const Smoothed r = run_both(log);
+  ASSERT_FALSE(r.smoothed.empty());
+  ASSERT_TRUE(log.back().has(Channel::gyro_x));
+  const EstimateRow& f = r.forward.back();
+  const EstimateRow& s = r.smoothed.back();
+  EXPECT_EQ(s.t_s, f.t_s);
+  EXPECT_EQ(s.roll_rad, f.roll_rad);
+  EXPECT_EQ(s.roll_unwrapped_rad, f.roll_unwrapped_rad);
+  EXPECT_EQ(s.rate_rad_s, f.rate_rad_s);
+  EXPECT_EQ(s.gyro_bias_rad_s, f.gyro_bias_rad_s);
+  EXPECT_EQ(s.gyro_scale_error, f.gyro_scale_error);
+  EXPECT_EQ(s.roll_sigma_rad, f.roll_sigma_rad);
+  EXPECT_EQ(s.sources, f.sources);
+  // And before it the smoother did move the estimate.
+  const std::size_t mid = r.smoothed.size() / 2;
+  EXPECT_NE(r.smoothed[mid].roll_rad, r.forward[mid].roll_rad);
+  EXPECT_LT(r.smoothed[mid].roll_sigma_rad, r.forward[mid].roll_sigma_rad);
+}
+
+TEST(Smoother, TheSameWhateverTheBlockSize) {
+  // The steps are read back in blocks; where the blocks join changes nothing.
+  sim::Scenario s = test::load_scenario("paper-fig3-magnetometer.toml");
+  s.duration_s = 12.0;
+  const auto log = simulate(s, 3);
+  std::vector<std::vector<EstimateRow>> results;
+  for (const std::size_t block : {std::size_t{1}, std::size_t{777}, std::size_t{1} << 20}) {
+    VectorSource src(log);
+    CollectSink sink;
+    test::TempDir dir;
+    SmoothOptions options;
+    options.scratch_dir = dir.path();
+    options.block_steps = block;
+    EstimateSummary summary;
+    ASSERT_FALSE(smooth_rows(src, {}, options, sink, summary));
+    results.push_back(std::move(sink.rows));
+  }
+  for (std::size_t k = 1; k < results.size(); ++k) {
+    ASSERT_EQ(results[k].size(), results[0].size());
+    for (std::size_t i = 0; i < results[0].size(); ++i) {
+      ASSERT_EQ(results[k][i].roll_unwrapped_rad, results[0][i].roll_unwrapped_rad) << i;
+      ASSERT_EQ(results[k][i].roll_sigma_rad, results[0][i].roll_sigma_rad) << i;
+    }
+  }
+}
+
+TEST(Smoother, OnlyTheFilterIsSmoothed) {
+  const auto log = simulate(test::load_scenario("paper-fig3-magnetometer.toml"), 1);
+  EstimatorSettings settings;
+  settings.mode = EstimatorMode::gyro_only;
+  VectorSource src(log);
+  CollectSink sink;
+  EstimateSummary summary;
+  test::TempDir dir;
+  SmoothOptions options;
+  options.scratch_dir = dir.path();
+  EXPECT_TRUE(smooth_rows(src, settings, options, sink, summary));
+  EXPECT_TRUE(sink.rows.empty());
+}
+
+/// Two-sided 95 % bounds of the mean of n chi-square(dof) samples (Wilson-Hilferty).
+std::pair<double, double> chi2_mean_bounds(double dof, double n) {
+  const double a = 2.0 / (9.0 * dof * n);
+  const auto q = [&](double z) { return dof * std::pow(1.0 - a + z * std::sqrt(a), 3); };
+  return {q(-1.959964), q(1.959964)};
+}
+
+TEST(Smoother, MonteCarloRollNeesInsideTheChiSquareBounds) {
+  // 50 runs of the paper's scenario (seeds 1-50), the filter's model matching the
+  // simulated truth (constant bias and scale factor). At instants 1 s apart after 10 s,
+  // the mean over the runs of the smoothed roll's NEES (1 dof) lies inside the 95 %
+  // bounds of chi-square(50)/50 at about 95 % of the instants (at least 85 %), and the
+  // grand mean inside them too.
+  constexpr int kRuns = 50;
+  const sim::Scenario scenario = test::load_scenario("paper-fig3-magnetometer.toml");
+  EstimatorSettings matched;
+  matched.gyro.scale_rw = 0.0;
+  matched.gyro.bias_rw_rad_s = 0.0;
+  std::vector<std::vector<double>> nees;  // [instant][run]
+  std::vector<double> forward_nees;
+  for (int seed = 1; seed <= kRuns; ++seed) {
+    const auto log = simulate(scenario, static_cast<std::uint64_t>(seed));
+    VectorSource src(log);
+    CollectSink sink;
+    EstimateSummary summary;
+    test::TempDir dir;
+    SmoothOptions options;
+    options.scratch_dir = dir.path();
+    ASSERT_FALSE(smooth_rows(src, matched, options, sink, summary));
+    ASSERT_EQ(sink.rows.size(), log.size());
+    std::size_t instant = 0;
+    for (std::size_t k = 10000; k < log.size(); k += 1000, ++instant) {
+      const EstimateRow& e = sink.rows[k];
+      ASSERT_EQ(e.t_s, log[k].t_s);
+      const double err = wrap_pi(e.roll_rad - log[k][Channel::roll_true]);
+      if (nees.size() <= instant) nees.emplace_back();
+      nees[instant].push_back(err * err / (e.roll_sigma_rad * e.roll_sigma_rad));
+    }
+  }
+  const auto [lo, hi] = chi2_mean_bounds(1.0, kRuns);
+  int inside = 0;
+  double all = 0.0;
+  for (const auto& at : nees) {
+    ASSERT_EQ(at.size(), static_cast<std::size_t>(kRuns));
+    double mean = 0.0;
+    for (const double v : at) mean += v;
+    mean /= kRuns;
+    all += mean;
+    inside += (mean > lo && mean < hi) ? 1 : 0;
+  }
+  const double instants = static_cast<double>(nees.size());
+  RecordProperty("smoothed_roll_nees_mean", std::to_string(all / instants));
+  RecordProperty("instants_inside", std::to_string(inside) + " of " + std::to_string(nees.size()));
+  EXPECT_GE(inside, 0.85 * instants) << "mean NEES " << all / instants;
+  EXPECT_GT(all / instants, lo);
+  EXPECT_LT(all / instants, hi);
+}
+
+// --- the command line
+
+std::string long_scenario(double duration_s) {
+  std::string s = test::read_file(test::source_dir() + "/scenarios/paper-fig3-magnetometer.toml");
+  const std::string key = "duration_s = 60.0";
+  const auto at = s.find(key);
+  EXPECT_NE(at, std::string::npos);
+  if (at != std::string::npos)
+    s.replace(at, key.size(), "duration_s = " + std::to_string(duration_s));
+  return s;
+}
+
+TEST(CliSmooth, WritesTheSmoothedEstimate) {
+  test::TempDir dir;
+  test::write_file(dir.file("s.toml"), long_scenario(15.0));
+  ASSERT_EQ(test::run_spinroll({"simulate", dir.file("s.toml"), "-o", dir.file("log.csv")}).status,
+            0);
+  const auto fwd = test::run_spinroll({"estimate", dir.file("log.csv"), "-o", dir.file("fwd.csv")});
+  ASSERT_EQ(fwd.status, 0) << fwd;
+  const auto r = test::run_spinroll(
+      {"estimate", dir.file("log.csv"), "-o", dir.file("smooth.csv"), "--smooth", "-v"});
+  ASSERT_EQ(r.status, 0) << r;
+  EXPECT_NE(r.err.find("smoothed:"), std::string::npos) << r.err;
+  const auto f = test::split_lines(test::read_file(dir.file("fwd.csv")));
+  const auto s = test::split_lines(test::read_file(dir.file("smooth.csv")));
+  ASSERT_EQ(s.size(), f.size());
+  EXPECT_EQ(s.front(), f.front());  // the same header: the contract's estimate file
+  EXPECT_EQ(s.back(), f.back());    // the last row the same, to the digit
+  for (std::size_t i = 1; i < f.size(); ++i)
+    ASSERT_EQ(test::split_cells(s[i])[0], test::split_cells(f[i])[0]) << "row " << i;
+  EXPECT_NE(s[s.size() / 2], f[f.size() / 2]);
+  EXPECT_EQ(dir.entries(),
+            (std::vector<std::string>{"fwd.csv", "log.csv", "s.toml", "smooth.csv"}));
+}
+
+TEST(CliSmooth, NotWithABaselineOrDiagnostics) {
+  test::TempDir dir;
+  test::write_file(dir.file("log.csv"), "t,gyro_x\n0,1\n0.001,1\n");
+  EXPECT_EQ(test::run_spinroll({"estimate", dir.file("log.csv"), "-o", dir.file("e.csv"),
+                                "--smooth", "--baseline", "gyro"})
+                .status,
+            2);
+  EXPECT_EQ(test::run_spinroll({"estimate", dir.file("log.csv"), "-o", dir.file("e.csv"),
+                                "--smooth", "--diagnostics"})
+                .status,
+            2);
+  EXPECT_FALSE(test::file_exists(dir.file("e.csv")));
+}
+
+TEST(CliSmooth, InvalidLogLeavesNothing) {
+  test::TempDir dir;
+  std::string log = "t,gyro_x,mag_y,mag_z\n";
+  for (int i = 0; i < 3000; ++i) log += std::to_string(0.001 * i) + ",150,1,0\n";
+  log += "3.0,abc,1,0\n";
+  const std::string in = dir.file("log.csv");
+  test::write_file(in, log);
+  test::TempDir out;
+  test::write_file(out.file("est.csv"), "existing\n");
+  const auto r = test::run_spinroll({"estimate", in, "-o", out.file("est.csv"), "--smooth"});
+  EXPECT_EQ(r.status, 3) << r;
+  EXPECT_NE(r.err.find(":3002:"), std::string::npos) << r.err;
+  EXPECT_EQ(out.entries(), std::vector<std::string>{"est.csv"});
+  EXPECT_EQ(test::read_file(out.file("est.csv")), "existing\n");
+}
+
+/// Starts `spinroll args...` (output discarded) and returns its pid.
+pid_t start_spinroll(const std::vector<std::string>& args) {
+  std::vector<std::string> full{test::spinroll_binary()};
+  full.insert(full.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (auto& a : full) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    const int null_fd = ::open("/dev/null", O_RDWR);
+    ::dup2(null_fd, STDIN_FILENO);
+    ::dup2(null_fd, STDOUT_FILENO);
+    ::dup2(null_fd, STDERR_FILENO);
+    ::execv(argv[0], argv.data());
+    ::_exit(127);
+  }
+  return pid;
+}
+
+int wait_status(pid_t pid) {
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  if (WIFEXITED(status)) return WEXITSTATUS(status);
+  if (WIFSIGNALED(status)) return 128 + WTERMSIG(status);
+  return -1;
+}
+
+TEST(CliSmooth, InterruptedRunLeavesNoTemporaryFile) {
+  // A ten-minute log (600,000 rows) takes the smoother over a second: SIGTERM and SIGINT
+  // arrive while it runs, at several moments (forward pass, backward pass), and each time
+  // the output directory is left as it was: empty.
+  test::TempDir dir;
+  test::write_file(dir.file("s.toml"), long_scenario(600.0));
+  ASSERT_EQ(test::run_spinroll({"simulate", dir.file("s.toml"), "-o", dir.file("log.csv")}).status,
+            0);
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto full =
+      test::run_spinroll({"estimate", dir.file("log.csv"), "-o", dir.file("full.csv"), "--smooth"});
+  ASSERT_EQ(full.status, 0) << full;
+  const double run_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  RecordProperty("smoothed_run_s", std::to_string(run_s));
+  int interrupted = 0;
+  for (const double fraction : {0.2, 0.5, 0.8}) {
+    for (const int sig : {SIGTERM, SIGINT}) {
+      test::TempDir out;
+      const pid_t pid =
+          start_spinroll({"estimate", dir.file("log.csv"), "-o", out.file("est.csv"), "--smooth"});
+      ASSERT_GT(pid, 0);
+      std::this_thread::sleep_for(std::chrono::duration<double>(fraction * run_s));
+      ::kill(pid, sig);
+      const int status = wait_status(pid);
+      if (status == 128 + sig) {
+        ++interrupted;
+        EXPECT_TRUE(out.entries().empty()) << "left behind: " << out.entries().front();
+      } else {
+        EXPECT_EQ(status, 0) << "neither interrupted nor finished";
+        EXPECT_EQ(out.entries(), std::vector<std::string>{"est.csv"});
+      }
+    }
+  }
+  EXPECT_GE(interrupted, 4) << "too few runs were interrupted while running";
+}
+
+}  // namespace
+}  // namespace spinroll
