@@ -607,6 +607,7 @@ struct ComplexPlotOptions {
   std::string estimate;
   std::string truth;
   std::string baseline;
+  std::string smoothed;
   std::string output;
   std::string title;
   std::string zoom;
@@ -642,6 +643,7 @@ int draw_complex(const eval::ComplexFigure& data, const eval::PlotOptions& optio
   fig.title = title;
   const eval::ComplexCurves& complex = data.complex;
   const eval::ComplexCurves* mag = data.magnetometer ? &*data.magnetometer : nullptr;
+  const eval::ComplexCurves* smoothed = data.smoothed ? &*data.smoothed : nullptr;
   const std::vector<std::string> settle = settle_marker(data.settle_time_s, settle_s, data.run);
 
   {  // (1) the roll over the zoom window, the references moved onto the complex sensor's zero
@@ -668,6 +670,10 @@ int draw_complex(const eval::ComplexFigure& data, const eval::PlotOptions& optio
     if (auto f = files.add("roll", complex.roll_deg, 180.0))
       p.curves.push_back(
           {*f, "1:2", line_style(kEstimate, 1.6), "complex sensor (gyro + all sources)"});
+    if (smoothed != nullptr)
+      if (auto f = files.add("roll_smoothed", smoothed->roll_deg, 180.0))
+        p.curves.push_back(
+            {*f, "1:2", line_style(kSecond, 1.2), "complex sensor, smoothed offline"});
     fig.panels.push_back(std::move(p));
   }
   // Error axes fitted to the settled errors of both estimates (everything when none).
@@ -677,7 +683,7 @@ int draw_complex(const eval::ComplexFigure& data, const eval::PlotOptions& optio
     Panel p = panel(heading, "roll error (deg)", data.run);
     double extent = 0;
     Extent all;
-    for (const eval::ComplexCurves* c : {&complex, mag}) {
+    for (const eval::ComplexCurves* c : {&complex, mag, smoothed}) {
       if (c == nullptr) continue;
       if (const auto& sc = c->*score; sc && sc->samples > 0) extent = std::max(extent, sc->max_deg);
       all.add(c->*error, -HUGE_VAL, true);
@@ -691,6 +697,10 @@ int draw_complex(const eval::ComplexFigure& data, const eval::PlotOptions& optio
     if (auto f = files.add(name, complex.*error))
       p.curves.push_back({*f, "1:2", line_style(kEstimate, 1.2),
                           score_title("complex sensor", complex.*score, settle_s)});
+    if (smoothed != nullptr)
+      if (auto f = files.add("smoothed_" + name, smoothed->*error))
+        p.curves.push_back({*f, "1:2", line_style(kSecond, 1.0),
+                            score_title("smoothed offline", smoothed->*score, settle_s)});
     fig.panels.push_back(std::move(p));
   };
   if (data.has_truth)  // (2) the errors against the truth
@@ -715,7 +725,8 @@ int run_complex(const ComplexPlotOptions& o) {
   options.encoder_counts_per_rev = o.counts_per_rev;
   if (!o.zoom.empty()) options.zoom = parse_zoom(o.zoom);
   eval::ComplexFigure data;
-  if (auto e = eval::read_complex_figure(o.estimate, o.baseline, o.truth, options, data))
+  if (auto e =
+          eval::read_complex_figure(o.estimate, o.baseline, o.smoothed, o.truth, options, data))
     return report(*e);
   warn_unknown(o.truth, data.unknown_columns);
   if (auto e = zoom_range_error(data.zoom, data.run)) {
@@ -811,6 +822,9 @@ void add_plot(CLI::App& app, int& exit_code) {
   complex->add_option(
       "--baseline", x->baseline,
       "The magnetometer-alone estimate (spinroll estimate --baseline magnetometer)");
+  complex->add_option(
+      "--smoothed", x->smoothed,
+      "The smoothed estimate (spinroll estimate --smooth), drawn beside the forward one");
   complex->add_option("--title", x->title, "Figure title (default: from the file name)");
   complex
       ->add_option("--settle", x->settle_s,

@@ -1,6 +1,7 @@
 // spinroll report LOG.csv [LOG2.csv ...] -o DIR [--config FILTER.toml] [--settle S]
-//                 [--label NAME ...] [--title T] [--zoom T0:T1]
-// Runs the magnetometer alone, the gyro alone and the full filter over each log, scores
+//                 [--label NAME ...] [--title T] [--zoom T0:T1] [--smooth]
+// Runs the magnetometer alone, the gyro alone and the full filter (and with --smooth the
+// filter smoothed over the whole log) over each log, scores
 // them against the truth and the encoder edges, draws the figures (Fig. 7, Fig. 3, Fig. 6,
 // Fig. 2) and writes one self-contained page DIR/report.html with the figures embedded,
 // plus the figures as PNG files beside it. Everything is made in a temporary directory
@@ -40,6 +41,7 @@ struct ReportCommandOptions {
   std::string title;
   std::string zoom;
   double settle_s{10.0};
+  bool smooth{false};
 };
 
 /// An argument as a POSIX shell reads it back: quoted when it holds anything but
@@ -62,6 +64,7 @@ std::string command_line(const ReportCommandOptions& o) {
   for (const auto& l : o.labels) s += " --label " + shell_word(l);
   if (!o.title.empty()) s += " --title " + shell_word(o.title);
   if (!o.zoom.empty()) s += " --zoom " + shell_word(o.zoom);
+  if (o.smooth) s += " --smooth";
   return s;
 }
 
@@ -134,12 +137,14 @@ int make_figures(const eval::LogReport& log, const std::string& stem,
   const eval::SourceScores* filter = log.find(eval::ReportSource::filter);
   const eval::SourceScores* mag = log.find(eval::ReportSource::magnetometer_only);
   const std::string mag_path = mag != nullptr ? mag->estimate_path : std::string();
+  const eval::SourceScores* smoothed = log.find(eval::ReportSource::smoothed);
+  const std::string smoothed_path = smoothed != nullptr ? smoothed->estimate_path : std::string();
   const std::string& label = log.label;
 
   {  // Fig. 7
     eval::ComplexFigure data;
-    if (auto e =
-            eval::read_complex_figure(filter->estimate_path, mag_path, log.log_path, options, data))
+    if (auto e = eval::read_complex_figure(filter->estimate_path, mag_path, smoothed_path,
+                                           log.log_path, options, data))
       return report(*e);
     if (const int z = zoom_error(data.zoom, data.run, log.log_path)) return z;
     std::string references = data.has_truth ? "the truth" : "";
@@ -149,6 +154,8 @@ int make_figures(const eval::LogReport& log, const std::string& stem,
         "Fig. 7: the roll from the magnetometer alone and from the complex sensor (gyro "
         "corrected by every source, the full filter) against " +
             references +
+            (smoothed != nullptr ? ", and the complex sensor smoothed offline over the whole log"
+                                 : "") +
             ": over a few revolutions, then each one's error over the whole run with its "
             "constant offset removed.",
         "Roll of " + label + " from the magnetometer alone and the complex sensor against " +
@@ -269,6 +276,7 @@ int run(const ReportCommandOptions& o) {
 
   eval::ReportOptions report_options;
   report_options.settle_s = o.settle_s;
+  report_options.smooth = o.smooth;
   // On a terminal, a report that takes over a second shows how far it is.
   using Clock = std::chrono::steady_clock;
   const auto start = Clock::now();
@@ -370,6 +378,9 @@ void add_report(CLI::App& app, int& exit_code) {
       ->capture_default_str();
   cmd->add_option("--label", o->labels, "Name of each log in the report (in order)");
   cmd->add_option("--title", o->title, "Page title (default: from the log names)");
+  cmd->add_flag("--smooth", o->smooth,
+                "Also smooth the full filter over each whole log (offline) and show it beside "
+                "the forward one (metrics and Fig. 7)");
   cmd->add_option("--zoom", o->zoom,
                   "Zoom window T0:T1 in seconds for every log's figures (default: 3 "
                   "revolutions at the median rate, from the settling time)")

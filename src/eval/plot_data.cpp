@@ -569,11 +569,21 @@ std::optional<io::Error> read_complex_figure(const std::string& complex_path,
                                              const std::string& magnetometer_path,
                                              const std::string& log_path,
                                              const PlotOptions& options, ComplexFigure& figure) {
+  return read_complex_figure(complex_path, magnetometer_path, std::string(), log_path, options,
+                             figure);
+}
+
+std::optional<io::Error> read_complex_figure(const std::string& complex_path,
+                                             const std::string& magnetometer_path,
+                                             const std::string& smoothed_path,
+                                             const std::string& log_path,
+                                             const PlotOptions& options, ComplexFigure& figure) {
   // Pass 1: every input's time span and validity, and the references the log has.
   LogSurvey survey;
   if (auto e = survey_log(log_path, survey)) return e;
   std::vector<std::string> estimates{complex_path};
   if (!magnetometer_path.empty()) estimates.push_back(magnetometer_path);
+  if (!smoothed_path.empty()) estimates.push_back(smoothed_path);
   TimeWindow span = survey.run;
   for (const std::string& path : estimates) {
     TimeWindow s;
@@ -672,7 +682,8 @@ std::optional<io::Error> read_complex_figure(const std::string& complex_path,
     figure.encoder_anomalies = anomalies;
   }
   figure.complex = std::move(curves[0]);
-  if (n > 1) figure.magnetometer = std::move(curves[1]);
+  if (!magnetometer_path.empty()) figure.magnetometer = std::move(curves[1]);
+  if (!smoothed_path.empty()) figure.smoothed = std::move(curves[n - 1]);
   return std::nullopt;
 }
 

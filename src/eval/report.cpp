@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <string_view>
 
+#include "spinroll/estimation/smoother.hpp"
 #include "spinroll/io/atomic_file.hpp"
 #include "spinroll/io/estimate_file.hpp"
 #include "spinroll/io/number_format.hpp"
@@ -47,6 +48,7 @@ EstimatorMode mode_of(ReportSource s) noexcept {
     case ReportSource::gyro_only:
       return EstimatorMode::gyro_only;
     case ReportSource::filter:
+    case ReportSource::smoothed:
       break;
   }
   return EstimatorMode::filter;
@@ -433,6 +435,8 @@ const char* to_string(ReportSource s) noexcept {
       return "magnetometer alone";
     case ReportSource::gyro_only:
       return "gyro alone";
+    case ReportSource::smoothed:
+      return "full filter, smoothed";
     case ReportSource::filter:
       break;
   }
@@ -445,6 +449,8 @@ const char* file_stem(ReportSource s) noexcept {
       return "magnetometer";
     case ReportSource::gyro_only:
       return "gyro";
+    case ReportSource::smoothed:
+      return "smoothed";
     case ReportSource::filter:
       break;
   }
@@ -487,6 +493,7 @@ std::optional<io::Error> build_log_report(const std::string& log_path,
   if (report.has_magnetometer) sources.push_back(ReportSource::magnetometer_only);
   sources.push_back(ReportSource::gyro_only);
   sources.push_back(ReportSource::filter);
+  if (options.smooth) sources.push_back(ReportSource::smoothed);
   for (const ReportSource source : sources) {
     SourceScores s;
     s.source = source;
@@ -497,14 +504,20 @@ std::optional<io::Error> build_log_report(const std::string& log_path,
     {
       io::AtomicFile file;
       if (auto e = file.open(s.estimate_path)) return e;
-      const char* name = source == ReportSource::filter          ? "full filter"
-                         : source == ReportSource::gyro_only     ? "gyro alone"
-                                                                 : "magnetometer alone";
+      const char* name = to_string(source);
       FileSink sink(file, options.progress ? std::function<void(double)>([&options, name](double f) {
                                                 options.progress(name, f);
                                               })
                                            : std::function<void(double)>());
-      if (auto e = estimate_log(log_path, run, sink, summary)) return e;
+      std::optional<io::Error> error;
+      if (source == ReportSource::smoothed) {
+        SmoothOptions smooth;
+        smooth.scratch_dir = work_dir;
+        error = smooth_log(log_path, run, smooth, sink, summary);
+      } else {
+        error = estimate_log(log_path, run, sink, summary);
+      }
+      if (error) return error;
       if (auto e = file.commit()) return e;
     }
     if (source == ReportSource::filter) report.summary = summary;
@@ -805,6 +818,13 @@ std::string report_html(const ReportPage& page) {
               "midpoint between two samples, which makes its angle uncertain by " +
               fixed(*f->encoder->edge_uncertainty_deg, 4) +
               " deg on average (the errors at the edges include it).")
+          .raw("</p>\n");
+    if (log.find(ReportSource::smoothed) != nullptr)
+      h.raw("<p class=\"note\">")
+          .text(
+              "The smoothed filter is the full filter smoothed over the whole log (Rauch-Tung-"
+              "Striebel, offline): each row's roll from the measurements before and after it. "
+              "It is drawn beside the forward one in Fig. 7.")
           .raw("</p>\n");
     if (!log.has_magnetometer)
       h.raw("<p class=\"note\">")

@@ -197,6 +197,7 @@ struct ComplexFigure {
   Series encoder_deg;                         ///< each edge's angle + offset, at the edge's time
   ComplexCurves complex;                      ///< the full filter
   std::optional<ComplexCurves> magnetometer;  ///< the magnetometer alone, when given
+  std::optional<ComplexCurves> smoothed;      ///< the full filter smoothed offline, when given
 };
 
 /// Reads the complex sensor's estimate, the magnetometer-alone estimate (none when
@@ -205,6 +206,14 @@ struct ComplexFigure {
 /// log row with the same time stamp, as for `spinroll evaluate`.
 [[nodiscard]] std::optional<io::Error> read_complex_figure(const std::string& complex_path,
                                                            const std::string& magnetometer_path,
+                                                           const std::string& log_path,
+                                                           const PlotOptions& options,
+                                                           ComplexFigure& figure);
+/// The same with the smoothed estimate (`estimate --smooth`) too, when `smoothed_path` is
+/// not empty.
+[[nodiscard]] std::optional<io::Error> read_complex_figure(const std::string& complex_path,
+                                                           const std::string& magnetometer_path,
+                                                           const std::string& smoothed_path,
                                                            const std::string& log_path,
                                                            const PlotOptions& options,
                                                            ComplexFigure& figure);

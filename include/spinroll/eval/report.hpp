@@ -28,10 +28,11 @@ enum class ReportSource : std::uint8_t {
   magnetometer_only,  ///< the magnetometer roll alone (EstimatorMode::magnetometer_only)
   gyro_only,          ///< raw gyro integration (EstimatorMode::gyro_only)
   filter,             ///< the full filter, the complex sensor (EstimatorMode::filter)
+  smoothed,           ///< the full filter smoothed over the whole log (offline, --smooth)
 };
-/// "magnetometer alone", "gyro alone", "full filter".
+/// "magnetometer alone", "gyro alone", "full filter", "full filter, smoothed".
 [[nodiscard]] const char* to_string(ReportSource s) noexcept;
-/// A short name for file names: "magnetometer", "gyro", "filter".
+/// A short name for file names: "magnetometer", "gyro", "filter", "smoothed".
 [[nodiscard]] const char* file_stem(ReportSource s) noexcept;
 
 /// One estimator's scores on a log: `spinroll evaluate` against each reference the log
@@ -47,6 +48,9 @@ struct SourceScores {
 
 struct ReportOptions {
   double settle_s{10.0};  ///< as `spinroll evaluate --settle`
+  /// Also the full filter smoothed over the whole log (`estimate --smooth`), scored
+  /// beside the forward one.
+  bool smooth{false};
   /// Told how far each estimator run is: its name and the fraction of the log done
   /// (negative when not known). Optional.
   std::function<void(const char* estimator, double fraction)> progress;
@@ -69,8 +73,9 @@ struct LogReport {
 
 /// Runs the estimators over the log at `log_path` with `settings` (the mode set per
 /// estimator), writes their estimates into `work_dir` (an existing directory the caller
-/// owns and removes) and scores them. The magnetometer alone is left out when the log has
-/// no magnetometer (or it is disabled). Errors: the log's (invalid data with file, line
+/// owns and removes; the smoother's scratch files go there too) and scores them, the
+/// smoothed filter after the others when `options.smooth`. The magnetometer alone is left out when
+/// the log has no magnetometer (or it is disabled). Errors: the log's (invalid data with file, line
 /// and column, or io), a log with neither roll_true nor encoder (data), a reference with
 /// nothing to score after the settling time (data), the work directory not writable (io).
 [[nodiscard]] std::optional<io::Error> build_log_report(const std::string& log_path,
