@@ -13,6 +13,8 @@
 #include "estimation_helpers.hpp"
 #include "spinroll/core/angle.hpp"
 #include "spinroll/estimation/smoother.hpp"
+#include "spinroll/eval/evaluate.hpp"
+#include "spinroll/eval/plot_data.hpp"
 
 namespace spinroll {
 namespace {
@@ -95,6 +97,37 @@ TEST(Smoother, RawMagnetometerScenarioAtMostThreeQuartersOfTheForwardRms) {
       << "forward " << forward << " deg, smoothed " << smoothed << " deg";
 }
 
+class SmootherOnEveryScenario : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(SmootherOnEveryScenario, BetterThanTheForwardFilter) {
+  // The other sources and fault rules: light sensors alone (resolver and events), a gyro
+  // saturated for 18.6 s (its errors put back after: a transition of the error state), a
+  // disturbed field. The smoother only consumes what the forward pass recorded; measured:
+  // 0.62, 0.49 and 0.35 x the forward RMS.
+  const auto log = scenario_log(GetParam());
+  const Smoothed r = run_both(log);
+  expect_one_row_per_gyro_row(log, r);
+  const double forward = rms_after(log, r.forward);
+  const double smoothed = rms_after(log, r.smoothed);
+  RecordProperty("forward_rms_deg", std::to_string(forward));
+  RecordProperty("smoothed_rms_deg", std::to_string(smoothed));
+  EXPECT_LE(smoothed, 0.75 * forward)
+      << "forward " << forward << " deg, smoothed " << smoothed << " deg";
+  EXPECT_LE(r.smooth.max_sigma_ratio, 1.0 + 1e-9);
+  EXPECT_EQ(r.smooth.singular, 0u);
+}
+
+INSTANTIATE_TEST_SUITE_P(Scenarios, SmootherOnEveryScenario,
+                         ::testing::Values("paper-fig4-optical.toml", "gyro-saturation.toml",
+                                           "magnetometer-disturbance.toml"),
+                         [](const ::testing::TestParamInfo<const char*>& p) {
+                           std::string name = p.param;
+                           name = name.substr(0, name.find('.'));
+                           for (char& c : name)
+                             if (c == '-') c = '_';
+                           return name;
+                         });
+
 TEST(Smoother, LastRowEqualsTheForwardFilters) {
   // Nothing comes after the last row: its smoothed state is the forward one, exactly.
   const auto log = scenario_log("paper-fig3-magnetometer.toml");
@@ -115,6 +148,53 @@ TEST(Smoother, LastRowEqualsTheForwardFilters) {
   const std::size_t mid = r.smoothed.size() / 2;
   EXPECT_NE(r.smoothed[mid].roll_rad, r.forward[mid].roll_rad);
   EXPECT_LT(r.smoothed[mid].roll_sigma_rad, r.forward[mid].roll_sigma_rad);
+}
+
+TEST(Smoother, ARe_acquisitionIsABreak) {
+  // The field turns by 120 degrees for good at 30 s (its strength unchanged): the gate
+  // rejects the magnetometer for a second, then the filter re-acquires the roll from it.
+  // The smoother does not smooth across that restart: just before it the smoothed state is
+  // the forward one, exactly; after it the smoother works as before.
+  auto log = simulate(test::load_scenario("paper-fig3-magnetometer.toml"), 5);
+  const double turn = 120.0 * kPi<double> / 180.0;
+  for (auto& row : log) {
+    if (row.t_s < 30.0) continue;
+    const double y = row[Channel::mag_y], z = row[Channel::mag_z];
+    row.set(Channel::mag_y, std::cos(turn) * y - std::sin(turn) * z);
+    row.set(Channel::mag_z, std::sin(turn) * y + std::cos(turn) * z);
+  }
+  // The simulated magnetometer has no delay: configured so (a delay fitted over a log whose
+  // field turns is no measure of one).
+  EstimatorSettings settings;
+  settings.magnetometer.delay_s = 0.0;
+  const Smoothed r = run_both(log, settings);
+  ASSERT_EQ(r.summary.counts.reacquisitions, 1u);
+  EXPECT_EQ(r.smooth.breaks, 2u);  // the start and the re-acquisition
+  // The re-acquisition: the forward roll's jump.
+  std::size_t k = 1;
+  double jump = 0.0;
+  for (std::size_t i = 1; i < r.forward.size(); ++i) {
+    const double dt = r.forward[i].t_s - r.forward[i - 1].t_s;
+    const double d = std::fabs(
+        wrap_pi(r.forward[i].roll_rad - r.forward[i - 1].roll_rad - r.forward[i].rate_rad_s * dt));
+    if (d > jump) jump = d, k = i;
+  }
+  ASSERT_GT(jump, 1.0);
+  EXPECT_GT(r.forward[k].t_s, 30.5);
+  EXPECT_LT(r.forward[k].t_s, 32.0);
+  EXPECT_EQ(r.smoothed[k - 1].roll_unwrapped_rad, r.forward[k - 1].roll_unwrapped_rad);
+  EXPECT_EQ(r.smoothed[k - 1].roll_sigma_rad, r.forward[k - 1].roll_sigma_rad);
+  // Before the turn and well after the re-acquisition, the smoother beats the filter
+  // (each span against the truth with its own zero: the re-acquired one is turned).
+  const auto span_rms = [&](const std::vector<EstimateRow>& est, double t0, double t1) {
+    std::vector<io::LogRow> l;
+    std::vector<EstimateRow> e;
+    for (std::size_t i = 0; i < log.size(); ++i)
+      if (log[i].t_s >= t0 && log[i].t_s < t1) l.push_back(log[i]), e.push_back(est[i]);
+    return test::error_stats(test::roll_errors(l, e, 0.0)).rms_deg;
+  };
+  EXPECT_LT(span_rms(r.smoothed, 10.0, 29.0), 0.8 * span_rms(r.forward, 10.0, 29.0));
+  EXPECT_LT(span_rms(r.smoothed, 40.0, 59.0), 0.8 * span_rms(r.forward, 40.0, 59.0));
 }
 
 TEST(Smoother, TheSameWhateverTheBlockSize) {
@@ -278,6 +358,54 @@ TEST(CliSmooth, InvalidLogLeavesNothing) {
   EXPECT_NE(r.err.find(":3002:"), std::string::npos) << r.err;
   EXPECT_EQ(out.entries(), std::vector<std::string>{"est.csv"});
   EXPECT_EQ(test::read_file(out.file("est.csv")), "existing\n");
+}
+
+TEST(CliSmooth, ReportAndFigureShowTheSmoothedFilterBesideTheForwardOne) {
+  test::TempDir dir;
+  test::write_file(dir.file("s.toml"), long_scenario(20.0));
+  const std::string log = dir.file("log.csv");
+  ASSERT_EQ(test::run_spinroll({"simulate", dir.file("s.toml"), "-o", log}).status, 0);
+  const std::string fwd = dir.file("fwd.csv"), smooth = dir.file("smooth.csv");
+  ASSERT_EQ(test::run_spinroll({"estimate", log, "-o", fwd}).status, 0);
+  ASSERT_EQ(test::run_spinroll({"estimate", log, "-o", smooth, "--smooth"}).status, 0);
+  eval::EvaluationOptions o;
+  eval::Evaluation forward_score, smoothed_score;
+  ASSERT_FALSE(eval::evaluate(fwd, log, o, forward_score));
+  ASSERT_FALSE(eval::evaluate(smooth, log, o, smoothed_score));
+  EXPECT_LT(smoothed_score.rms_deg, 0.8 * forward_score.rms_deg);
+
+  // Fig. 7's data: the smoothed curves scored as evaluate scores them.
+  eval::PlotOptions options;
+  eval::ComplexFigure figure;
+  ASSERT_FALSE(eval::read_complex_figure(fwd, std::string(), smooth, log, options, figure));
+  EXPECT_FALSE(figure.magnetometer);
+  ASSERT_TRUE(figure.smoothed);
+  ASSERT_TRUE(figure.smoothed->truth);
+  EXPECT_EQ(figure.smoothed->truth->samples, smoothed_score.samples);
+  EXPECT_NEAR(figure.smoothed->truth->rms_deg, smoothed_score.rms_deg, 1e-6);
+  EXPECT_NEAR(figure.complex.truth->rms_deg, forward_score.rms_deg, 1e-6);
+  EXPECT_FALSE(figure.smoothed->roll_deg.empty());
+
+  // The report: a row of the metrics table with the same score, the figures as without.
+  const std::string out = dir.file("report");
+  const auto r = test::run_spinroll({"report", log, "-o", out, "--smooth"});
+  ASSERT_EQ(r.status, 0) << r;
+  const std::string html = test::read_file(out + "/report.html");
+  char rms[32];
+  std::snprintf(rms, sizeof rms, "%.4f", smoothed_score.rms_deg);
+  EXPECT_NE(
+      html.find(
+          std::string("<tr data-source=\"smoothed\"><th scope=\"row\">full filter, smoothed</th>"
+                      "<td class=\"num\">") +
+          rms + "</td>"),
+      std::string::npos);
+  EXPECT_NE(html.find("--smooth"), std::string::npos);  // the command line shown
+  EXPECT_TRUE(test::file_exists(out + "/log-complex.png"));
+  // Without --smooth, no such row.
+  const auto plain = test::run_spinroll({"report", log, "-o", dir.file("plain")});
+  ASSERT_EQ(plain.status, 0) << plain;
+  EXPECT_EQ(test::read_file(dir.file("plain") + "/report.html").find("data-source=\"smoothed\""),
+            std::string::npos);
 }
 
 /// Starts `spinroll args...` (output discarded) and returns its pid.

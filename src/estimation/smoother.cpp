@@ -435,6 +435,8 @@ std::optional<io::Error> smooth(
       sink.row(est);
     }
     hi = lo;
+    const double emitted = static_cast<double>(rows_out - lo) / static_cast<double>(rows_out);
+    sink.progress(n + rows_out - lo, kForwardShare + (1.0 - kForwardShare) * (0.8 + 0.2 * emitted));
   }
   if (smooth_summary != nullptr) *smooth_summary = summary;
   return std::nullopt;
