@@ -23,6 +23,61 @@ using io::Channel;
 using test::CollectSink;
 using test::simulate;
 using test::VectorSource;
+using Mat3 = Eigen::Matrix3d;
+
+/// Counts what the filter tells its observer.
+class CountingObserver final : public RollFilterObserver<double> {
+ public:
+  void transition(const RollFilter<double>& f, const Mat3& F) override {
+    ++transitions;
+    last_F = F;
+    last_P = f.covariance();
+  }
+  void updated(const RollFilter<double>& f) override {
+    ++updates;
+    last_P = f.covariance();
+  }
+  void restarted(const RollFilter<double>& f) override {
+    ++restarts;
+    last_P = f.covariance();
+  }
+  int transitions{0}, updates{0}, restarts{0};
+  Mat3 last_F{Mat3::Zero()}, last_P{Mat3::Zero()};
+};
+
+TEST(FilterObserver, ToldOfEveryChangeOfTheState) {
+  // The smoother's recorder relies on this: every prediction with its F, every accepted
+  // update, every restart; nothing for a rejected update.
+  RollFilter<double> f;
+  CountingObserver o;
+  f.set_observer(&o);
+  f.initialise(0.0, {-0.05, 0.01}, 142.5);
+  EXPECT_EQ(o.restarts, 1);
+  f.predict(142.6, 0.001);
+  EXPECT_EQ(o.transitions, 1);
+  const double c = 1.0 / (1.0 - 0.05);
+  const double rate = 0.5 * ((142.5 - 0.01) + (142.6 - 0.01)) * c;
+  EXPECT_NEAR(o.last_F(0, 1), rate * c * 0.001, 1e-12);
+  EXPECT_NEAR(o.last_F(0, 2), c * 0.001, 1e-15);
+  EXPECT_EQ(o.last_F(1, 1), 1.0);
+  EXPECT_EQ(o.last_P, f.covariance());
+  EXPECT_TRUE(f.update_roll(f.roll() + 0.01, 1e-4, 5.0).accepted());
+  EXPECT_EQ(o.updates, 1);
+  EXPECT_EQ(o.last_P, f.covariance());
+  EXPECT_FALSE(f.update_roll(f.roll() + 3.0, 1e-8, 5.0).accepted());  // gated
+  EXPECT_EQ(o.updates, 1);
+  f.reset_roll(1.0, 1e-4);
+  EXPECT_EQ(o.restarts, 2);
+  f.restore_errors({-0.05, 0.01}, Eigen::Matrix2d::Identity() * 1e-6);
+  EXPECT_EQ(o.transitions, 2);
+  Mat3 D = Mat3::Zero();
+  D(0, 0) = 1.0;
+  EXPECT_EQ(o.last_F, D);
+  EXPECT_EQ(o.last_P, f.covariance());
+  f.set_observer(nullptr);
+  f.predict(142.6, 0.001);
+  EXPECT_EQ(o.transitions, 2);
+}
 
 struct Smoothed {
   std::vector<EstimateRow> forward;
@@ -401,6 +456,11 @@ TEST(CliSmooth, ReportAndFigureShowTheSmoothedFilterBesideTheForwardOne) {
       std::string::npos);
   EXPECT_NE(html.find("--smooth"), std::string::npos);  // the command line shown
   EXPECT_TRUE(test::file_exists(out + "/log-complex.png"));
+  // plot complex draws it too.
+  const auto fig = test::run_spinroll(
+      {"plot", "complex", fwd, "--truth", log, "--smoothed", smooth, "-o", dir.file("fig7.png")});
+  ASSERT_EQ(fig.status, 0) << fig;
+  EXPECT_TRUE(test::file_exists(dir.file("fig7.png")));
   // Without --smooth, no such row.
   const auto plain = test::run_spinroll({"report", log, "-o", dir.file("plain")});
   ASSERT_EQ(plain.status, 0) << plain;

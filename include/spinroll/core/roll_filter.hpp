@@ -109,6 +109,8 @@ class RollFilter {
   }
 
   /// Tells `observer` (not owned; nullptr: nobody) of every change of the state from now on.
+  /// A copy of the filter tells the same observer: detach it from a copy used for anything
+  /// but the one run the observer follows.
   void set_observer(RollFilterObserver<T>* observer) noexcept { observer_ = observer; }
 
   void set_settings(const RollFilterSettings<T>& settings) noexcept { settings_ = settings; }
