@@ -1,7 +1,7 @@
 // The offline smoother (estimate --smooth): its accuracy against the forward filter on
 // the paper's magnetometer scenarios, its consistency (Monte Carlo roll NEES inside the
 // chi-square bounds, fixed seeds), the last row equal to the forward filter's, and the
-// command line's scratch files: none left after a failure or an interrupted run.
+// command line's scratch and temporary files: none left after a failure or an interrupted run.
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -98,7 +98,7 @@ Smoothed run_both(const std::vector<io::LogRow>& log, const EstimatorSettings& s
   const auto e = smooth_rows(src, settings, options, sink, r.summary, &r.smooth);
   EXPECT_FALSE(e) << (e ? e->to_string() : "");
   r.smoothed = std::move(sink.rows);
-  EXPECT_TRUE(dir.entries().empty()) << "the scratch files have no name";
+  EXPECT_TRUE(dir.entries().empty()) << "the scratch file has no name";
   return r;
 }
 

@@ -217,7 +217,7 @@ int run(const EstimateOptions& o) {
   {
     FileSink sink(file, o.log, o.diagnostics, ::isatty(STDERR_FILENO) == 1);
     if (o.smooth) {
-      // The smoother's scratch files go beside the output, on its file system.
+      // The smoother's scratch file goes beside the output, on its file system.
       SmoothOptions options;
       const std::filesystem::path dir = std::filesystem::path(o.output).parent_path();
       options.scratch_dir = dir.empty() ? std::string(".") : dir.string();
@@ -239,7 +239,7 @@ int run(const EstimateOptions& o) {
     if (o.smooth)
       std::fprintf(stderr,
                    "spinroll: smoothed: %llu filter steps, %llu breaks (restarts), %llu singular; "
-                   "scratch files %.1f MB\n",
+                   "scratch file %.1f MB\n",
                    static_cast<unsigned long long>(smooth_summary.steps),
                    static_cast<unsigned long long>(smooth_summary.breaks),
                    static_cast<unsigned long long>(smooth_summary.singular),
@@ -265,7 +265,7 @@ void add_estimate(CLI::App& app, int& exit_code) {
   auto* baseline = cmd->get_option("--baseline");
   cmd->add_flag("--smooth", opts->smooth,
                 "Smooth over the whole log (Rauch-Tung-Striebel): every row's roll from the "
-                "measurements before and after it; scratch files beside the output")
+                "measurements before and after it; a scratch file beside the output")
       ->excludes(baseline)
       ->excludes(diagnostics);
   cmd->add_flag("-v,--verbose", opts->verbose, "Print the tuning and counts to stderr");

@@ -68,6 +68,21 @@ class ScratchFile {
     return std::nullopt;
   }
 
+  /// Overwrites what is there (or extends the file).
+  std::optional<io::Error> write_at(const void* data, std::size_t n, std::uint64_t offset) {
+    const char* p = static_cast<const char*>(data);
+    while (n > 0) {
+      const ssize_t w = ::pwrite(fd_, p, n, static_cast<off_t>(offset));
+      if (w < 0 && errno == EINTR) continue;
+      if (w < 0) return scratch_error(dir_, "cannot write the smoother's scratch file", errno);
+      p += w;
+      n -= static_cast<std::size_t>(w);
+      offset += static_cast<std::uint64_t>(w);
+      size_ = std::max(size_, offset);
+    }
+    return std::nullopt;
+  }
+
   std::optional<io::Error> read_at(void* data, std::size_t n, std::uint64_t offset) const {
     char* p = static_cast<char*>(data);
     while (n > 0) {
@@ -383,45 +398,49 @@ std::optional<io::Error> smooth(
     summary.breaks = recorder.breaks();
   }
 
-  // Backward, block by block from the end; the smoothed rows go to a second scratch file
-  // in that (reverse) order.
-  ScratchFile smoothed;
-  if (auto e = smoothed.create(options.scratch_dir)) return e;
+  // Backward, block by block from the end. A block's smoothed rows (fewer than its steps,
+  // and smaller) take the place of its steps in the file, which the pass is done with:
+  // their count, then the rows in input order.
   std::vector<StepRecord> records(std::min<std::uint64_t>(n, block));
   std::vector<SmoothedRow> rows;
   rows.reserve(records.size());
   Backward backward;
-  std::uint64_t rows_out = 0;
-  for (std::uint64_t hi = n; hi > 0;) {
-    const std::uint64_t lo = hi > block ? hi - block : 0;
+  const auto block_start = [&](std::uint64_t k) {  // the k-th block from the end: [lo, hi)
+    return n > (k + 1) * block ? n - (k + 1) * block : 0;
+  };
+  const std::uint64_t blocks = (n + block - 1) / block;
+  for (std::uint64_t k = 0; k < blocks; ++k) {
+    const std::uint64_t hi = n - k * block;
+    const std::uint64_t lo = block_start(k);
     const auto count = static_cast<std::size_t>(hi - lo);
-    if (auto e = steps.read_at(records.data(), count * sizeof(StepRecord), lo * sizeof(StepRecord)))
-      return e;
+    const std::uint64_t at = lo * sizeof(StepRecord);
+    if (auto e = steps.read_at(records.data(), count * sizeof(StepRecord), at)) return e;
     rows.clear();
     SmoothedRow out{};
     for (std::size_t i = count; i-- > 0;)
       if (backward.step(records[i], out, summary)) rows.push_back(out);
-    if (auto e = smoothed.append(rows.data(), rows.size() * sizeof(SmoothedRow))) return e;
-    rows_out += rows.size();
-    hi = lo;
+    std::reverse(rows.begin(), rows.end());
+    const std::uint64_t m = rows.size();
+    static_assert(sizeof(std::uint64_t) + sizeof(SmoothedRow) <= sizeof(StepRecord));
+    if (auto e = steps.write_at(&m, sizeof m, at)) return e;
+    if (auto e = steps.write_at(rows.data(), rows.size() * sizeof(SmoothedRow), at + sizeof m))
+      return e;
     sink.progress(n - lo, kForwardShare + (1.0 - kForwardShare) * 0.8 *
                                               static_cast<double>(n - lo) / static_cast<double>(n));
   }
-  summary.scratch_bytes = steps.size() + smoothed.size();
+  summary.scratch_bytes = steps.size();
   records = {};
 
-  // The smoothed rows in input order: the second file read back from its end.
-  const std::uint64_t row_block = std::max<std::uint64_t>(block, 1);
-  rows.resize(static_cast<std::size_t>(std::min(rows_out, row_block)));
+  // The smoothed rows in input order: the blocks from the first.
   EstimateRow est;
-  for (std::uint64_t hi = rows_out; hi > 0;) {
-    const std::uint64_t lo = hi > row_block ? hi - row_block : 0;
-    const auto count = static_cast<std::size_t>(hi - lo);
-    if (auto e =
-            smoothed.read_at(rows.data(), count * sizeof(SmoothedRow), lo * sizeof(SmoothedRow)))
+  for (std::uint64_t k = blocks; k-- > 0;) {
+    const std::uint64_t at = block_start(k) * sizeof(StepRecord);
+    std::uint64_t m = 0;
+    if (auto e = steps.read_at(&m, sizeof m, at)) return e;
+    rows.resize(static_cast<std::size_t>(m));
+    if (auto e = steps.read_at(rows.data(), rows.size() * sizeof(SmoothedRow), at + sizeof m))
       return e;
-    for (std::size_t i = count; i-- > 0;) {
-      const SmoothedRow& r = rows[i];
+    for (const SmoothedRow& r : rows) {
       est.t_s = r.t_s;
       est.t_text = r.t_text;
       est.t_text_size = r.t_text_size;
@@ -434,9 +453,9 @@ std::optional<io::Error> smooth(
       est.sources = r.sources;
       sink.row(est);
     }
-    hi = lo;
-    const double emitted = static_cast<double>(rows_out - lo) / static_cast<double>(rows_out);
-    sink.progress(n + rows_out - lo, kForwardShare + (1.0 - kForwardShare) * (0.8 + 0.2 * emitted));
+    const double emitted = static_cast<double>(blocks - k) / static_cast<double>(blocks);
+    sink.progress(n + (blocks - k) * block,
+                  kForwardShare + (1.0 - kForwardShare) * (0.8 + 0.2 * emitted));
   }
   if (smooth_summary != nullptr) *smooth_summary = summary;
   return std::nullopt;

@@ -19,8 +19,8 @@
 namespace spinroll {
 
 struct SmoothOptions {
-  /// The directory of the scratch files: beside the output, on its file system. They
-  /// have no name there (an unnamed file, or one removed as soon as it is open), so
+  /// The directory of the scratch file: beside the output, on its file system. It
+  /// has no name there (an unnamed file, or one removed as soon as it is open), so
   /// nothing is left behind whatever ends the run.
   std::string scratch_dir{"."};
   /// Filter steps per block read back (about 280 bytes each).
@@ -32,7 +32,7 @@ struct SmoothSummary {
   std::uint64_t breaks{0};         ///< restarts (the start, re-acquisitions): not smoothed across
   std::uint64_t singular{0};       ///< steps whose predicted covariance was not positive definite
                                    ///< (not smoothed across either)
-  std::uint64_t scratch_bytes{0};  ///< the scratch files' size
+  std::uint64_t scratch_bytes{0};  ///< the scratch file's size
   double max_sigma_ratio{0};       ///< the largest smoothed / forward roll sigma (at most 1)
 };
 
@@ -40,7 +40,7 @@ struct SmoothSummary {
 /// the smoothed rows, one per gyro row, in input order, after the whole input was read
 /// (the summary is the forward pass's: its final state is the smoother's too). Only the
 /// filter (EstimatorMode::filter) is smoothed. Errors: the input's (nothing was passed
-/// to the sink), or the scratch files' (io).
+/// to the sink), or the scratch file's (io).
 [[nodiscard]] std::optional<io::Error> smooth_rows(RowSource& source,
                                                    const EstimatorSettings& settings,
                                                    const SmoothOptions& options, EstimateSink& sink,

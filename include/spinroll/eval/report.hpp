@@ -73,7 +73,7 @@ struct LogReport {
 
 /// Runs the estimators over the log at `log_path` with `settings` (the mode set per
 /// estimator), writes their estimates into `work_dir` (an existing directory the caller
-/// owns and removes; the smoother's scratch files go there too) and scores them, the
+/// owns and removes; the smoother's scratch file goes there too) and scores them, the
 /// smoothed filter after the others when `options.smooth`. The magnetometer alone is left out when
 /// the log has no magnetometer (or it is disabled). Errors: the log's (invalid data with file, line
 /// and column, or io), a log with neither roll_true nor encoder (data), a reference with
