@@ -156,7 +156,13 @@ bool RollEstimator::process(const io::LogRow& row, EstimateRow& out) {
     if (interval_mean_ && !saturated) filter_.predict_interval_mean(gyro, dt);
     else filter_.predict(gyro, dt);
     if (dt > 0.0) raw_angle_ += (interval_mean_ ? gyro : 0.5 * (raw_before + gyro)) * dt;
-    if (saturated) drift_started_ = false;  // the held rate is no gyro angle
+    // The held rate is no gyro angle, and the filter behind a clipping gyro lags otherwise
+    // than its delay: the fit is of the stretch before the first saturation (as the
+    // magnetometer's is), or starts afresh after it when there was none.
+    if (saturated) {
+      if (tuning_.gyro_delay_refined) measure_gyro_delay_ = false;
+      drift_started_ = false;
+    }
     psi_ += filter_.roll_unwrapped() - before;
     if (saturated) {
       row_.sources |= io::kGyroSaturated;
@@ -238,6 +244,7 @@ constexpr double kDriftSignificance = 10.0;  // the delay in its standard errors
 constexpr double kDriftTrendS = 0.2;         // the residual's recent trend, s
 constexpr double kDriftOutlierRad = 0.1;    // a sample this far off it is not used
 constexpr double kDriftGapS = 0.5;           // a longer gap starts the fit afresh
+constexpr double kDriftMinStretchS = 10.0;   // a fit over a shorter stretch is not taken
 
 void RollEstimator::track_gyro_delay(double t_s, double measured_rad, double variance_rad2,
                                      double raw_offset_s) {
@@ -250,6 +257,7 @@ void RollEstimator::track_gyro_delay(double t_s, double measured_rad, double var
     drift_started_ = true;
     drift_residual_ = r;
     drift_trend_ = r;
+    drift_start_t_ = t_s;
     drift_last_t_ = t_s;
     drift_next_t_ = t_s + kDriftEveryS;
     optical_drift_.reset(t_s, angle);
@@ -266,8 +274,13 @@ void RollEstimator::track_gyro_delay(double t_s, double measured_rad, double var
   optical_drift_.add(t_s, angle, filter_.last_gyro(), drift_residual_);
   if (t_s < drift_next_t_) return;
   drift_next_t_ = t_s + kDriftEveryS;
+  // A fit over a short stretch (just after the start or a gap) is not taken, and of the
+  // others the most precise so far.
+  if (t_s - drift_start_t_ < kDriftMinStretchS) return;
   const auto f = optical_drift_.fit();
   if (!f || !(std::fabs(f->delay_s) > kDriftSignificance * f->sigma_s) || !(std::fabs(f->delay_s) < 0.05)) return;
+  if (!(f->sigma_s < drift_best_sigma_s_)) return;
+  drift_best_sigma_s_ = f->sigma_s;
   gyro_delay_s_ = settings_.optical.delay_s - f->delay_s;
   tuning_.gyro_delay_s = gyro_delay_s_;
   tuning_.gyro_delay_source = TuningSource::measured;

@@ -377,7 +377,7 @@ class Backward {
 std::optional<io::Error> smooth(
     const std::function<std::optional<io::Error>(EstimateSink&)>& forward,
     const EstimatorSettings& settings, const SmoothOptions& options, EstimateSink& sink,
-    SmoothSummary* smooth_summary) {
+    const EstimateSummary& forward_summary, SmoothSummary* smooth_summary) {
   SmoothSummary summary;
   if (settings.mode != EstimatorMode::filter) {
     io::Error e;
@@ -431,7 +431,10 @@ std::optional<io::Error> smooth(
   summary.scratch_bytes = steps.size();
   records = {};
 
-  // The smoothed rows in input order: the blocks from the first.
+  // The smoothed rows in input order: the blocks from the first. The state is of the
+  // gyro's delay before each row's stamp; the row's roll is brought to the stamp by the
+  // rate, as the forward filter's is.
+  const double gyro_delay_s = forward_summary.tuning.gyro_delay_s;
   EstimateRow est;
   for (std::uint64_t k = blocks; k-- > 0;) {
     const std::uint64_t at = block_start(k) * sizeof(StepRecord);
@@ -444,8 +447,8 @@ std::optional<io::Error> smooth(
       est.t_s = r.t_s;
       est.t_text = r.t_text;
       est.t_text_size = r.t_text_size;
-      est.roll_rad = r.roll_rad;
-      est.roll_unwrapped_rad = r.roll_unwrapped_rad;
+      est.roll_rad = gyro_delay_s == 0.0 ? r.roll_rad : wrap_pi(r.roll_rad + r.rate_rad_s * gyro_delay_s);
+      est.roll_unwrapped_rad = r.roll_unwrapped_rad + r.rate_rad_s * gyro_delay_s;
       est.rate_rad_s = r.rate_rad_s;
       est.gyro_bias_rad_s = r.bias_rad_s;
       est.gyro_scale_error = r.scale_error;
@@ -468,7 +471,7 @@ std::optional<io::Error> smooth_rows(RowSource& source, const EstimatorSettings&
                                      EstimateSummary& summary, SmoothSummary* smooth_summary) {
   return smooth(
       [&](EstimateSink& recorder) { return estimate_rows(source, settings, recorder, summary); },
-      settings, options, sink, smooth_summary);
+      settings, options, sink, summary, smooth_summary);
 }
 
 std::optional<io::Error> smooth_log(const std::string& path, const EstimatorSettings& settings,
@@ -476,7 +479,7 @@ std::optional<io::Error> smooth_log(const std::string& path, const EstimatorSett
                                     EstimateSummary& summary, SmoothSummary* smooth_summary) {
   return smooth(
       [&](EstimateSink& recorder) { return estimate_log(path, settings, recorder, summary); },
-      settings, options, sink, smooth_summary);
+      settings, options, sink, summary, smooth_summary);
 }
 
 }  // namespace spinroll

@@ -169,7 +169,8 @@ class RollEstimator {
   // filter's when another absolute source holds it (unless configured).
   DelayRegression optical_drift_;
   double raw_angle_{0};  // the raw gyro integrated (no error removed), as the filter does
-  double drift_residual_{0}, drift_trend_{0}, drift_last_t_{0}, drift_next_t_{0};
+  double drift_residual_{0}, drift_trend_{0}, drift_start_t_{0}, drift_last_t_{0}, drift_next_t_{0};
+  double drift_best_sigma_s_{1e300};  // the most precise fit's standard error so far
   bool drift_started_{false};
   DelayTracker acc_delay_tracker_;
   bool measure_gyro_delay_{false}, measure_acc_delay_{false};
