@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "io/scenario_overrides.hpp"
 #include "io/toml_reader.hpp"
 
 namespace spinroll::io {
@@ -37,8 +38,15 @@ void read_torque(TomlReader& r, sim::TorqueProfile& t) {
 }  // namespace
 
 std::optional<Error> load_scenario(const std::string& path, sim::Scenario& s) {
+  return load_scenario(path, {}, s);
+}
+
+std::optional<Error> load_scenario(const std::string& path, ScenarioOverrides overrides,
+                                   sim::Scenario& s) {
   TomlReader r(path);
   if (!r.ok()) return r.error();
+  for (auto& [key, value] : overrides)
+    if (!r.set(key, std::move(*value))) return r.error();
   r.sections({"simulation", "body", "torque", "site", "gyro", "accelerometer", "magnetometer",
               "light", "encoder", "output"});
 

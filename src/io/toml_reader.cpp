@@ -32,10 +32,30 @@ TomlReader::TomlReader(const std::string& path) : path_(path) {
   }
 }
 
+bool TomlReader::set(std::string_view dotted, toml::node&& value) {
+  if (error_) return false;
+  const std::size_t dot = dotted.find('.');
+  if (dot == std::string_view::npos || dot == 0 || dot + 1 == dotted.size() ||
+      dotted.find('.', dot + 1) != std::string_view::npos) {
+    fail_at(value.source(), "'" + std::string(dotted) + "' is not a key of the form section.key");
+    return false;
+  }
+  const std::string section(dotted.substr(0, dot));
+  const std::string key(dotted.substr(dot + 1));
+  if (root_.contains(section) && !root_.get(section)->is_table()) {
+    fail_at(value.source(), "'" + section + "' is not a section");
+    return false;
+  }
+  if (!root_.contains(section)) root_.insert(section, toml::table{});
+  toml::table& t = *root_.get_as<toml::table>(section);
+  std::move(value).visit([&](auto&& v) { t.insert_or_assign(key, std::move(v)); });
+  return true;
+}
+
 void TomlReader::fail_at(const toml::source_region& where, const std::string& message) {
   if (error_) return;
   Error e;
-  e.file = path_;
+  e.file = where.path ? *where.path : path_;
   e.line = where.begin.line;
   e.column = where.begin.column;
   e.message = message;

@@ -27,6 +27,12 @@ class TomlReader {
   [[nodiscard]] const std::optional<Error>& error() const noexcept { return error_; }
   [[nodiscard]] const toml::table& root() const noexcept { return root_; }
 
+  /// Sets `dotted` ("section.key") to `value`, replacing the file's value or adding it,
+  /// before any getter reads it. The value keeps its source (a campaign's grid), so an
+  /// error in it names the file and line it came from. False (error() set) when `dotted`
+  /// is not of that form or its section is not a table.
+  bool set(std::string_view dotted, toml::node&& value);
+
   /// Known sections: any other top-level key is an error.
   void sections(std::initializer_list<std::string_view> names);
   [[nodiscard]] bool has(std::string_view section) const;
