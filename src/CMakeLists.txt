@@ -42,13 +42,20 @@ spinroll_library(spinroll_eval eval/evaluate.cpp eval/plot_data.cpp eval/calibra
   eval/report.cpp)
 target_link_libraries(spinroll_eval PUBLIC spinroll_io spinroll_estimation)
 
+# Monte Carlo campaigns: runs simulated, estimated and scored in memory, on threads.
+find_package(Threads REQUIRED)
+spinroll_library(spinroll_campaign campaign/campaign.cpp campaign/run.cpp campaign/results.cpp
+  campaign/runner.cpp)
+target_link_libraries(spinroll_campaign PUBLIC spinroll_sim spinroll_estimation spinroll_io
+                                        PRIVATE tomlplusplus::tomlplusplus Threads::Threads)
+
 add_library(spinroll INTERFACE)
 target_link_libraries(spinroll INTERFACE spinroll_core spinroll_io spinroll_estimation spinroll_sim
-                                         spinroll_eval)
+                                         spinroll_eval spinroll_campaign)
 add_library(spinroll::spinroll ALIAS spinroll)
 
 install(TARGETS spinroll spinroll_core spinroll_io spinroll_estimation_settings spinroll_sim_model
-                spinroll_estimation spinroll_sim spinroll_eval
+                spinroll_estimation spinroll_sim spinroll_eval spinroll_campaign
         EXPORT spinrollTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
