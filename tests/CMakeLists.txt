@@ -9,6 +9,9 @@ target_compile_definitions(spinroll_tests PRIVATE
   SPINROLL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   SPINROLL_BINARY="$<TARGET_FILE:spinroll_cli>")
 add_dependencies(spinroll_tests spinroll_cli)
+if(SPINROLL_HAVE_MPI)
+  target_compile_definitions(spinroll_tests PRIVATE SPINROLL_HAVE_MPI MPIRUN="${MPIEXEC_EXECUTABLE}")
+endif()
 gtest_discover_tests(spinroll_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
 # spinroll report in a real browser: headless Chromium through Selenium (scripts/setup

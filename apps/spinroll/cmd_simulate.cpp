@@ -17,8 +17,8 @@ struct SimulateOptions {
   std::optional<std::uint64_t> seed;
 };
 
-/// The WMM2025 coefficients shipped with spinroll: $SPINROLL_DATA_DIR, the installed
-/// share folder next to the command, or the source tree it was built from.
+}  // namespace
+
 std::string default_wmm_file() {
   const std::string rel = "/wmm2025/WMM.COF";
   if (const char* env = std::getenv("SPINROLL_DATA_DIR")) return env + rel;
@@ -30,6 +30,8 @@ std::string default_wmm_file() {
   }
   return std::string(SPINROLL_DATA_DIR) + rel;
 }
+
+namespace {
 
 int run(const SimulateOptions& o) {
   sim::Scenario scenario;

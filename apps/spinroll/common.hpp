@@ -17,6 +17,10 @@ int report(const io::Error& error);
 void print_error(const std::string& message);
 void print_warning(const std::string& message);
 
+/// The WMM2025 coefficients shipped with spinroll: $SPINROLL_DATA_DIR, the installed
+/// share folder next to the command, or the source tree it was built from.
+std::string default_wmm_file();
+
 /// Each subcommand adds itself to the application and sets `exit_code` when it runs.
 void add_simulate(CLI::App& app, int& exit_code);
 void add_estimate(CLI::App& app, int& exit_code);
@@ -25,5 +29,6 @@ void add_calibrate(CLI::App& app, int& exit_code);
 void add_plot(CLI::App& app, int& exit_code);
 void add_import(CLI::App& app, int& exit_code);
 void add_report(CLI::App& app, int& exit_code);
+void add_campaign(CLI::App& app, int& exit_code);
 
 }  // namespace spinroll::cli

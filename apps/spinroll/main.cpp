@@ -33,6 +33,7 @@ int main(int argc, char** argv) {
   add_plot(app, exit_code);
   add_import(app, exit_code);
   add_report(app, exit_code);
+  add_campaign(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
