@@ -242,8 +242,12 @@ RunResult run_one(const sim::Scenario& scenario, const sim::ReferenceFields& fie
     r.gyro_bias_error = last.gyro_bias_rad_s - truth.bias_rad_s;
     r.gyro_scale_error_error = last.gyro_scale_error - truth.scale_error;
   }
-  r.final_error = {wrap_pi(last.roll_unwrapped_rad - truth.roll_rad), r.gyro_scale_error_error,
-                   r.gyro_bias_error};
+  // The final state's error with the filter's own final estimates (those the final
+  // covariance belongs to; the last row's are from before that row's updates).
+  if (truth.has_errors)
+    r.final_error = {wrap_pi(last.roll_unwrapped_rad - truth.roll_rad),
+                     summary.final_errors.scale_error - truth.scale_error,
+                     summary.final_errors.bias_rad_s - truth.bias_rad_s};
   r.final_covariance = summary.final_covariance;
   r.final_roll_sigma_rad = summary.final_roll_sigma_rad;
   Eigen::Vector3d e = r.final_error;
