@@ -255,6 +255,13 @@ std::optional<io::Error> load_campaign(const std::string& path, const std::strin
       }
       return e;
     }
+    if (!point.scenario.write_truth) {
+      io::Error e;
+      e.file = c.scenario_file;
+      e.message =
+          "a campaign scores against the truth: the scenario must not set output.truth = false";
+      return e;
+    }
     if (!(c.settle_s < point.scenario.duration_s)) {
       const toml::node* settle = r.root().at_path("campaign.settle_s").node();
       return error_at(path, settle ? settle->source() : r.root().source(),
