@@ -1,7 +1,9 @@
 // Statistical tests of the estimator on the paper's magnetometer scenario, with fixed
 // seeds: Monte Carlo consistency (NEES, NIS inside their 95 % chi-square bounds),
 // convergence of bias and scale factor, the accuracy targets, and the self-tuning
-// against a filter told the true noise levels.
+// against a filter told the true noise levels. The Monte Carlo runs go through the
+// campaign library (spinroll campaign's engine): each seed's scenario simulated, estimated
+// and scored in memory, on two threads.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -10,11 +12,14 @@
 
 #include <Eigen/Cholesky>
 
+#include "estimation_helpers.hpp"
+#include "spinroll/campaign/campaign.hpp"
+#include "spinroll/campaign/results.hpp"
+#include "spinroll/campaign/runner.hpp"
 #include "spinroll/core/angle.hpp"
 #include "spinroll/estimation/estimate_log.hpp"
 #include "spinroll/io/scenario_file.hpp"
 #include "spinroll/sim/simulator.hpp"
-#include "estimation_helpers.hpp"
 
 namespace spinroll {
 namespace {
@@ -33,6 +38,7 @@ struct Run {
   EstimateSummary summary;
 };
 
+/// The estimator over a log in memory (the self-tuning tests thin their logs first).
 Run estimate(const std::vector<io::LogRow>& rows, const EstimatorSettings& settings = {}) {
   auto r = test::run_estimator(rows, settings);
   return {std::move(r.est), r.summary};
@@ -44,14 +50,29 @@ double rms_after(const std::vector<io::LogRow>& log, const std::vector<EstimateR
   return test::error_stats(test::roll_errors(log, est, settle_s)).rms_deg;
 }
 
-/// Two-sided 95 % bounds of the mean of n chi-square(dof) samples (Wilson-Hilferty).
-std::pair<double, double> chi2_mean_bounds(double dof, double n) {
-  const double k = dof * n;
-  const auto q = [k](double z) {
-    const double a = 2.0 / (9.0 * k);
-    return k * std::pow(1.0 - a + z * std::sqrt(a), 3) / k;
-  };
-  return {dof * q(-1.959964), dof * q(1.959964)};
+using campaign::chi2_mean_bounds;
+
+/// A campaign of one scenario over the seeds 1..n, run on two threads: every result whole.
+std::vector<campaign::RunResult> run_seeds(const sim::Scenario& scenario,
+                                           const EstimatorSettings& settings, int n) {
+  campaign::Campaign c;
+  c.settings = settings;
+  c.settle_s = 10.0;
+  c.nees_interval_s = 1.0;
+  campaign::GridPoint p;
+  p.scenario = scenario;
+  // The scenario's explicit field and gravity at its site, as Simulator(scenario, seed) takes them.
+  const sim::Simulator probe(scenario, 0);
+  p.fields = probe.fields();
+  c.points.push_back(p);
+  std::vector<std::size_t> runs;
+  for (int seed = 1; seed <= n; ++seed) {
+    c.seeds.push_back(static_cast<std::uint64_t>(seed));
+    runs.push_back(static_cast<std::size_t>(seed - 1));
+  }
+  auto results = campaign::run_all(c, runs, 2);
+  for (const auto& r : results) EXPECT_NE(r.status, campaign::RunStatus::failed) << r.message;
+  return results;
 }
 
 constexpr int kSeeds = 50;
@@ -70,25 +91,15 @@ EstimatorSettings matched_model() {
 
 struct PaperMonteCarlo {
   sim::Scenario scenario = paper_scenario();
-  std::vector<std::vector<io::LogRow>> logs;
-  std::vector<Run> runs;
-  std::vector<Run> default_runs;
-  PaperMonteCarlo() {
-    for (int seed = 1; seed <= kSeeds; ++seed) {
-      logs.push_back(simulate(scenario, static_cast<std::uint64_t>(seed)));
-      runs.push_back(estimate(logs.back(), matched_model()));
-      default_runs.push_back(estimate(logs.back()));
-    }
-  }
+  std::vector<campaign::RunResult> runs = run_seeds(scenario, matched_model(), kSeeds);
+  std::vector<campaign::RunResult> default_runs = run_seeds(scenario, EstimatorSettings{}, kSeeds);
 };
 
 /// e^T P^-1 e at the end of a run; `zero_rad`: the estimate's zero of roll from the truth's.
-double final_nees(const Run& run, const io::LogRow& last, double zero_rad = 0.0) {
-  Eigen::Vector3d e;
-  e(0) = wrap_pi(run.est.back().roll_rad - last[Channel::roll_true] + zero_rad);
-  e(1) = last[Channel::gyro_scale_error_true] - run.summary.final_errors.scale_error;
-  e(2) = last[Channel::gyro_bias_true] - run.summary.final_errors.bias_rad_s;
-  return e.dot(run.summary.final_covariance.ldlt().solve(e));
+double final_nees(const campaign::RunResult& run, double zero_rad = 0.0) {
+  Eigen::Vector3d e = run.final_error;
+  e(0) = wrap_pi(e(0) + zero_rad);
+  return e.dot(run.final_covariance.ldlt().solve(e));
 }
 
 const PaperMonteCarlo& paper_mc() {
@@ -101,7 +112,7 @@ TEST(MonteCarlo, FinalStateNeesInsideTheChiSquareBounds) {
   // consistent filter is chi-square(150)/50: 95 % bounds [2.36, 3.72].
   const auto& mc = paper_mc();
   double sum = 0.0;
-  for (std::size_t i = 0; i < kSeeds; ++i) sum += final_nees(mc.runs[i], mc.logs[i].back());
+  for (std::size_t i = 0; i < kSeeds; ++i) sum += final_nees(mc.runs[i]);
   const double mean = sum / kSeeds;
   const auto [lo, hi] = chi2_mean_bounds(3.0, kSeeds);
   RecordProperty("final_nees_mean", std::to_string(mean));
@@ -114,7 +125,7 @@ TEST(MonteCarlo, DefaultDriftModelIsConservative) {
   // uncertainty than the constant truth has: NEES below the upper bound, not above.
   const auto& mc = paper_mc();
   double sum = 0.0;
-  for (std::size_t i = 0; i < kSeeds; ++i) sum += final_nees(mc.default_runs[i], mc.logs[i].back());
+  for (std::size_t i = 0; i < kSeeds; ++i) sum += final_nees(mc.default_runs[i]);
   const auto [lo, hi] = chi2_mean_bounds(3.0, kSeeds);
   (void)lo;
   RecordProperty("default_model_final_nees_mean", std::to_string(sum / kSeeds));
@@ -127,19 +138,20 @@ TEST(MonteCarlo, RollNeesAndNisInsideTheirBoundsOverTime) {
   // at about 95 % of the instants (at least 85 %, 4 sd of the binomial below 95 %).
   const auto& mc = paper_mc();
   const auto [lo, hi] = chi2_mean_bounds(1.0, kSeeds);
-  const std::size_t n_rows = mc.runs[0].est.size();
+  const std::size_t n_instants = mc.runs[0].instants.size();
+  ASSERT_EQ(n_instants, 51u);  // 10 s to 60 s
   int instants = 0, nees_inside = 0, nis_inside = 0;
   double nees_all = 0.0, nis_all = 0.0;
-  for (std::size_t k = 10000; k < n_rows; k += 1000) {
+  for (std::size_t k = 0; k < n_instants; ++k) {
     double nees = 0.0, nis = 0.0;
     for (int i = 0; i < kSeeds; ++i) {
-      const auto& e = mc.runs[static_cast<std::size_t>(i)].est[k];
-      const auto& row = mc.logs[static_cast<std::size_t>(i)][k];
-      ASSERT_EQ(e.t_s, row.t_s);
-      const double err = wrap_pi(e.roll_rad - row[Channel::roll_true]);
-      nees += err * err / (e.roll_sigma_rad * e.roll_sigma_rad);
-      ASSERT_TRUE(e.mag.accepted());
-      nis += e.mag.nis();
+      const auto& run = mc.runs[static_cast<std::size_t>(i)];
+      ASSERT_EQ(run.instants.size(), n_instants);
+      const campaign::Instant& e = run.instants[k];
+      ASSERT_EQ(e.t_s, mc.runs[0].instants[k].t_s);
+      nees += e.error_rad * e.error_rad / (e.sigma_rad * e.sigma_rad);
+      ASSERT_TRUE(std::isfinite(e.nis));  // the magnetometer's update was accepted
+      nis += e.nis;
     }
     nees /= kSeeds;
     nis /= kSeeds;
@@ -169,9 +181,9 @@ TEST(MonteCarlo, BiasAndScaleFactorConvergeToTheTruth) {
   double bias_sq = 0.0, scale_sq = 0.0;
   for (int i = 0; i < kSeeds; ++i) {
     const auto& run = mc.runs[static_cast<std::size_t>(i)];
-    const auto& P = run.summary.final_covariance;
-    const double db = run.summary.final_errors.bias_rad_s - mc.scenario.gyro.bias_rad_s;
-    const double dk = run.summary.final_errors.scale_error - mc.scenario.gyro.scale_error;
+    const auto& P = run.final_covariance;
+    const double db = run.gyro_bias_error;
+    const double dk = run.gyro_scale_error_error;
     EXPECT_LT(std::fabs(db), 3.5 * std::sqrt(P(2, 2))) << "seed " << i + 1;
     EXPECT_LT(std::fabs(dk), 3.5 * std::sqrt(P(1, 1))) << "seed " << i + 1;
     bias_sq += db * db;
@@ -190,8 +202,7 @@ TEST(MonteCarlo, PaperAccuracyTarget) {
   const auto& mc = paper_mc();
   double worst = 0.0, sum = 0.0;
   for (int i = 0; i < kSeeds; ++i) {
-    const double rms = rms_after(mc.logs[static_cast<std::size_t>(i)],
-                                 mc.default_runs[static_cast<std::size_t>(i)].est, 10.0);
+    const double rms = mc.default_runs[static_cast<std::size_t>(i)].rms_deg;
     worst = std::max(worst, rms);
     sum += rms;
   }
@@ -265,8 +276,7 @@ struct AllSourcesMonteCarlo {
   static constexpr int kRuns = 20;
   sim::Scenario scenario = paper_scenario();
   double field_angle_rad = std::atan2(0.8, 0.6);  // the magnetometer's zero from the reference's
-  std::vector<std::vector<io::LogRow>> logs;
-  std::vector<Run> runs;
+  std::vector<campaign::RunResult> runs;
   explicit AllSourcesMonteCarlo(bool optical) {
     scenario.magnetometer.field = {0.0, 0.6, 0.8};
     scenario.light.chain.enabled = true;
@@ -281,10 +291,7 @@ struct AllSourcesMonteCarlo {
     // The light source at 30 deg from the reference's y axis: from the field's zero.
     s.geometry.light_source_angle_deg = 30.0 - field_angle_rad * kDeg;
     s.optical.enabled = optical;
-    for (int seed = 1; seed <= kRuns; ++seed) {
-      logs.push_back(simulate(scenario, static_cast<std::uint64_t>(seed)));
-      runs.push_back(estimate(logs.back(), s));
-    }
+    runs = run_seeds(scenario, s, kRuns);
   }
 };
 
@@ -302,11 +309,11 @@ TEST(MonteCarloAllSources, EveryRunConvergesAndMeetsTheAccuracyTarget) {
   double worst = 0.0;
   for (int i = 0; i < mc.kRuns; ++i) {
     const auto& run = mc.runs[static_cast<std::size_t>(i)];
-    worst = std::max(worst, rms_after(mc.logs[static_cast<std::size_t>(i)], run.est, 10.0));
-    EXPECT_GT(run.summary.counts.acc_accepted, 30000u) << "seed " << i + 1;
-    EXPECT_GT(run.summary.counts.acc_rate_updates, 1000u) << "seed " << i + 1;
-    EXPECT_GT(run.summary.counts.optical_accepted, 1000u) << "seed " << i + 1;
-    EXPECT_NEAR(run.summary.final_errors.scale_error, mc.scenario.gyro.scale_error, 1e-3) << "seed " << i + 1;
+    worst = std::max(worst, run.rms_deg);
+    EXPECT_GT(run.counts.acc_accepted, 30000u) << "seed " << i + 1;
+    EXPECT_GT(run.counts.acc_rate_updates, 1000u) << "seed " << i + 1;
+    EXPECT_GT(run.counts.optical_accepted, 1000u) << "seed " << i + 1;
+    EXPECT_NEAR(run.gyro_scale_error_error, 0.0, 1e-3) << "seed " << i + 1;
   }
   RecordProperty("worst_roll_rms_deg", std::to_string(worst));
   EXPECT_LT(worst, 0.05);
@@ -317,12 +324,11 @@ double roll_nees_mean(const AllSourcesMonteCarlo& mc) {
   // of roll), over the filter's sigma, at instants 1 s apart after 10 s.
   double sum = 0.0;
   int n = 0;
-  for (std::size_t k = 10000; k < mc.runs[0].est.size(); k += 1000) {
+  for (std::size_t k = 0; k < mc.runs[0].instants.size(); ++k) {
     for (int i = 0; i < mc.kRuns; ++i) {
-      const auto& e = mc.runs[static_cast<std::size_t>(i)].est[k];
-      const auto& row = mc.logs[static_cast<std::size_t>(i)][k];
-      const double err = wrap_pi(e.roll_rad - row[Channel::roll_true] + mc.field_angle_rad);
-      sum += err * err / (e.roll_sigma_rad * e.roll_sigma_rad);
+      const campaign::Instant& e = mc.runs[static_cast<std::size_t>(i)].instants.at(k);
+      const double err = wrap_pi(e.error_rad + mc.field_angle_rad);
+      sum += err * err / (e.sigma_rad * e.sigma_rad);
       ++n;
     }
   }
@@ -338,8 +344,7 @@ TEST(MonteCarloMagnetometerAndAccelerometers, RollNeesInsideItsBounds) {
   RecordProperty("roll_nees_mean", std::to_string(nees));
   EXPECT_GT(nees, lo);
   EXPECT_LT(nees, hi);
-  for (int i = 0; i < mc.kRuns; ++i)
-    EXPECT_LT(rms_after(mc.logs[static_cast<std::size_t>(i)], mc.runs[static_cast<std::size_t>(i)].est, 10.0), 0.05);
+  for (int i = 0; i < mc.kRuns; ++i) EXPECT_LT(mc.runs[static_cast<std::size_t>(i)].rms_deg, 0.05);
 }
 
 TEST(MonteCarloAllSources, RollNeesInsideItsBounds) {
@@ -359,8 +364,7 @@ TEST(MonteCarloAllSources, FinalStateNees) {
   const auto& mc = all_sources_mc();
   double sum = 0.0;
   for (int i = 0; i < mc.kRuns; ++i)
-    sum += final_nees(mc.runs[static_cast<std::size_t>(i)], mc.logs[static_cast<std::size_t>(i)].back(),
-                      mc.field_angle_rad);
+    sum += final_nees(mc.runs[static_cast<std::size_t>(i)], mc.field_angle_rad);
   RecordProperty("final_nees_mean", std::to_string(sum / mc.kRuns));
   EXPECT_LT(sum / mc.kRuns, 12.0);
 }
