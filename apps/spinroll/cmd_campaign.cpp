@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <map>
 #include <thread>
 
@@ -228,11 +229,15 @@ int write_outputs(const std::string& dir, const ResultsHeader& header,
   return kOk;
 }
 
-void remove_journals(const std::string& dir, const std::string& prefix) {
+/// Removes the journals of this kind of run, `tag` ("" or "shard-K-of-N"): the one of a
+/// single process and those of its MPI ranks (`-rank-R`); other shards' stay.
+void remove_journals(const std::string& dir, const std::string& tag) {
+  const std::string stem = tag.empty() ? "journal" : "journal-" + tag;
   std::error_code ec;
   for (const auto& entry : std::filesystem::directory_iterator(dir, ec)) {
     const std::string name = entry.path().filename().string();
-    if (name.rfind(prefix, 0) == 0 && name.size() > 4 && name.substr(name.size() - 4) == ".csv")
+    const bool csv = name.size() > 4 && name.substr(name.size() - 4) == ".csv";
+    if (name == stem + ".csv" || (csv && name.rfind(stem + "-rank-", 0) == 0))
       std::filesystem::remove(entry.path(), ec);
   }
 }
@@ -349,9 +354,9 @@ int run_campaign(const CampaignOptions& o) {
       code = write_outputs(o.dir, header, records);
       if (code == kOk) {
         // The journals' lines are in the outputs now.
-        remove_journals(o.dir, shards ? "journal-" + std::string("shard-") + std::to_string(shard) +
-                                            "-of-" + std::to_string(shards)
-                                      : std::string("journal"));
+        remove_journals(o.dir,
+                        shards ? "shard-" + std::to_string(shard) + "-of-" + std::to_string(shards)
+                               : std::string());
         std::size_t ok = 0, diverged = 0, failed = 0;
         for (const Record& r : records)
           (r.status == campaign::RunStatus::ok         ? ok
