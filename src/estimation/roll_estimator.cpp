@@ -178,6 +178,11 @@ bool RollEstimator::process(const io::LogRow& row, EstimateRow& out) {
   out.rate_rad_s = filter_.rate();
   out.gyro_bias_rad_s = e.bias_rad_s;
   out.gyro_scale_error = e.scale_error;
+  const auto& P = filter_.covariance();
+  out.gyro_bias_sigma_rad_s =
+      std::sqrt(std::max(P(RollFilter<double>::kBias, RollFilter<double>::kBias), 0.0));
+  out.gyro_scale_error_sigma =
+      std::sqrt(std::max(P(RollFilter<double>::kScale, RollFilter<double>::kScale), 0.0));
   if (settings_.mode == EstimatorMode::magnetometer_only) {
     out.roll_rad = mag_roll_.wrapped();
     out.roll_unwrapped_rad = mag_roll_.unwrapped();

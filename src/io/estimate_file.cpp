@@ -22,7 +22,9 @@ char* format_update(char* p, const UpdateDiagnostics<double>& d) noexcept {
 }  // namespace
 
 void append_estimate_header(std::string& out, bool diagnostics) {
-  out += "t,roll,roll_unwrapped,rate,gyro_bias,gyro_scale_error,roll_sigma,sources";
+  out +=
+      "t,roll,roll_unwrapped,rate,gyro_bias,gyro_scale_error,roll_sigma,sources,gyro_bias_sigma,"
+      "gyro_scale_error_sigma";
   if (diagnostics) out += ",mag_innovation,mag_test_ratio,optical_innovation,optical_test_ratio";
   out += '\n';
 }
@@ -51,6 +53,10 @@ void append_estimate_row(std::string& out, const EstimateRow& r, bool diagnostic
   p = format_fixed(p, r.roll_sigma_rad, 12);
   *p++ = ',';
   p = std::to_chars(p, p + 4, unsigned{r.sources}).ptr;
+  *p++ = ',';
+  p = format_fixed(p, r.gyro_bias_sigma_rad_s, 12);
+  *p++ = ',';
+  p = format_fixed(p, r.gyro_scale_error_sigma, 12);
   if (diagnostics) {
     p = format_update(p, r.mag);
     p = format_update(p, r.optical);

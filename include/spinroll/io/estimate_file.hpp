@@ -1,5 +1,6 @@
 // The estimate file of CONTRACT.md section 3: seven contract columns, then spinroll's
-// `sources` column and, on request, the innovation diagnostics of each source.
+// `sources` column, the 1-sigma uncertainties of the bias and scale-factor estimates and,
+// on request, the innovation diagnostics of each source.
 #pragma once
 
 #include <array>
@@ -34,6 +35,9 @@ struct EstimateRow {
   double gyro_bias_rad_s{0};
   double gyro_scale_error{0};
   double roll_sigma_rad{0};
+  /// 1-sigma uncertainties of the bias and scale-factor estimates (filter covariance).
+  double gyro_bias_sigma_rad_s{0};
+  double gyro_scale_error_sigma{0};
   /// Sources whose update was accepted at this row (SourceBits).
   std::uint8_t sources{0};
   /// The updates attempted at this row (status `skipped` when none).
@@ -43,8 +47,9 @@ struct EstimateRow {
 };
 
 /// The header line, newline included:
-/// t,roll,roll_unwrapped,rate,gyro_bias,gyro_scale_error,roll_sigma,sources
-/// and with `diagnostics` also mag_innovation,mag_test_ratio,optical_innovation,optical_test_ratio.
+/// t,roll,roll_unwrapped,rate,gyro_bias,gyro_scale_error,roll_sigma,sources,
+/// gyro_bias_sigma,gyro_scale_error_sigma and with `diagnostics` also
+/// mag_innovation,mag_test_ratio,optical_innovation,optical_test_ratio.
 void append_estimate_header(std::string& out, bool diagnostics = false);
 /// One row, newline included. Diagnostics cells are empty where no update was attempted.
 void append_estimate_row(std::string& out, const EstimateRow& row, bool diagnostics = false);
