@@ -22,8 +22,8 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(FastFloat REQUIRED)
-list(APPEND CMAKE_MODULE_PATH /usr/share/cmake/geographiclib)
-find_package(GeographicLib REQUIRED)
+list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
+find_package(GeographicLib REQUIRED)  # cmake/FindGeographicLib.cmake: GeographicLib::GeographicLib
 
 # Warnings for spinroll's own targets only.
 add_library(spinroll_warnings INTERFACE)
@@ -55,6 +55,7 @@ write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/spinrollConfigVersi
   COMPATIBILITY SameMinorVersion)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/spinrollConfig.cmake
               ${CMAKE_CURRENT_BINARY_DIR}/spinrollConfigVersion.cmake
+              cmake/FindGeographicLib.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/spinroll)
 install(DIRECTORY data/ DESTINATION ${CMAKE_INSTALL_DATADIR}/spinroll)
 install(DIRECTORY scenarios/ DESTINATION ${CMAKE_INSTALL_DATADIR}/spinroll/scenarios)

@@ -35,8 +35,7 @@ target_link_libraries(spinroll_estimation PUBLIC spinroll_io spinroll_estimation
 spinroll_library(spinroll_sim sim/simulator.cpp sim/rigid_body.cpp sim/sensors.cpp sim/fields.cpp
   sim/earth.cpp)
 target_link_libraries(spinroll_sim PUBLIC spinroll_io spinroll_sim_model)
-target_link_libraries(spinroll_sim PRIVATE ${GeographicLib_LIBRARIES})
-target_include_directories(spinroll_sim SYSTEM PRIVATE ${GeographicLib_INCLUDE_DIRS})
+target_link_libraries(spinroll_sim PRIVATE GeographicLib::GeographicLib)
 
 spinroll_library(spinroll_eval eval/evaluate.cpp eval/plot_data.cpp eval/calibration_data.cpp
   eval/report.cpp)
