@@ -17,3 +17,9 @@ add_test(NAME report_browser
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/browser/test_report.py
                  $<TARGET_FILE:spinroll_cli>)
 set_tests_properties(report_browser PROPERTIES TIMEOUT 300)
+
+# estimate --stream and `-` through pipes (pytest, Debian's python3-pytest).
+add_test(NAME stream
+         COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/stream)
+set_tests_properties(stream PROPERTIES TIMEOUT 300 ENVIRONMENT
+  "SPINROLL_BINARY=$<TARGET_FILE:spinroll_cli>;SPINROLL_SOURCE_DIR=${PROJECT_SOURCE_DIR}")

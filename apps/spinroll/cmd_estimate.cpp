@@ -1,5 +1,9 @@
-// spinroll estimate LOG.csv -o EST.csv [--config FILTER.toml]
+// spinroll estimate LOG.csv -o EST.csv [--config FILTER.toml] [--stream]
+#include <fcntl.h>
 #include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
 
 #include <chrono>
 #include <condition_variable>
@@ -11,6 +15,7 @@
 
 #include "common.hpp"
 #include "spinroll/estimation/estimate_log.hpp"
+#include "spinroll/estimation/stream_estimator.hpp"
 #include "spinroll/io/atomic_file.hpp"
 #include "spinroll/io/estimate_file.hpp"
 #include "spinroll/io/estimator_config.hpp"
@@ -25,6 +30,51 @@ struct EstimateOptions {
   std::string baseline;
   bool diagnostics{false};
   bool verbose{false};
+  bool stream{false};
+};
+
+/// Writes estimate rows in place to a descriptor (standard output, a FIFO, a terminal, a
+/// file): with `every_row`, each row as soon as it is made (a stream), else in chunks.
+class DirectSink final : public EstimateSink {
+ public:
+  DirectSink(int fd, std::string log, bool diagnostics, bool every_row)
+      : fd_(fd), log_(std::move(log)), diagnostics_(diagnostics), every_row_(every_row) {
+    io::append_estimate_header(buffer_, diagnostics_);
+    flush();
+  }
+  void begin(const std::vector<std::string>& unknown) override {
+    if (unknown.empty()) return;
+    std::string list;
+    for (const auto& u : unknown) list += (list.empty() ? "" : ", ") + u;
+    print_warning(log_ + ": ignoring unknown column" + (unknown.size() > 1 ? "s: " : ": ") + list);
+  }
+  void row(const EstimateRow& r) override {
+    io::append_estimate_row(buffer_, r, diagnostics_);
+    if (every_row_ || buffer_.size() >= (std::size_t{1} << 16)) flush();
+  }
+  /// Writes what is buffered; false after a write error (errno_ says which).
+  bool flush() {
+    std::size_t done = 0;
+    while (done < buffer_.size() && errno_ == 0) {
+      const ssize_t n = ::write(fd_, buffer_.data() + done, buffer_.size() - done);
+      if (n < 0 && errno == EINTR) continue;
+      if (n < 0)
+        errno_ = errno;
+      else
+        done += static_cast<std::size_t>(n);
+    }
+    buffer_.clear();
+    return errno_ == 0;
+  }
+  [[nodiscard]] int error() const noexcept { return errno_; }
+
+ private:
+  int fd_;
+  std::string log_;
+  bool diagnostics_;
+  bool every_row_;
+  std::string buffer_;
+  int errno_{0};
 };
 
 /// Writes estimate rows to the atomic output file. Formatting and writing run on a
@@ -196,6 +246,48 @@ void print_calibration(const EstimateSummary& s) {
                100.0 * a.coverage, s.tuning.mag_variance_scale > 1.0 ? ", down-weighted" : "");
 }
 
+int finish(const EstimateOptions& o, const EstimateSummary& summary) {
+  if (o.verbose) {
+    print_summary(summary);
+    print_calibration(summary);
+  }
+  return kOk;
+}
+
+/// Writes the estimate in place: to standard output for `-`, else to the named file (a
+/// FIFO, a terminal, a regular file created or truncated). With --stream every row is
+/// written as soon as its gyro row is read; rows written before an input error stay.
+int run_direct(const EstimateOptions& o, const std::string& log,
+               const EstimatorSettings& settings) {
+  int fd = STDOUT_FILENO;
+  if (o.output != "-") {
+    fd = ::open(o.output.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
+    if (fd < 0) {
+      print_error(o.output + ": cannot open: " + std::strerror(errno));
+      return kFailure;
+    }
+  }
+  EstimateSummary summary;
+  std::optional<io::Error> error;
+  bool written = true;
+  {
+    DirectSink sink(fd, o.log, o.diagnostics, o.stream);
+    error = o.stream ? estimate_log_stream(log, settings, sink, summary)
+                     : estimate_log(log, settings, sink, summary);
+    written = sink.flush();
+    if (!written)
+      print_error((o.output == "-" ? std::string("standard output") : o.output) +
+                  ": write error: " + std::strerror(sink.error()));
+  }
+  if (fd != STDOUT_FILENO && ::close(fd) != 0 && written) {
+    print_error(o.output + ": write error: " + std::strerror(errno));
+    written = false;
+  }
+  if (error) return report(*error);
+  if (!written) return kFailure;
+  return finish(o, summary);
+}
+
 int run(const EstimateOptions& o) {
   EstimatorSettings settings;
   if (!o.config.empty())
@@ -203,13 +295,17 @@ int run(const EstimateOptions& o) {
   if (o.baseline == "gyro") settings.mode = EstimatorMode::gyro_only;
   if (o.baseline == "magnetometer") settings.mode = EstimatorMode::magnetometer_only;
 
+  // `-`: standard input and output. A stream is written in place, row by row.
+  const std::string log = o.log == "-" ? std::string("/dev/stdin") : o.log;
+  if (o.stream || o.output == "-") return run_direct(o, log, settings);
+
   io::AtomicFile file;
   if (auto e = file.open(o.output)) return report(*e);
   EstimateSummary summary;
   std::optional<io::Error> error;
   {
     FileSink sink(file, o.log, o.diagnostics, ::isatty(STDERR_FILENO) == 1);
-    error = estimate_log(o.log, settings, sink, summary);
+    error = estimate_log(log, settings, sink, summary);
     sink.finish();
     sink.end_progress(summary.counts.gyro_rows, !error);
   }
@@ -218,11 +314,7 @@ int run(const EstimateOptions& o) {
     return report(*error);
   }
   if (auto e = file.commit()) return report(*e);
-  if (o.verbose) {
-    print_summary(summary);
-    print_calibration(summary);
-  }
-  return kOk;
+  return finish(o, summary);
 }
 
 }  // namespace
@@ -230,8 +322,10 @@ int run(const EstimateOptions& o) {
 void add_estimate(CLI::App& app, int& exit_code) {
   auto opts = std::make_shared<EstimateOptions>();
   CLI::App* cmd = app.add_subcommand("estimate", "Estimate the roll from a sensor log");
-  cmd->add_option("LOG", opts->log, "Sensor log (CSV, CONTRACT.md section 2)")->required();
-  cmd->add_option("-o,--output", opts->output, "Estimate to write (CSV)")->required();
+  cmd->add_option("LOG", opts->log, "Sensor log (CSV, CONTRACT.md section 2); - for standard input")
+      ->required();
+  cmd->add_option("-o,--output", opts->output, "Estimate to write (CSV); - for standard output")
+      ->required();
   cmd->add_option("--config", opts->config, "Estimator configuration (TOML)");
   cmd->add_option("--baseline", opts->baseline,
                   "Write a single-source baseline instead of the filter: 'gyro' (raw integration) "
@@ -240,6 +334,10 @@ void add_estimate(CLI::App& app, int& exit_code) {
   cmd->add_flag("--diagnostics", opts->diagnostics,
                 "Add each source's innovation and test ratio to every row");
   cmd->add_flag("-v,--verbose", opts->verbose, "Print the tuning and counts to stderr");
+  cmd->add_flag(
+      "--stream", opts->stream,
+      "Write every row as soon as its gyro row is read (nothing held back: the configured or "
+      "default noise levels), in place");
   cmd->callback([opts, &exit_code] { exit_code = run(*opts); });
 }
 

@@ -1,0 +1,60 @@
+// The roll estimator for a stream: every row goes through the filter as it arrives, with
+// nothing held back for a noise survey and no second pass over the input. The noise levels
+// are the configured ones or the defaults; what the estimator refines as it runs (the
+// magnetometer's calibration, its delay against the optical roll) it refines here too.
+// Behind `spinroll estimate --stream` and the Python package's step-by-step Estimator.
+#pragma once
+
+#include <optional>
+
+#include "spinroll/estimation/estimate_log.hpp"
+#include "spinroll/estimation/roll_estimator.hpp"
+#include "spinroll/estimation/settings.hpp"
+
+namespace spinroll {
+
+/// The tuning a stream starts with: the configured noise levels or the defaults, the
+/// configured magnetometer calibration (identity when none) and delay. Nothing measured.
+[[nodiscard]] Tuning stream_tuning(const EstimatorSettings& settings);
+
+class StreamEstimator {
+ public:
+  explicit StreamEstimator(const EstimatorSettings& settings) : settings_(settings) {}
+
+  /// Feeds one row in time order; true and `out` filled when the row holds a gyro sample.
+  /// The filter is made at the first row: without a configured field strength, the
+  /// magnetometer's expected field is that of its first sample (when the first row has one).
+  bool process(const io::LogRow& row, EstimateRow& out);
+
+  /// The estimator, once the first row has been processed.
+  [[nodiscard]] const RollEstimator* estimator() const noexcept {
+    return estimator_ ? &*estimator_ : nullptr;
+  }
+  [[nodiscard]] const Tuning& tuning() const noexcept {
+    return estimator_ ? estimator_->tuning() : tuning_;
+  }
+  [[nodiscard]] const EstimatorSettings& settings() const noexcept { return settings_; }
+  /// The summary so far (the counts and final values of the rows processed).
+  [[nodiscard]] EstimateSummary summary() const;
+
+ private:
+  EstimatorSettings settings_;
+  Tuning tuning_{stream_tuning(settings_)};
+  std::optional<RollEstimator> estimator_;
+};
+
+/// Estimates every gyro row of the source as soon as it is read, in order (see
+/// StreamEstimator). Returns the first error of the input (nothing was passed to the sink
+/// for the row with the error; the rows before it were).
+[[nodiscard]] std::optional<io::Error> estimate_stream(RowSource& source,
+                                                       const EstimatorSettings& settings,
+                                                       EstimateSink& sink,
+                                                       EstimateSummary& summary);
+
+/// estimate_stream() over the sensor log at `path` (a file, a FIFO, /dev/stdin).
+[[nodiscard]] std::optional<io::Error> estimate_log_stream(const std::string& path,
+                                                           const EstimatorSettings& settings,
+                                                           EstimateSink& sink,
+                                                           EstimateSummary& summary);
+
+}  // namespace spinroll

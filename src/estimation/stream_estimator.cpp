@@ -1,0 +1,102 @@
+#include "spinroll/estimation/stream_estimator.hpp"
+
+#include <cmath>
+
+namespace spinroll {
+
+Tuning stream_tuning(const EstimatorSettings& settings) {
+  NoiseLevels none;
+  if (settings.magnetometer.expected_strength)
+    none.mag_field_strength = *settings.magnetometer.expected_strength;
+  Tuning t = resolve_tuning(settings, none);
+  t.mag_calibration.offset = settings.magnetometer.offset;
+  t.mag_calibration.soft_iron = settings.magnetometer.soft_iron;
+  if (settings.magnetometer.delay_s) {
+    t.mag_delay_s = *settings.magnetometer.delay_s;
+    t.mag_delay_source = TuningSource::configured;
+  }
+  return t;
+}
+
+bool StreamEstimator::process(const io::LogRow& row, EstimateRow& out) {
+  if (!estimator_) {
+    if (!settings_.magnetometer.expected_strength && row.has(io::Channel::mag_y) &&
+        row.has(io::Channel::mag_z)) {
+      const auto m =
+          tuning_.mag_calibration.apply(row[io::Channel::mag_y], row[io::Channel::mag_z]);
+      const double strength = std::hypot(m[0], m[1]);
+      if (std::isfinite(strength) && strength > 0.0) {
+        tuning_.mag_field_strength = strength;
+        if (!settings_.magnetometer.noise_sigma) tuning_.mag_sigma = 0.01 * strength;
+      }
+    }
+    estimator_.emplace(settings_, tuning_);
+  }
+  return estimator_->process(row, out);
+}
+
+EstimateSummary StreamEstimator::summary() const {
+  EstimateSummary s;
+  s.tuning = tuning();
+  if (!estimator_) return s;
+  s.counts = estimator_->counts();
+  s.final_errors = estimator_->filter().errors();
+  s.final_roll_sigma_rad = estimator_->filter().roll_sigma();
+  s.final_covariance = estimator_->filter().covariance();
+  return s;
+}
+
+std::optional<io::Error> estimate_stream(RowSource& source, const EstimatorSettings& settings,
+                                         EstimateSink& sink, EstimateSummary& summary) {
+  StreamEstimator estimator(settings);
+  io::LogRow row;
+  EstimateRow out;
+  std::optional<io::Error> error;
+  for (;;) {
+    const io::ReadStatus s = source.next(row);
+    if (s == io::ReadStatus::error) {
+      error = source.error();
+      break;
+    }
+    if (s == io::ReadStatus::end) break;
+    if (estimator.process(row, out)) sink.row(out);
+  }
+  summary = estimator.summary();
+  return error;
+}
+
+}  // namespace spinroll
+
+namespace spinroll {
+namespace {
+
+/// The rows of a sensor log read once, as they come (a pipe gives each line as it is written).
+class StreamFileSource final : public RowSource {
+ public:
+  std::optional<io::Error> open(const std::string& path) {
+    return reader_.open(path, /*read_truth=*/false);
+  }
+  [[nodiscard]] const io::SensorLogReader& reader() const { return reader_; }
+  io::ReadStatus next(io::LogRow& row) override { return reader_.next(row); }
+  io::Error error() const override { return reader_.error(); }
+  bool has_magnetometer() const override {
+    return reader_.has_column(io::Channel::mag_y) && reader_.has_column(io::Channel::mag_z);
+  }
+  std::uint64_t bytes_read() const override { return reader_.bytes_read(); }
+
+ private:
+  io::SensorLogReader reader_;
+};
+
+}  // namespace
+
+std::optional<io::Error> estimate_log_stream(const std::string& path,
+                                             const EstimatorSettings& settings, EstimateSink& sink,
+                                             EstimateSummary& summary) {
+  StreamFileSource source;
+  if (auto e = source.open(path)) return e;
+  sink.begin(source.reader().unknown_columns());
+  return estimate_stream(source, settings, sink, summary);
+}
+
+}  // namespace spinroll

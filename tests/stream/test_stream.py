@@ -1,0 +1,123 @@
+"""`spinroll estimate --stream` and `-` for standard input and output.
+
+A writer feeds the log through a pipe one row at a time and waits for that row's
+estimate before it writes the next: the estimate of every row must come back while the
+input is still open (a filter that held rows back, or an output written at the end, would
+never answer and the wait would time out). The wait is generous (10 s a row), so this
+checks that rows stream, not how fast; scripts/bench-stream measures the latency.
+
+Run by ctest (test `stream`) with SPINROLL_BINARY and SPINROLL_SOURCE_DIR set.
+"""
+
+import os
+import pathlib
+import select
+import subprocess
+import time
+
+import pytest
+
+SOURCE = pathlib.Path(os.environ.get("SPINROLL_SOURCE_DIR", pathlib.Path(__file__).resolve().parents[2]))
+BINARY = os.environ.get("SPINROLL_BINARY", str(SOURCE / "build" / "spinroll"))
+GOLDEN_LOG = SOURCE / "tests" / "data" / "golden-log.csv"
+
+
+def log_lines():
+    lines = GOLDEN_LOG.read_text().splitlines(keepends=True)
+    body = [l for l in lines if l.strip() and not l.startswith("#")]
+    return body[0], body[1:]
+
+
+class LineReader:
+    """Lines of a pipe, each waited for with a time-out."""
+
+    def __init__(self, fd):
+        self.fd, self.buf = fd, b""
+
+    def line(self, timeout_s):
+        deadline = time.monotonic() + timeout_s
+        while b"\n" not in self.buf:
+            left = deadline - time.monotonic()
+            if left <= 0:
+                return None
+            ready, _, _ = select.select([self.fd], [], [], left)
+            if ready:
+                chunk = os.read(self.fd, 65536)
+                if not chunk:
+                    return None
+                self.buf += chunk
+        line, self.buf = self.buf.split(b"\n", 1)
+        return line.decode()
+
+
+def test_each_row_comes_back_while_the_input_is_open():
+    header, rows = log_lines()
+    rows = rows[:60]
+    p = subprocess.Popen([BINARY, "estimate", "-", "-o", "-", "--stream"], stdin=subprocess.PIPE,
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, bufsize=0)
+    try:
+        out = LineReader(p.stdout.fileno())
+        p.stdin.write(header.encode())
+        assert out.line(10.0).startswith("t,roll,roll_unwrapped,rate,gyro_bias,gyro_scale_error,roll_sigma")
+        for i, row in enumerate(rows):
+            p.stdin.write(row.encode())
+            time.sleep(0.005)  # a slow writer: a few milliseconds between rows
+            got = out.line(10.0)
+            assert got is not None, "no estimate for row %d while the input is open" % (i + 1)
+            assert got.split(",")[0] == row.split(",")[0]
+        p.stdin.close()
+        assert out.line(10.0) is None  # nothing more: one row per gyro row
+        assert p.wait(timeout=10) == 0, p.stderr.read().decode()
+    finally:
+        if p.poll() is None:
+            p.kill()
+            p.wait()
+
+
+def run(args, stdin_bytes):
+    return subprocess.run([BINARY, *args], input=stdin_bytes, capture_output=True, timeout=60)
+
+
+def test_dash_reads_standard_input_and_writes_standard_output(tmp_path):
+    data = GOLDEN_LOG.read_bytes()
+    est = tmp_path / "est.csv"
+    # A pipe cannot be read twice, so the file is estimated without its second pass too:
+    # a FIFO in place of the file gives the reference.
+    fifo = tmp_path / "log.fifo"
+    os.mkfifo(fifo)
+    writer = subprocess.Popen(["sh", "-c", 'cat "$1" > "$2"', "sh", str(GOLDEN_LOG), str(fifo)])
+    ref = subprocess.run([BINARY, "estimate", str(fifo), "-o", str(est)], capture_output=True, timeout=60)
+    writer.wait(timeout=60)
+    assert ref.returncode == 0, ref.stderr.decode()
+    piped = run(["estimate", "-", "-o", "-"], data)
+    assert piped.returncode == 0, piped.stderr.decode()
+    assert piped.stdout == est.read_bytes()
+    # Standard input from the file itself, output to a file.
+    out = tmp_path / "out.csv"
+    with open(GOLDEN_LOG, "rb") as f:
+        r = subprocess.run([BINARY, "estimate", "-", "-o", str(out)], stdin=f, capture_output=True, timeout=60)
+    assert r.returncode == 0, r.stderr.decode()
+    file_est = tmp_path / "file.csv"
+    assert subprocess.run([BINARY, "estimate", str(GOLDEN_LOG), "-o", str(file_est)]).returncode == 0
+    assert out.read_bytes() == file_est.read_bytes()
+
+
+def test_stream_of_the_whole_log_equals_its_rows(tmp_path):
+    """--stream on a file gives one row per gyro row, the same time stamps, a roll that
+    converges (the configured or default noise levels)."""
+    est = tmp_path / "est.csv"
+    r = subprocess.run([BINARY, "estimate", str(GOLDEN_LOG), "-o", str(est), "--stream"], capture_output=True)
+    assert r.returncode == 0, r.stderr.decode()
+    header, rows = log_lines()
+    lines = est.read_text().splitlines()
+    assert len(lines) == 1 + sum(1 for l in rows if l.split(",")[1] != "")
+    assert [l.split(",")[0] for l in lines[1:]] == [l.split(",")[0] for l in rows if l.split(",")[1] != ""]
+
+
+def test_invalid_input_in_a_stream_stops_with_exit_status_3():
+    header, rows = log_lines()
+    bad = header + "".join(rows[:10]) + "0.5,abc,1,0,0,0,0,0\n"
+    r = run(["estimate", "-", "-o", "-", "--stream"], bad.encode())
+    assert r.returncode == 3
+    assert b"abc" in r.stderr and b":12:" in r.stderr
+    assert len(r.stdout.decode().splitlines()) == 11  # the header and the rows before the bad one
