@@ -252,9 +252,9 @@ TEST(ReportCli, WritesThePageAndTheFiguresAndPrintsThePath) {
   const RunResult r = run_spinroll({"report", log, "-o", out, "--settle", "1"});
   ASSERT_EQ(r.status, 0) << r;
   EXPECT_EQ(r.out, out + "/report.html\n");
-  const std::vector<std::string> expected{"report.html", "short-calibration.png",
-                                          "short-complex.png", "short-estimate.png",
-                                          "short-signals.png"};
+  const std::vector<std::string> expected{"report.html",        "short-calibration.png",
+                                          "short-complex.png",  "short-consistency.png",
+                                          "short-estimate.png", "short-signals.png"};
   std::vector<std::string> entries;
   for (const auto& e : std::filesystem::directory_iterator(out))
     entries.push_back(e.path().filename().string());
@@ -308,10 +308,6 @@ TEST(ReportCli, FailureLeavesAnExistingReportAsItWas) {
       run_spinroll({"report", good, dir.file("bad.csv"), "-o", dir.file("out"), "--settle", "1"});
   EXPECT_EQ(r.status, 3) << r;
   EXPECT_NE(r.err.find("bad.csv:"), std::string::npos) << r.err;
-  // Too short for the settling time: nothing to score, named by the log.
-  r = run_spinroll({"report", good, "-o", dir.file("out"), "--settle", "30"});
-  EXPECT_EQ(r.status, 3) << r;
-  EXPECT_NE(r.err.find("good.csv: nothing to score"), std::string::npos) << r.err;
   // A configuration with an unknown key.
   r = run_spinroll({"report", good, "-o", dir.file("out"), "--config", dir.file("bad.toml")});
   EXPECT_EQ(r.status, 3) << r;
@@ -330,13 +326,76 @@ TEST(ReportCli, FailureLeavesAnExistingReportAsItWas) {
   EXPECT_EQ(outputs(dir), std::vector<std::string>{"out"}) << "temporary files left behind";
 }
 
-TEST(ReportCli, LogWithoutAReferenceIsInvalidData) {
+TEST(ReportCli, LogWithoutAReferenceGetsTheSelfConsistencyFiguresAndNoMetrics) {
+  // A field log: neither truth nor encoder. The report has no error metrics and says why;
+  // the self-consistency figure takes their place (Fig. 7 needs a reference).
   TempDir dir;
-  write_file(dir.file("gyro.csv"), "t,gyro_x\n0,1\n0.001,1\n");
-  const RunResult r = run_spinroll({"report", dir.file("gyro.csv"), "-o", dir.file("out")});
-  EXPECT_EQ(r.status, 3) << r;
-  EXPECT_NE(r.err.find("neither roll_true nor encoder"), std::string::npos) << r.err;
-  EXPECT_EQ(outputs(dir), std::vector<std::string>{});
+  const std::string scenario =
+      "[simulation]\nduration_s = 4.0\nrate_hz = 1000.0\nseed = 5\n"
+      "[body]\ninertia_kg_m2 = [1.0e-3, 2.0e-3, 2.0e-3]\nfriction_n_m_s = 1.0e-3\n"
+      "initial_rate_rad_s = 150.0\n"
+      "[torque]\nkind = \"sine\"\nmean_n_m = 0.15\namplitude_n_m = 0.03\nfrequency_hz = 0.5\n"
+      "[gyro]\nbias_rad_s = 0.01\nscale_error = -0.05\nnoise_variance = 0.001\n"
+      "[magnetometer]\nfield = [0.0, 1.0, 0.0]\nnoise_relative = 0.01\n"
+      "[output]\ntruth = false\n";
+  const std::string log = simulate(dir, "field", scenario);
+  ASSERT_EQ(read_file(log).find("roll_true"), std::string::npos);
+  ASSERT_EQ(read_file(log).find("encoder"), std::string::npos);
+  const RunResult r = run_spinroll({"report", log, "-o", dir.file("out"), "--settle", "1"});
+  ASSERT_EQ(r.status, 0) << r;
+  std::vector<std::string> entries;
+  for (const auto& e : std::filesystem::directory_iterator(dir.file("out")))
+    entries.push_back(e.path().filename().string());
+  std::sort(entries.begin(), entries.end());
+  EXPECT_EQ(entries,
+            (std::vector<std::string>{"field-calibration.png", "field-consistency.png",
+                                      "field-estimate.png", "field-signals.png", "report.html"}));
+  const std::string html = read_file(dir.file("out/report.html"));
+  EXPECT_NE(html.find("id=\"no-reference-1\""), std::string::npos);
+  EXPECT_NE(html.find("no error metrics"), std::string::npos);
+  EXPECT_EQ(html.find("table class=\"metrics\""), std::string::npos);
+}
+
+TEST(ReportCli, WarnsWhenTheRollNeesIsFarFromOne) {
+  // Told a gyro noise 30 times below the simulated one, the filter is overconfident: its
+  // roll NEES (8.8 on this log) is far above 1 and the report says so. Told a noise of
+  // 0.1 rad/s (NEES 0.79), it does not warn.
+  TempDir dir;
+  const std::string log = simulate(dir, "short", short_scenario("edges", true));
+  write_file(dir.file("over.toml"), "[gyro]\nnoise_sigma_rad_s = 0.001\n");
+  RunResult r = run_spinroll(
+      {"report", log, "-o", dir.file("over"), "--settle", "1", "--config", dir.file("over.toml")});
+  ASSERT_EQ(r.status, 0) << r;
+  EXPECT_NE(read_file(dir.file("over/report.html")).find("roll NEES is"), std::string::npos);
+  EXPECT_NE(read_file(dir.file("over/report.html")).find("understates"), std::string::npos);
+  write_file(dir.file("near.toml"), "[gyro]\nnoise_sigma_rad_s = 0.1\n");
+  r = run_spinroll(
+      {"report", log, "-o", dir.file("near"), "--settle", "1", "--config", dir.file("near.toml")});
+  ASSERT_EQ(r.status, 0) << r;
+  EXPECT_EQ(read_file(dir.file("near/report.html")).find("roll NEES is"), std::string::npos);
+}
+
+TEST(ReportCli, LogShorterThanTheSettlingTimeIsScoredWholeAndSaysSo) {
+  TempDir dir;
+  const std::string log = simulate(dir, "short", short_scenario("edges", true));
+  const RunResult r = run_spinroll({"report", log, "-o", dir.file("out"), "--settle", "30"});
+  ASSERT_EQ(r.status, 0) << r;
+  const std::string html = read_file(dir.file("out/report.html"));
+  EXPECT_NE(html.find("shorter than the settling time of 30 s"), std::string::npos);
+  EXPECT_NE(html.find("table class=\"metrics\""), std::string::npos);
+  // evaluate: the same, with a warning and the JSON key.
+  const std::string est = dir.file("est.csv");
+  ASSERT_EQ(run_spinroll({"estimate", log, "-o", est}).status, 0);
+  RunResult e = run_spinroll({"evaluate", est, "--truth", log, "--settle", "30", "--json"});
+  ASSERT_EQ(e.status, 0) << e;
+  EXPECT_NE(e.out.find("\"settle_s\": 0,"), std::string::npos) << e.out;
+  EXPECT_NE(e.out.find("\"shorter_than_settle\": true"), std::string::npos) << e.out;
+  EXPECT_NE(e.err.find("shorter than the settling time of 30 s: every row is scored"),
+            std::string::npos)
+      << e.err;
+  e = run_spinroll({"evaluate", est, "--truth", log, "--settle", "1", "--json"});
+  ASSERT_EQ(e.status, 0) << e;
+  EXPECT_EQ(e.out.find("shorter_than_settle"), std::string::npos) << e.out;
 }
 
 TEST(ReportCli, UsageErrorsAndFailuresBeforeAnyWork) {

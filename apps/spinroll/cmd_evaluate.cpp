@@ -36,6 +36,12 @@ std::string quoted(const std::string& s) {
   return out + '"';
 }
 
+std::string plot_number(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
 void print_json(const eval::Evaluation& r, const std::string* estimate) {
   if (estimate) std::printf("{\"estimate\": %s, ", quoted(*estimate).c_str());
   else std::printf("{");
@@ -44,6 +50,7 @@ void print_json(const eval::Evaluation& r, const std::string* estimate) {
   std::printf("\"offset_deg\": %.17g, \"rms_deg\": %.17g, \"max_deg\": %.17g, ", r.offset_deg,
               r.rms_deg, r.max_deg);
   std::printf("\"raw_rms_deg\": %.17g, \"raw_max_deg\": %.17g", r.raw_rms_deg, r.raw_max_deg);
+  if (r.shorter_than_settle) std::printf(", \"shorter_than_settle\": true");
   const auto opt = [](const char* key, const std::optional<double>& v) {
     if (v) std::printf(", \"%s\": %.17g", key, *v);
   };
@@ -140,6 +147,10 @@ void add_evaluate(CLI::App& app, int& exit_code) {
         exit_code = report(*e);
         return;
       }
+      if (r.shorter_than_settle)
+        print_warning(est + ": the run is shorter than the settling time of " +
+                      plot_number(o->eval.settle_s) + " s: every " +
+                      (r.reference == "truth" ? "row" : "encoder edge") + " is scored");
       results.push_back(r);
     }
     const bool single = results.size() == 1;

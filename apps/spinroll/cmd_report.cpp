@@ -22,7 +22,9 @@
 
 #include "common.hpp"
 #include "gnuplot.hpp"
+#include "plot_consistency.hpp"
 #include "spinroll/eval/calibration_data.hpp"
+#include "spinroll/eval/consistency_data.hpp"
 #include "spinroll/eval/plot_data.hpp"
 #include "spinroll/eval/report.hpp"
 #include "spinroll/io/estimator_config.hpp"
@@ -136,7 +138,8 @@ int make_figures(const eval::LogReport& log, const std::string& stem,
   const std::string mag_path = mag != nullptr ? mag->estimate_path : std::string();
   const std::string& label = log.label;
 
-  {  // Fig. 7
+  const bool reference = log.has_truth || log.has_encoder;
+  if (reference) {  // Fig. 7
     eval::ComplexFigure data;
     if (auto e =
             eval::read_complex_figure(filter->estimate_path, mag_path, log.log_path, options, data))
@@ -174,6 +177,24 @@ int make_figures(const eval::LogReport& log, const std::string& stem,
         [&](const std::string& path) {
           return plot::draw_estimate(data, options, "magnetometer alone",
                                      "Fig. 3 · " + label + ": full filter", path);
+        });
+    if (status != kOk) return status;
+  }
+  {  // the self-consistency of the full filter
+    eval::ConsistencyFigure data;
+    if (auto e = eval::read_consistency_figure(filter->estimate_path, log.settings.gate.sigma,
+                                               options, data))
+      return report(*e);
+    const int status = figures.add(
+        stem + "-consistency.png",
+        "Self-consistency of the full filter: each source's innovations with their ±3√S "
+        "bounds and their NIS (ν²/S, block means) against the 99 % chi-square bounds of a "
+        "consistent filter, the share of the rows each source corrected over time, and the "
+        "gyro error estimates with their 3σ bands.",
+        "Innovations, NIS, sources and gyro error estimates of " + label,
+        [&](const std::string& path) {
+          return plot::draw_consistency(data, "Self-consistency · " + label + ": full filter",
+                                        path);
         });
     if (status != kOk) return status;
   }
@@ -359,7 +380,8 @@ void add_report(CLI::App& app, int& exit_code) {
       "Estimate and evaluate one or more logs and write a self-contained HTML report with "
       "the figures (needs gnuplot)");
   cmd->add_option("LOG", o->logs,
-                  "Sensor logs (CSV, CONTRACT.md section 2) with roll_true or encoder")
+                  "Sensor logs (CSV, CONTRACT.md section 2); scored against roll_true or the "
+                  "encoder when they have them")
       ->required();
   cmd->add_option("-o,--output", o->output,
                   "Report directory: DIR/report.html and the figures (PNG) beside it")

@@ -522,8 +522,10 @@ std::vector<std::string> settle_marker(double t_s, double settle_s, const TimeWi
 
 std::string error_title(const std::string& what, const eval::ErrorSummary& e, double settle_s) {
   if (e.samples == 0) return what;
+  // Fig. 3 draws the error as it is: its constant offset is not removed (evaluate's and
+  // the report table's rms and max are with it removed), and the title says so.
   return what + ": rms " + g(e.rms_deg, 3) + "°, max " + g(e.max_abs_deg, 3) + "° after " +
-         g(settle_s) + " s";
+         g(settle_s) + " s, offset not removed";
 }
 
 int decimals_for(double scale) {

@@ -486,6 +486,7 @@ py::dict evaluate(const std::string& estimate_path, const std::string& log_path,
   d["max_deg"] = r.max_deg;
   d["raw_rms_deg"] = r.raw_rms_deg;
   d["raw_max_deg"] = r.raw_max_deg;
+  if (r.shorter_than_settle) d["shorter_than_settle"] = true;
   const auto opt = [&d](const char* key, const std::optional<double>& v) {
     if (v) d[key] = *v;
   };

@@ -242,23 +242,33 @@ std::optional<io::Error> evaluate(const std::string& estimate_path, const std::s
   r.settle_s = options.settle_s;
 
   const auto pass = [&](const Visitor& v, PassResult& p) {
-    return truth ? truth_pass(estimate_path, log_path, options.settle_s, v, p)
-                 : encoder_pass(estimate_path, log_path, options.settle_s,
-                                options.encoder_counts_per_rev, v, p);
+    return truth ? truth_pass(estimate_path, log_path, r.settle_s, v, p)
+                 : encoder_pass(estimate_path, log_path, r.settle_s, options.encoder_counts_per_rev,
+                                v, p);
   };
 
   // Pass 1: the circular mean of the error.
   double sum_sin = 0, sum_cos = 0, raw_sq = 0, raw_max = 0;
   PassResult p1;
-  if (auto e = pass(
-          [&](const Scored& s) {
-            sum_sin += std::sin(s.error_rad);
-            sum_cos += std::cos(s.error_rad);
-            raw_sq += s.error_rad * s.error_rad;
-            raw_max = std::max(raw_max, std::fabs(s.error_rad));
-          },
-          p1))
-    return e;
+  const auto first_pass = [&] {
+    sum_sin = sum_cos = raw_sq = raw_max = 0;
+    p1 = PassResult{};
+    return pass(
+        [&](const Scored& s) {
+          sum_sin += std::sin(s.error_rad);
+          sum_cos += std::cos(s.error_rad);
+          raw_sq += s.error_rad * s.error_rad;
+          raw_max = std::max(raw_max, std::fabs(s.error_rad));
+        },
+        p1);
+  };
+  if (auto e = first_pass()) return e;
+  if (p1.samples == 0 && options.settle_s > 0.0) {
+    // A log shorter than the settling time: every row is scored, and the result says so.
+    r.settle_s = 0.0;
+    r.shorter_than_settle = true;
+    if (auto e = first_pass()) return e;
+  }
   r.samples = p1.samples;
   if (p1.samples == 0) {
     io::Error e;

@@ -19,9 +19,9 @@ using io::Channel;
 /// Writes estimate rows to an output file, in order.
 class FileSink final : public EstimateSink {
  public:
-  FileSink(io::AtomicFile& file, std::function<void(double)> progress)
-      : file_(file), progress_(std::move(progress)) {
-    io::append_estimate_header(file_.buffer());
+  FileSink(io::AtomicFile& file, std::function<void(double)> progress, bool diagnostics = false)
+      : file_(file), progress_(std::move(progress)), diagnostics_(diagnostics) {
+    io::append_estimate_header(file_.buffer(), diagnostics_);
   }
   void progress(std::uint64_t rows, double fraction) override {
     (void)rows;
@@ -29,7 +29,7 @@ class FileSink final : public EstimateSink {
   }
   void begin(const std::vector<std::string>& unknown) override { unknown_ = unknown; }
   void row(const EstimateRow& r) override {
-    io::append_estimate_row(file_.buffer(), r);
+    io::append_estimate_row(file_.buffer(), r, diagnostics_);
     file_.written();
   }
   [[nodiscard]] const std::vector<std::string>& unknown_columns() const { return unknown_; }
@@ -37,6 +37,7 @@ class FileSink final : public EstimateSink {
  private:
   io::AtomicFile& file_;
   std::function<void(double)> progress_;
+  bool diagnostics_;
   std::vector<std::string> unknown_;
 };
 
@@ -205,6 +206,7 @@ h1 { font-size: 1.6em; margin: 24px 0 4px; }
 h2 { font-size: 1.3em; margin-top: 40px; border-bottom: 2px solid #1f77b4; padding-bottom: 4px; }
 h3 { font-size: 1.08em; margin-top: 28px; }
 p.meta, p.note, figcaption, .small { color: #505050; font-size: 0.92em; }
+p.warning { color: #8a1f11; border-left: 4px solid #d62728; padding-left: 8px; }
 code, pre { font-family: "DejaVu Sans Mono", monospace; font-size: 0.9em; }
 pre { background: #f6f6f6; border: 1px solid #ddd; padding: 10px; overflow-x: auto; }
 table { border-collapse: collapse; margin: 8px 0 4px; }
@@ -473,14 +475,6 @@ std::optional<io::Error> build_log_report(const std::string& log_path,
     report.has_magnetometer = settings.magnetometer.enabled && probe.has_column(Channel::mag_y) &&
                               probe.has_column(Channel::mag_z);
     report.unknown_columns = probe.unknown_columns();
-    if (!report.has_truth && !report.has_encoder) {
-      io::Error e;
-      e.file = log_path;
-      e.line = probe.line();
-      e.column = 1;
-      e.message = "no reference to compare with: the log has neither roll_true nor encoder";
-      return e;
-    }
   }
 
   std::vector<ReportSource> sources;
@@ -500,10 +494,12 @@ std::optional<io::Error> build_log_report(const std::string& log_path,
       const char* name = source == ReportSource::filter          ? "full filter"
                          : source == ReportSource::gyro_only     ? "gyro alone"
                                                                  : "magnetometer alone";
-      FileSink sink(file, options.progress ? std::function<void(double)>([&options, name](double f) {
-                                                options.progress(name, f);
-                                              })
-                                           : std::function<void(double)>());
+      FileSink sink(file,
+                    options.progress ? std::function<void(double)>([&options, name](double f) {
+                      options.progress(name, f);
+                    })
+                                     : std::function<void(double)>(),
+                    /*diagnostics=*/source == ReportSource::filter);
       if (auto e = estimate_log(log_path, run, sink, summary)) return e;
       if (auto e = file.commit()) return e;
     }
@@ -756,6 +752,35 @@ std::string base64_encode(std::string_view bytes) {
   return out;
 }
 
+/// Warnings on the full filter's scores against the truth: a roll NEES far from 1 (the
+/// filter's sigma does not describe its error: over 3 overconfident, under 1/3 too
+/// cautious; the rows are correlated, so the chi-square bounds of independent samples would
+/// be far too tight), and a final bias or scale-factor estimate further from the truth than
+/// no estimate (zero) is.
+void warnings(Html& h, const LogReport& log) {
+  const SourceScores* f = log.find(ReportSource::filter);
+  if (f == nullptr || !f->truth) return;
+  const Evaluation& t = *f->truth;
+  std::vector<std::string> lines;
+  if (t.roll_nees_mean && (*t.roll_nees_mean > 3.0 || *t.roll_nees_mean < 1.0 / 3.0))
+    lines.push_back("The full filter's roll NEES is " + fixed(*t.roll_nees_mean, 2) +
+                    " (1 for a consistent filter): its roll_sigma " +
+                    (*t.roll_nees_mean > 1.0 ? "understates" : "overstates") +
+                    " its error, and the 3-sigma band is not to be trusted.");
+  const auto worse = [&](const char* what, const std::optional<double>& final_value,
+                         const std::optional<double>& error, const char* unit) {
+    if (!final_value || !error) return;
+    const double truth = *final_value - *error;
+    if (std::fabs(*error) > std::fabs(truth))
+      lines.push_back(std::string("The final ") + what + " estimate " + general(*final_value, 3) +
+                      unit + " is further from the truth " + general(truth, 3) + unit +
+                      " than no estimate (0) would be.");
+  };
+  worse("gyro bias", t.final_gyro_bias, t.gyro_bias_error, " rad/s");
+  worse("scale-factor error", t.final_gyro_scale_error, t.gyro_scale_error_error, "");
+  for (const std::string& l : lines) h.raw("<p class=\"note warning\">").text(l).raw("</p>\n");
+}
+
 std::string report_html(const ReportPage& page) {
   Html h;
   h.raw("<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n");
@@ -792,10 +817,34 @@ std::string report_html(const ReportPage& page) {
     if (log.has_encoder)
       references += std::string(references.empty() ? "" : " and ") + "the encoder";
     h.text("log ").raw("<code>").text(log.log_path).raw("</code>");
-    h.text(", " + count(log.summary.counts.rows) + " rows; scored against " + references + ".")
-        .raw("</p>\n");
-    h.raw("<h3>Metrics</h3>\n");
-    metrics_table(h, log, index);
+    if (references.empty()) {
+      h.text(", " + count(log.summary.counts.rows) +
+             " rows; no truth and no encoder: nothing to score against.")
+          .raw("</p>\n");
+      h.raw("<p class=\"note\" id=\"no-reference-" + std::to_string(index) + "\">")
+          .text(
+              "Without a reference there are no error metrics. The figures show whether the "
+              "filter is consistent with itself: each source's innovations against their "
+              "3-sigma bounds and their normalised squares (NIS) against the chi-square "
+              "bounds, which sources corrected the filter when, and the gyro error estimates "
+              "with their 3-sigma bands.")
+          .raw("</p>\n");
+    } else {
+      h.text(", " + count(log.summary.counts.rows) + " rows; scored against " + references + ".")
+          .raw("</p>\n");
+      h.raw("<h3>Metrics</h3>\n");
+      metrics_table(h, log, index);
+      warnings(h, log);
+      for (const SourceScores& x : log.sources)
+        if ((x.truth && x.truth->shorter_than_settle) ||
+            (x.encoder && x.encoder->shorter_than_settle)) {
+          h.raw("<p class=\"note warning\">")
+              .text("The log is shorter than the settling time of " + general(page.settle_s, 6) +
+                    " s: every row is scored, the start-up transient included.")
+              .raw("</p>\n");
+          break;
+        }
+    }
     if (const SourceScores* f = log.find(ReportSource::filter);
         f != nullptr && f->encoder && f->encoder->edge_uncertainty_deg &&
         *f->encoder->edge_uncertainty_deg > 0)

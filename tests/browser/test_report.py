@@ -4,7 +4,8 @@
 Usage: test_report.py SPINROLL
 
 Simulates a short bench log (the bench scenario cut to a few seconds), runs
-`spinroll report` on it and opens report.html in headless Chromium. Checks that every
+`spinroll report` on it and on the same log without truth and encoder (a field log),
+and opens each report.html in headless Chromium. Checks that every
 image has loaded (complete, naturalWidth > 0), that there are the expected figures,
 that the metrics table has one row of numbers per source, the page title, that the
 page loads nothing from elsewhere and still works when copied alone, and that the
@@ -29,8 +30,12 @@ BENCH = os.path.join(SOURCE_DIR, "scenarios", "bench-7000-10000dps.toml")
 
 # The sources the metrics table compares, by their data-source attribute.
 SOURCES = ["magnetometer", "gyro", "filter"]
-# Fig. 7 (complex), Fig. 3 (estimate), Fig. 6 (calibration), Fig. 2 (signals).
-FIGURES = ["log-complex.png", "log-estimate.png", "log-calibration.png", "log-signals.png"]
+# Fig. 7 (complex), Fig. 3 (estimate), the self-consistency, Fig. 6 (calibration), Fig. 2 (signals).
+FIGURES = ["log-complex.png", "log-estimate.png", "log-consistency.png", "log-calibration.png",
+           "log-signals.png"]
+# A field log (no truth, no encoder): no Fig. 7, no metrics.
+FIELD_FIGURES = ["field-estimate.png", "field-consistency.png", "field-calibration.png", "field-signals.png"]
+TRUTH_COLUMNS = ("roll_true", "rate_true", "gyro_bias_true", "gyro_scale_error_true", "encoder")
 
 
 class Failure(Exception):
@@ -152,6 +157,44 @@ def check_page(driver, url, title):
     return images
 
 
+def field_log(log, path):
+    """The log without its truth and encoder columns (and without the rows of encoder
+    edges that are left empty): what a field test records."""
+    with open(log, encoding="utf-8") as f:
+        lines = [l.rstrip("\n") for l in f if not l.startswith("#")]
+    names = lines[0].split(",")
+    keep = [i for i, n in enumerate(names) if n not in TRUTH_COLUMNS]
+    with open(path, "w", encoding="utf-8") as f:
+        f.write(",".join(names[i] for i in keep) + "\n")
+        for l in lines[1:]:
+            cells = l.split(",")
+            row = [cells[i] for i in keep]
+            if any(c for c in row[1:]):
+                f.write(",".join(row) + "\n")
+
+
+def check_field_page(driver, url, title):
+    """A report on a log without truth or encoder: its figures decode, no metrics table,
+    the note that says why, nothing loaded from elsewhere, no console errors."""
+    from selenium.webdriver.common.by import By
+
+    driver.get(url)
+    check(driver.title == title, "title %r, expected %r" % (driver.title, title))
+    images = check_images(driver, len(FIELD_FIGURES))
+    check(not driver.find_elements(By.CSS_SELECTOR, "table.metrics"), "a metrics table on a log without reference")
+    note = driver.find_elements(By.ID, "no-reference-1")
+    check(note and "no error metrics" in note[0].text, "no note on the missing reference")
+    alts = [i.get_attribute("alt") for i in driver.find_elements(By.TAG_NAME, "img")]
+    check(any("NIS" in a for a in alts), "no self-consistency figure: %r" % alts)
+    resources = driver.execute_script(
+        "return performance.getEntriesByType('resource').map(e => e.name)"
+        ".filter(n => !n.startsWith('data:'));")
+    check(resources == [], "the page loads other resources: %r" % resources)
+    errors = console_errors(driver)
+    check(not errors, "console errors: %r" % errors)
+    return images
+
+
 def main():
     if len(sys.argv) != 2:
         print(__doc__)
@@ -182,7 +225,18 @@ def main():
         os.mkdir(alone)
         shutil.copy(page, alone)
         check_page(driver, "file://" + os.path.join(alone, "report.html"), title)
-        print("report_browser: %d figures, %d sources, no console errors" % (images, len(SOURCES)))
+
+        # The same log as a field test records it: no truth, no encoder.
+        field = os.path.join(work, "field.csv")
+        field_log(log, field)
+        field_out = os.path.join(work, "field-report")
+        run([spinroll, "report", field, "-o", field_out, "--settle", "2"])
+        for f in FIELD_FIGURES:
+            check(os.path.getsize(os.path.join(field_out, f)) > 0, f + " missing or empty")
+        field_images = check_field_page(driver, "file://" + os.path.join(field_out, "report.html"),
+                                        "spinroll report: field.csv")
+        print("report_browser: %d figures, %d sources, no console errors; field log: %d figures"
+              % (images, len(SOURCES), field_images))
         return 0
     except Failure as e:
         print("report_browser: FAILED: %s" % e, file=sys.stderr)

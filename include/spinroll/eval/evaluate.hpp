@@ -20,7 +20,10 @@ struct EvaluationOptions {
 
 struct Evaluation {
   std::string reference;  ///< "truth" or "encoder"
+  /// The settling time used: the one asked for, or 0 when the log is shorter than that
+  /// (then `shorter_than_settle`: every row or edge is scored).
   double settle_s{0};
+  bool shorter_than_settle{false};
   std::size_t samples{0};
   double offset_deg{0};   ///< circular mean of the error
   double rms_deg{0};      ///< with the offset removed
