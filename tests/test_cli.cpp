@@ -648,6 +648,9 @@ TEST_F(CliUsage, NoArguments) {
 }
 TEST_F(CliUsage, UnknownSubcommand) {
   expect_usage_error({"frobnicate", dir_.file("log.csv")});
+  const RunResult r = run_spinroll({"frobnicate", dir_.file("log.csv")});
+  EXPECT_NE(r.err.find("unknown subcommand 'frobnicate'"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("estimate"), std::string::npos) << r.err;
 }
 TEST_F(CliUsage, UnknownOption) {
   expect_usage_error({"--bogus"});

@@ -2,6 +2,7 @@
 #include <CLI/CLI.hpp>
 #include <exception>
 #include <iostream>
+#include <string>
 
 #include "common.hpp"
 
@@ -33,6 +34,22 @@ int main(int argc, char** argv) {
   add_plot(app, exit_code);
   add_import(app, exit_code);
   add_report(app, exit_code);
+  // A first argument that is no option and no subcommand: named as an unknown subcommand
+  // (CLI11 would only say that it was not expected).
+  if (argc > 1 && argv[1][0] != '-') {
+    const std::string first = argv[1];
+    std::string known;
+    bool found = false;
+    for (const CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; })) {
+      found = found || sub->get_name() == first;
+      known += (known.empty() ? "" : ", ") + sub->get_name();
+    }
+    if (!found) {
+      print_error("unknown subcommand '" + first + "' (the subcommands: " + known +
+                  "; see spinroll --help)");
+      return kUsage;
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
