@@ -10,6 +10,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 option(SPINROLL_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(SPINROLL_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(SPINROLL_WERROR "Treat warnings as errors on spinroll's own targets" ON)
+option(SPINROLL_BUILD_PYTHON "Build the Python package (pybind11)" ON)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -22,8 +23,8 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(FastFloat REQUIRED)
-list(APPEND CMAKE_MODULE_PATH /usr/share/cmake/geographiclib)
-find_package(GeographicLib REQUIRED)
+list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
+find_package(GeographicLib REQUIRED)  # cmake/FindGeographicLib.cmake: GeographicLib::GeographicLib
 
 # Warnings for spinroll's own targets only.
 add_library(spinroll_warnings INTERFACE)
@@ -44,6 +45,9 @@ endif()
 if(SPINROLL_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
+if(SPINROLL_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
 
 # Installation: the command, the headers and a CMake package (find_package(spinroll)).
 install(DIRECTORY include/spinroll DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
@@ -55,6 +59,7 @@ write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/spinrollConfigVersi
   COMPATIBILITY SameMinorVersion)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/spinrollConfig.cmake
               ${CMAKE_CURRENT_BINARY_DIR}/spinrollConfigVersion.cmake
+              cmake/FindGeographicLib.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/spinroll)
 install(DIRECTORY data/ DESTINATION ${CMAKE_INSTALL_DATADIR}/spinroll)
 install(DIRECTORY scenarios/ DESTINATION ${CMAKE_INSTALL_DATADIR}/spinroll/scenarios)

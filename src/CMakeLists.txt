@@ -31,16 +31,15 @@ spinroll_library(spinroll_sim_model sim/scenario.cpp)
 
 spinroll_library(spinroll_estimation
   estimation/robust_noise.cpp estimation/noise_survey.cpp estimation/roll_estimator.cpp
-  estimation/estimate_log.cpp estimation/smoother.cpp sources/optical.cpp calibration/ellipse_fit.cpp)
+  estimation/estimate_log.cpp estimation/smoother.cpp estimation/stream_estimator.cpp sources/optical.cpp calibration/ellipse_fit.cpp)
 target_link_libraries(spinroll_estimation PUBLIC spinroll_io spinroll_estimation_settings)
 
 spinroll_library(spinroll_sim sim/simulator.cpp sim/rigid_body.cpp sim/sensors.cpp sim/fields.cpp
   sim/earth.cpp)
 target_link_libraries(spinroll_sim PUBLIC spinroll_io spinroll_sim_model)
-target_link_libraries(spinroll_sim PRIVATE ${GeographicLib_LIBRARIES})
-target_include_directories(spinroll_sim SYSTEM PRIVATE ${GeographicLib_INCLUDE_DIRS})
+target_link_libraries(spinroll_sim PRIVATE GeographicLib::GeographicLib)
 
-spinroll_library(spinroll_eval eval/evaluate.cpp eval/plot_data.cpp eval/calibration_data.cpp
+spinroll_library(spinroll_eval eval/evaluate.cpp eval/plot_data.cpp eval/calibration_data.cpp eval/consistency_data.cpp
   eval/report.cpp)
 target_link_libraries(spinroll_eval PUBLIC spinroll_io spinroll_estimation)
 

@@ -1,5 +1,9 @@
-// spinroll estimate LOG.csv -o EST.csv [--config FILTER.toml] [--smooth]
+// spinroll estimate LOG.csv -o EST.csv [--config FILTER.toml] [--smooth | --stream]
+#include <fcntl.h>
 #include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
 
 #include <chrono>
 #include <condition_variable>
@@ -14,6 +18,7 @@
 #include "interrupt.hpp"
 #include "spinroll/estimation/estimate_log.hpp"
 #include "spinroll/estimation/smoother.hpp"
+#include "spinroll/estimation/stream_estimator.hpp"
 #include "spinroll/io/atomic_file.hpp"
 #include "spinroll/io/estimate_file.hpp"
 #include "spinroll/io/estimator_config.hpp"
@@ -29,6 +34,51 @@ struct EstimateOptions {
   bool diagnostics{false};
   bool verbose{false};
   bool smooth{false};
+  bool stream{false};
+};
+
+/// Writes estimate rows in place to a descriptor (standard output, a FIFO, a terminal, a
+/// file): with `every_row`, each row as soon as it is made (a stream), else in chunks.
+class DirectSink final : public EstimateSink {
+ public:
+  DirectSink(int fd, std::string log, bool diagnostics, bool every_row)
+      : fd_(fd), log_(std::move(log)), diagnostics_(diagnostics), every_row_(every_row) {
+    io::append_estimate_header(buffer_, diagnostics_);
+    flush();
+  }
+  void begin(const std::vector<std::string>& unknown) override {
+    if (unknown.empty()) return;
+    std::string list;
+    for (const auto& u : unknown) list += (list.empty() ? "" : ", ") + u;
+    print_warning(log_ + ": ignoring unknown column" + (unknown.size() > 1 ? "s: " : ": ") + list);
+  }
+  void row(const EstimateRow& r) override {
+    io::append_estimate_row(buffer_, r, diagnostics_);
+    if (every_row_ || buffer_.size() >= (std::size_t{1} << 16)) flush();
+  }
+  /// Writes what is buffered; false after a write error (errno_ says which).
+  bool flush() {
+    std::size_t done = 0;
+    while (done < buffer_.size() && errno_ == 0) {
+      const ssize_t n = ::write(fd_, buffer_.data() + done, buffer_.size() - done);
+      if (n < 0 && errno == EINTR) continue;
+      if (n < 0)
+        errno_ = errno;
+      else
+        done += static_cast<std::size_t>(n);
+    }
+    buffer_.clear();
+    return errno_ == 0;
+  }
+  [[nodiscard]] int error() const noexcept { return errno_; }
+
+ private:
+  int fd_;
+  std::string log_;
+  bool diagnostics_;
+  bool every_row_;
+  std::string buffer_;
+  int errno_{0};
 };
 
 /// Writes estimate rows to the atomic output file. Formatting and writing run on a
@@ -204,6 +254,48 @@ void print_calibration(const EstimateSummary& s) {
                100.0 * a.coverage, s.tuning.mag_variance_scale > 1.0 ? ", down-weighted" : "");
 }
 
+int finish(const EstimateOptions& o, const EstimateSummary& summary) {
+  if (o.verbose) {
+    print_summary(summary);
+    print_calibration(summary);
+  }
+  return kOk;
+}
+
+/// Writes the estimate in place: to standard output for `-`, else to the named file (a
+/// FIFO, a terminal, a regular file created or truncated). With --stream every row is
+/// written as soon as its gyro row is read; rows written before an input error stay.
+int run_direct(const EstimateOptions& o, const std::string& log,
+               const EstimatorSettings& settings) {
+  int fd = STDOUT_FILENO;
+  if (o.output != "-") {
+    fd = ::open(o.output.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
+    if (fd < 0) {
+      print_error(o.output + ": cannot open: " + std::strerror(errno));
+      return kFailure;
+    }
+  }
+  EstimateSummary summary;
+  std::optional<io::Error> error;
+  bool written = true;
+  {
+    DirectSink sink(fd, o.log, o.diagnostics, o.stream);
+    error = o.stream ? estimate_log_stream(log, settings, sink, summary)
+                     : estimate_log(log, settings, sink, summary);
+    written = sink.flush();
+    if (!written)
+      print_error((o.output == "-" ? std::string("standard output") : o.output) +
+                  ": write error: " + std::strerror(sink.error()));
+  }
+  if (fd != STDOUT_FILENO && ::close(fd) != 0 && written) {
+    print_error(o.output + ": write error: " + std::strerror(errno));
+    written = false;
+  }
+  if (error) return report(*error);
+  if (!written) return kFailure;
+  return finish(o, summary);
+}
+
 int run(const EstimateOptions& o) {
   EstimatorSettings settings;
   if (!o.config.empty())
@@ -212,6 +304,17 @@ int run(const EstimateOptions& o) {
   if (o.baseline == "magnetometer") settings.mode = EstimatorMode::magnetometer_only;
 
   remove_files_on_interrupt();
+  // `-`: standard input and output. A stream is written in place, row by row.
+  const std::string log = o.log == "-" ? std::string("/dev/stdin") : o.log;
+  if (o.stream || o.output == "-") {
+    if (o.smooth) {
+      print_error("--smooth writes a file: it needs the whole log first and a scratch file beside "
+                  "its output (not --stream, not -o -)");
+      return kUsage;
+    }
+    return run_direct(o, log, settings);
+  }
+
   io::AtomicFile file;
   if (auto e = file.open(o.output)) return report(*e);
   const RemoveOnInterrupt remove_temporary(file.temp_path());
@@ -225,9 +328,9 @@ int run(const EstimateOptions& o) {
       SmoothOptions options;
       const std::filesystem::path dir = std::filesystem::path(o.output).parent_path();
       options.scratch_dir = dir.empty() ? std::string(".") : dir.string();
-      error = smooth_log(o.log, settings, options, sink, summary, &smooth_summary);
+      error = smooth_log(log, settings, options, sink, summary, &smooth_summary);
     } else {
-      error = estimate_log(o.log, settings, sink, summary);
+      error = estimate_log(log, settings, sink, summary);
     }
     sink.finish();
     sink.end_progress(summary.counts.gyro_rows, !error);
@@ -237,19 +340,16 @@ int run(const EstimateOptions& o) {
     return report(*error);
   }
   if (auto e = file.commit()) return report(*e);
-  if (o.verbose) {
-    print_summary(summary);
-    print_calibration(summary);
-    if (o.smooth)
-      std::fprintf(stderr,
-                   "spinroll: smoothed: %llu filter steps, %llu breaks (restarts), %llu singular; "
-                   "scratch file %.1f MB\n",
-                   static_cast<unsigned long long>(smooth_summary.steps),
-                   static_cast<unsigned long long>(smooth_summary.breaks),
-                   static_cast<unsigned long long>(smooth_summary.singular),
-                   1e-6 * static_cast<double>(smooth_summary.scratch_bytes));
-  }
-  return kOk;
+  const int status = finish(o, summary);
+  if (o.verbose && o.smooth)
+    std::fprintf(stderr,
+                 "spinroll: smoothed: %llu filter steps, %llu breaks (restarts), %llu singular; "
+                 "scratch file %.1f MB\n",
+                 static_cast<unsigned long long>(smooth_summary.steps),
+                 static_cast<unsigned long long>(smooth_summary.breaks),
+                 static_cast<unsigned long long>(smooth_summary.singular),
+                 1e-6 * static_cast<double>(smooth_summary.scratch_bytes));
+  return status;
 }
 
 }  // namespace
@@ -257,8 +357,10 @@ int run(const EstimateOptions& o) {
 void add_estimate(CLI::App& app, int& exit_code) {
   auto opts = std::make_shared<EstimateOptions>();
   CLI::App* cmd = app.add_subcommand("estimate", "Estimate the roll from a sensor log");
-  cmd->add_option("LOG", opts->log, "Sensor log (CSV, CONTRACT.md section 2)")->required();
-  cmd->add_option("-o,--output", opts->output, "Estimate to write (CSV)")->required();
+  cmd->add_option("LOG", opts->log, "Sensor log (CSV, CONTRACT.md section 2); - for standard input")
+      ->required();
+  cmd->add_option("-o,--output", opts->output, "Estimate to write (CSV); - for standard output")
+      ->required();
   cmd->add_option("--config", opts->config, "Estimator configuration (TOML)");
   cmd->add_option("--baseline", opts->baseline,
                   "Write a single-source baseline instead of the filter: 'gyro' (raw integration) "
@@ -273,6 +375,10 @@ void add_estimate(CLI::App& app, int& exit_code) {
       ->excludes(baseline)
       ->excludes(diagnostics);
   cmd->add_flag("-v,--verbose", opts->verbose, "Print the tuning and counts to stderr");
+  cmd->add_flag(
+      "--stream", opts->stream,
+      "Write every row as soon as its gyro row is read (nothing held back: the configured or "
+      "default noise levels), in place");
   cmd->callback([opts, &exit_code] { exit_code = run(*opts); });
 }
 
