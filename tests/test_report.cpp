@@ -357,12 +357,13 @@ TEST(ReportCli, LogWithoutAReferenceGetsTheSelfConsistencyFiguresAndNoMetrics) {
 }
 
 TEST(ReportCli, WarnsWhenTheRollNeesIsFarFromOne) {
-  // Told a gyro noise 30 times below the simulated one, the filter is overconfident: its
-  // roll NEES (8.8 on this log) is far above 1 and the report says so. Told a noise of
-  // 0.1 rad/s (NEES 0.79), it does not warn.
+  // Told a gyro noise 30 times and a magnetometer noise 5 times below the simulated ones,
+  // the filter is overconfident: its roll NEES (5.8 on this log) is far above 1 and the
+  // report says so. Told a gyro noise of 0.1 rad/s, it does not warn.
   TempDir dir;
   const std::string log = simulate(dir, "short", short_scenario("edges", true));
-  write_file(dir.file("over.toml"), "[gyro]\nnoise_sigma_rad_s = 0.001\n");
+  write_file(dir.file("over.toml"),
+             "[gyro]\nnoise_sigma_rad_s = 0.001\n[magnetometer]\nnoise_sigma = 0.002\n");
   RunResult r = run_spinroll(
       {"report", log, "-o", dir.file("over"), "--settle", "1", "--config", dir.file("over.toml")});
   ASSERT_EQ(r.status, 0) << r;

@@ -156,6 +156,8 @@ struct SmoothedRow {
   double bias_rad_s;
   double scale_error;
   double roll_sigma_rad;
+  double bias_sigma_rad_s;
+  double scale_error_sigma;
   std::array<char, 31> t_text;
   std::uint8_t t_text_size;
   std::uint8_t sources;
@@ -358,6 +360,8 @@ class Backward {
     const GyroErrors<double> errors{out.scale_error, out.bias_rad_s};
     out.rate_rad_s = correct_rate(r.gyro_rad_s, errors);
     out.roll_sigma_rad = std::sqrt(std::max(0.0, P(0, 0)));
+    out.scale_error_sigma = std::sqrt(std::max(0.0, P(1, 1)));
+    out.bias_sigma_rad_s = std::sqrt(std::max(0.0, P(2, 2)));
     if (P_upd(0, 0) > 0.0)
       summary.max_sigma_ratio =
           std::max(summary.max_sigma_ratio, out.roll_sigma_rad / std::sqrt(P_upd(0, 0)));
@@ -447,12 +451,15 @@ std::optional<io::Error> smooth(
       est.t_s = r.t_s;
       est.t_text = r.t_text;
       est.t_text_size = r.t_text_size;
-      est.roll_rad = gyro_delay_s == 0.0 ? r.roll_rad : wrap_pi(r.roll_rad + r.rate_rad_s * gyro_delay_s);
+      est.roll_rad =
+          gyro_delay_s == 0.0 ? r.roll_rad : wrap_pi(r.roll_rad + r.rate_rad_s * gyro_delay_s);
       est.roll_unwrapped_rad = r.roll_unwrapped_rad + r.rate_rad_s * gyro_delay_s;
       est.rate_rad_s = r.rate_rad_s;
       est.gyro_bias_rad_s = r.bias_rad_s;
       est.gyro_scale_error = r.scale_error;
       est.roll_sigma_rad = r.roll_sigma_rad;
+      est.gyro_bias_sigma_rad_s = r.bias_sigma_rad_s;
+      est.gyro_scale_error_sigma = r.scale_error_sigma;
       est.sources = r.sources;
       sink.row(est);
     }
