@@ -10,6 +10,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 option(SPINROLL_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(SPINROLL_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(SPINROLL_WERROR "Treat warnings as errors on spinroll's own targets" ON)
+option(SPINROLL_BUILD_FUZZ "Build the libFuzzer targets (clang; the fuzz preset)" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -43,6 +44,9 @@ if(SPINROLL_BUILD_TESTS)
 endif()
 if(SPINROLL_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+if(SPINROLL_BUILD_FUZZ)
+  add_subdirectory(fuzz)
 endif()
 
 # Installation: the command, the headers and a CMake package (find_package(spinroll)).

@@ -2,12 +2,16 @@
 #   make demo   installs what is missing, builds, runs the paper scenarios, prints a table
 #   make test   the same set-up, then every test
 #   make bench  the benchmarks (bench/), including the end-to-end throughput run
+#   make fuzz   the libFuzzer targets (fuzz/), FUZZ_SECONDS each (default 60)
+#   With CI=true, make test also runs the whole suite under ASan + UBSan (build-asan/).
 
 BUILD_DIR ?= build
 JOBS ?= $(shell nproc 2>/dev/null || echo 2)
+FUZZ_SECONDS ?= 60
+FUZZ_TARGETS = csv_reader estimator estimator_config scenario import_map
 CMAKE_FLAGS ?=
 
-.PHONY: all setup configure build demo test bench format clean install
+.PHONY: all setup configure build demo test bench fuzz format clean install
 
 all: build
 
@@ -29,6 +33,12 @@ demo: build
 test: build
 	ctest --test-dir $(BUILD_DIR) --output-on-failure -j $(JOBS)
 	@if [ -x ../shared/tools/contract-check ]; then ../shared/tools/contract-check $(BUILD_DIR)/spinroll; fi
+	@if [ "$$CI" = "true" ]; then JOBS=$(JOBS) ./scripts/asan-test; fi
+
+fuzz: setup
+	cmake --preset fuzz
+	cmake --build build-fuzz -j $(JOBS) --target $(addprefix fuzz_,$(FUZZ_TARGETS))
+	./scripts/fuzz $(FUZZ_SECONDS) $(FUZZ_TARGETS)
 
 bench: build
 	./scripts/bench
@@ -40,4 +50,4 @@ install: build
 	cmake --install $(BUILD_DIR)
 
 clean:
-	rm -rf $(BUILD_DIR) out
+	rm -rf $(BUILD_DIR) build-asan build-fuzz out

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "common.hpp"
+#include "files.hpp"
 #include "spinroll/eval/calibration_data.hpp"
 #include "spinroll/io/atomic_file.hpp"
 
@@ -23,7 +24,10 @@ std::string number(double v) {
   return buf;
 }
 
-int run(const CalibrateOptions& o) {
+int run(const CalibrateOptions& given) {
+  if (const int status = check_files({given.log}, {given.output}); status != kOk) return status;
+  CalibrateOptions o = given;  // the log is read twice: standard input is copied once
+  if (const int status = copy_stdin({&o.log}); status != kOk) return status;
   eval::MagnetometerCalibrationResult r;
   if (auto e = eval::magnetometer_calibration(o.log, o.max_samples, r)) return report(*e);
   const auto& p = r.picture;
@@ -45,13 +49,14 @@ int run(const CalibrateOptions& o) {
 
   if (o.output.empty()) return kOk;
   if (!p.calibration) {
-    print_error(o.log + ": no calibration to write: " + a.reason);
+    print_error(display_name(o.log) + ": no calibration to write: " + a.reason);
     return kFailure;
   }
   const auto& c = *p.calibration;
-  std::string text = "# spinroll calibrate " + o.log + "\n# verdict: " + to_string(a.verdict) + " (score " +
-                     number(a.score) + "): " + a.reason + "\n# radius rms " + number(a.radius_rms) +
-                     ", coverage " + number(a.coverage) + ", axis ratio " + number(c.axis_ratio()) + "\n";
+  std::string text = "# spinroll calibrate " + given.log + "\n# verdict: " + to_string(a.verdict) +
+                     " (score " + number(a.score) + "): " + a.reason + "\n# radius rms " +
+                     number(a.radius_rms) + ", coverage " + number(a.coverage) + ", axis ratio " +
+                     number(c.axis_ratio()) + "\n";
   text += "[magnetometer]\ncalibration = \"fixed\"\n";
   text += "offset = [" + number(c.offset[0]) + ", " + number(c.offset[1]) + "]\n";
   text += "soft_iron = [" + number(c.soft_iron[0]) + ", " + number(c.soft_iron[1]) + ", " +

@@ -2,14 +2,17 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
 #include <condition_variable>
 #include <cstdio>
 #include <deque>
 #include <iostream>
 #include <mutex>
+#include <optional>
 #include <thread>
 
 #include "common.hpp"
+#include "files.hpp"
 #include "spinroll/estimation/estimate_log.hpp"
 #include "spinroll/io/atomic_file.hpp"
 #include "spinroll/io/estimate_file.hpp"
@@ -42,11 +45,17 @@ class FileSink final : public EstimateSink {
 
   void begin(const std::vector<std::string>& unknown) override {
     if (unknown.empty()) return;
-    std::string list;
-    for (const auto& u : unknown) list += (list.empty() ? "" : ", ") + u;
-    print_warning(log_ + ": ignoring unknown column" + (unknown.size() > 1 ? "s: " : ": ") + list);
+    print_warning(unknown_columns_message(log_, unknown));
   }
   void row(const EstimateRow& r) override {
+    // Every row within the contract: finite, the roll wrapped to [-pi, pi]. The input's
+    // limits keep the filter so; should a row not be, the estimate is not written.
+    if (!first_invalid_ &&
+        !(std::isfinite(r.t_s) && std::fabs(r.roll_rad) <= 3.1415926535897936 &&
+          std::isfinite(r.roll_unwrapped_rad) && std::isfinite(r.rate_rad_s) &&
+          std::isfinite(r.gyro_bias_rad_s) && std::isfinite(r.gyro_scale_error) &&
+          r.roll_sigma_rad >= 0.0 && std::isfinite(r.roll_sigma_rad)))
+      first_invalid_ = r.t_s;
     batch_.push_back(r);
     if (batch_.size() == kBatch) hand_over();
   }
@@ -73,6 +82,10 @@ class FileSink final : public EstimateSink {
     const double s = std::chrono::duration<double>(Clock::now() - start_).count();
     std::fprintf(stderr, "\rspinroll: estimate: 100 %%, %.2f M gyro rows written in %.1f s%20s\n",
                  1e-6 * static_cast<double>(rows), s, "");
+  }
+  /// The time of the first row outside the contract (a non-finite value), if any.
+  [[nodiscard]] const std::optional<double>& first_invalid() const noexcept {
+    return first_invalid_;
   }
   /// Writes what is left and stops the writer thread.
   void finish() {
@@ -143,6 +156,7 @@ class FileSink final : public EstimateSink {
   std::mutex mutex_;
   std::condition_variable ready_, space_;
   bool done_{false};
+  std::optional<double> first_invalid_;
   std::thread writer_;
 };
 
@@ -197,6 +211,7 @@ void print_calibration(const EstimateSummary& s) {
 }
 
 int run(const EstimateOptions& o) {
+  if (const int status = check_files({o.log, o.config}, {o.output}); status != kOk) return status;
   EstimatorSettings settings;
   if (!o.config.empty())
     if (auto e = io::load_estimator_config(o.config, settings)) return report(*e);
@@ -208,10 +223,20 @@ int run(const EstimateOptions& o) {
   EstimateSummary summary;
   std::optional<io::Error> error;
   {
-    FileSink sink(file, o.log, o.diagnostics, ::isatty(STDERR_FILENO) == 1);
+    FileSink sink(file, o.log == "-" ? kStdinName : o.log, o.diagnostics,
+                  ::isatty(STDERR_FILENO) == 1);
     error = estimate_log(o.log, settings, sink, summary);
     sink.finish();
     sink.end_progress(summary.counts.gyro_rows, !error);
+    if (!error && sink.first_invalid()) {
+      io::Error e;
+      e.kind = io::Error::Kind::io;
+      e.file = o.log;
+      e.message =
+          "the filter's state is not finite from t = " + std::to_string(*sink.first_invalid()) +
+          " s on; no estimate written";
+      error = e;
+    }
   }
   if (error) {
     file.discard();

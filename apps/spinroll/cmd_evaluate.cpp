@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "common.hpp"
+#include "files.hpp"
 #include "spinroll/eval/evaluate.hpp"
 
 namespace spinroll::cli {
@@ -117,6 +118,7 @@ void add_evaluate(CLI::App& app, int& exit_code) {
       ->required();
   cmd->add_flag("--json", o->json, "Print one JSON object (CONTRACT.md section 5)");
   cmd->add_option("--settle", o->eval.settle_s, "Seconds from the first time stamp not scored")
+      ->check(finite_number())
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   cmd->add_option("--reference", o->eval.reference,
@@ -133,10 +135,25 @@ void add_evaluate(CLI::App& app, int& exit_code) {
       exit_code = kUsage;
       return;
     }
+    std::vector<std::string> inputs = o->estimates;
+    inputs.push_back(o->truth);
+    if (const int status = check_files(inputs, {}); status != kOk) {
+      exit_code = status;
+      return;
+    }
+    // The log is read once per estimate and twice for each: standard input is copied once.
+    std::vector<std::string> estimates = o->estimates;
+    std::string truth = o->truth;
+    std::vector<std::string*> reread{&truth};
+    for (auto& e : estimates) reread.push_back(&e);
+    if (const int status = copy_stdin(reread); status != kOk) {
+      exit_code = status;
+      return;
+    }
     std::vector<eval::Evaluation> results;
-    for (const auto& est : o->estimates) {
+    for (const auto& est : estimates) {
       eval::Evaluation r;
-      if (auto e = eval::evaluate(est, o->truth, o->eval, r)) {
+      if (auto e = eval::evaluate(est, truth, o->eval, r)) {
         exit_code = report(*e);
         return;
       }

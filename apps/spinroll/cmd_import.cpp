@@ -5,6 +5,7 @@
 #include <string>
 
 #include "common.hpp"
+#include "files.hpp"
 #include "spinroll/io/import.hpp"
 
 namespace spinroll::cli {
@@ -18,6 +19,7 @@ struct ImportOptions {
 };
 
 int run(const ImportOptions& o) {
+  if (const int status = check_files({o.raw, o.map}, {o.output}); status != kOk) return status;
   io::ImportMap map;
   if (auto e = io::load_import_map(o.map, map)) return report(*e);
   io::ImportSummary summary;

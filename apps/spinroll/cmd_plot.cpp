@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "common.hpp"
+#include "files.hpp"
 #include "gnuplot.hpp"
 #include "spinroll/core/angle.hpp"
 #include "spinroll/eval/calibration_data.hpp"
@@ -133,7 +134,10 @@ int draw_signals(const eval::SignalsFigure& data, const eval::PlotOptions& optio
 
 namespace {
 
-int run_signals(const SignalsOptions& o) {
+int run_signals(const SignalsOptions& given) {
+  if (const int status = check_files({given.log}, {given.output}); status != kOk) return status;
+  SignalsOptions o = given;  // read more than once: standard input is copied once
+  if (const int status = copy_stdin({&o.log}); status != kOk) return status;
   eval::PlotOptions options;
   if (!o.zoom.empty()) options.zoom = parse_zoom(o.zoom);
   eval::SignalsFigure data;
@@ -260,7 +264,13 @@ int draw_estimate(const eval::EstimateFigure& data, const eval::PlotOptions& opt
 
 namespace {
 
-int run_estimate(const EstimatePlotOptions& o) {
+int run_estimate(const EstimatePlotOptions& given) {
+  if (const int status = check_files({given.estimate, given.truth, given.baseline}, {given.output});
+      status != kOk)
+    return status;
+  EstimatePlotOptions o = given;  // read more than once: standard input is copied once
+  if (const int status = copy_stdin({&o.estimate, &o.truth, &o.baseline}); status != kOk)
+    return status;
   eval::PlotOptions options;
   options.settle_s = o.settle_s;
   if (!o.zoom.empty()) options.zoom = parse_zoom(o.zoom);
@@ -588,7 +598,10 @@ int draw_calibration(const eval::MagnetometerCalibrationResult& data, const std:
 
 namespace {
 
-int run_calibration(const CalibrationPlotOptions& o) {
+int run_calibration(const CalibrationPlotOptions& given) {
+  if (const int status = check_files({given.log}, {given.output}); status != kOk) return status;
+  CalibrationPlotOptions o = given;  // read more than once: standard input is copied once
+  if (const int status = copy_stdin({&o.log}); status != kOk) return status;
   eval::MagnetometerCalibrationResult data;
   if (auto e = eval::magnetometer_calibration(o.log, eval::kCalibrationSamples, o.max_points, data))
     return report(*e);
@@ -709,7 +722,13 @@ int draw_complex(const eval::ComplexFigure& data, const eval::PlotOptions& optio
 
 namespace {
 
-int run_complex(const ComplexPlotOptions& o) {
+int run_complex(const ComplexPlotOptions& given) {
+  if (const int status = check_files({given.estimate, given.baseline, given.truth}, {given.output});
+      status != kOk)
+    return status;
+  ComplexPlotOptions o = given;  // read more than once: standard input is copied once
+  if (const int status = copy_stdin({&o.estimate, &o.baseline, &o.truth}); status != kOk)
+    return status;
   eval::PlotOptions options;
   options.settle_s = o.settle_s;
   options.encoder_counts_per_rev = o.counts_per_rev;
@@ -772,6 +791,7 @@ void add_plot(CLI::App& app, int& exit_code) {
                    "Seconds from the log's first time stamp until the filter counts as "
                    "settled: the error is summarised, the y axes fitted and the zoom "
                    "window starts from then on")
+      ->check(finite_number())
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   estimate
@@ -816,6 +836,7 @@ void add_plot(CLI::App& app, int& exit_code) {
       ->add_option("--settle", x->settle_s,
                    "Seconds from the log's first time stamp until the errors are scored, "
                    "the offsets measured and the zoom window starts")
+      ->check(finite_number())
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   complex

@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "common.hpp"
+#include "files.hpp"
 #include "gnuplot.hpp"
 #include "spinroll/eval/calibration_data.hpp"
 #include "spinroll/eval/plot_data.hpp"
@@ -236,12 +237,59 @@ std::optional<std::string> commit(plot::TempDir& staging, const fs::path& out,
   return std::nullopt;
 }
 
+int run_report(const ReportCommandOptions& o, const ReportCommandOptions& as_given);
+
 int run(const ReportCommandOptions& o) {
   if (!o.labels.empty() && o.labels.size() != o.logs.size()) {
     print_error("report: " + std::to_string(o.labels.size()) + " labels for " +
                 std::to_string(o.logs.size()) + " logs");
     return kUsage;
   }
+  if (o.output == "-") {
+    print_error("report: the output is a directory; '-' (standard output) cannot hold it");
+    return kUsage;
+  }
+  std::vector<std::string> inputs = o.logs;
+  inputs.push_back(o.config);
+  if (const int status = check_files(inputs, {}); status != kOk) return status;
+  ReportCommandOptions args = o;
+  std::vector<std::string*> reread;
+  for (auto& l : args.logs) reread.push_back(&l);
+  reread.push_back(&args.config);
+  if (const int status = copy_stdin(reread); status != kOk) return status;
+  return run_report(args, o);
+}
+
+/// The directories made for the output, removed again (when empty) unless the report is
+/// committed.
+class MadeDirectories {
+ public:
+  MadeDirectories() = default;
+  ~MadeDirectories() {
+    std::error_code ec;
+    for (auto it = made_.rbegin(); it != made_.rend(); ++it) fs::remove(*it, ec);  // only if empty
+  }
+  MadeDirectories(const MadeDirectories&) = delete;
+  MadeDirectories& operator=(const MadeDirectories&) = delete;
+
+  /// Creates `dir` and its missing parents, remembering which were missing.
+  void create(const fs::path& dir, std::error_code& ec) {
+    std::vector<fs::path> missing;
+    for (fs::path p = dir; !p.empty() && !fs::exists(p, ec); p = p.parent_path()) {
+      missing.push_back(p);
+      if (p == p.parent_path()) break;
+    }
+    fs::create_directories(dir, ec);
+    if (ec) return;
+    made_.assign(missing.rbegin(), missing.rend());
+  }
+  void keep() noexcept { made_.clear(); }
+
+ private:
+  std::vector<fs::path> made_;  // outermost first
+};
+
+int run_report(const ReportCommandOptions& o, const ReportCommandOptions& as_given) {
   EstimatorSettings settings;
   if (!o.config.empty())
     if (auto e = io::load_estimator_config(o.config, settings)) return report(*e);
@@ -256,13 +304,17 @@ int run(const ReportCommandOptions& o) {
   }
   fs::path parent = out.parent_path();
   if (parent.empty()) parent = ".";
-  fs::create_directories(parent, ec);
+  MadeDirectories made;
+  made.create(parent, ec);
   if (ec) {
     print_error("report: cannot create the directory " + parent.string() + ": " + ec.message());
     return kFailure;
   }
   plot::TempDir staging;
-  if (auto e = staging.create("." + out.filename().string() + ".tmp.", parent.string())) {
+  // The staging directory's name fits in a file name whatever the output's length.
+  std::string staging_stem = out.filename().string();
+  if (staging_stem.size() > 240) staging_stem.resize(240);
+  if (auto e = staging.create("." + staging_stem + ".tmp.", parent.string())) {
     print_error(*e);
     return kFailure;
   }
@@ -312,12 +364,13 @@ int run(const ReportCommandOptions& o) {
       end_progress();
       return report(*e);
     }
-    plot::warn_unknown(o.logs[i], log.unknown_columns);
-    log.label = o.labels.empty() ? plot::basename(o.logs[i]) : o.labels[i];
+    plot::warn_unknown(display_name(o.logs[i]), log.unknown_columns);
+    log.label = o.labels.empty() ? plot::basename(as_given.logs[i]) : o.labels[i];
     sections[i].log = &log;
     if (const int status = make_figures(
             log,
-            unique_stem(o.labels.empty() ? fs::path(o.logs[i]).stem().string() : log.label, stems),
+            unique_stem(o.labels.empty() ? fs::path(as_given.logs[i]).stem().string() : log.label,
+                        stems),
             plot_options, staging, sections[i]);
         status != kOk)
       return status;
@@ -330,7 +383,7 @@ int run(const ReportCommandOptions& o) {
   page.title = !o.title.empty()   ? o.title
                : logs.size() == 1 ? "spinroll report: " + logs.front().label
                                   : "spinroll report: " + std::to_string(logs.size()) + " logs";
-  page.command = command_line(o);
+  page.command = command_line(as_given);
   page.version = SPINROLL_VERSION;
   page.settle_s = o.settle_s;
   page.logs = sections;
@@ -346,6 +399,7 @@ int run(const ReportCommandOptions& o) {
     print_error(*e);
     return kFailure;
   }
+  made.keep();
   std::printf("%s\n", (out / "report.html").string().c_str());
   return kOk;
 }
@@ -366,6 +420,7 @@ void add_report(CLI::App& app, int& exit_code) {
       ->required();
   cmd->add_option("--config", o->config, "Estimator configuration (TOML) for every log");
   cmd->add_option("--settle", o->settle_s, "Seconds from each log's first time stamp not scored")
+      ->check(finite_number())
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   cmd->add_option("--label", o->labels, "Name of each log in the report (in order)");

@@ -1,8 +1,10 @@
 // spinroll simulate SCENARIO.toml -o LOG.csv [--seed N]
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 
 #include "common.hpp"
+#include "files.hpp"
 #include "spinroll/io/atomic_file.hpp"
 #include "spinroll/io/log_writer.hpp"
 #include "spinroll/io/scenario_file.hpp"
@@ -32,8 +34,15 @@ std::string default_wmm_file() {
 }
 
 int run(const SimulateOptions& o) {
+  if (const int status = check_files({o.scenario}, {o.output}); status != kOk) return status;
   sim::Scenario scenario;
   if (auto e = io::load_scenario(o.scenario, scenario)) return report(*e);
+  const std::string wmm =
+      scenario.magnetometer.field_source == sim::MagnetometerModel::FieldSource::wmm
+          ? (scenario.magnetometer.wmm_file.empty() ? default_wmm_file()
+                                                    : scenario.magnetometer.wmm_file)
+          : std::string();
+  if (const int status = check_files({o.scenario, wmm}, {o.output}); status != kOk) return status;
   const std::uint64_t seed = o.seed.value_or(scenario.seed);
   sim::ReferenceFields fields;
   if (auto e = sim::reference_fields(scenario, default_wmm_file(), fields)) return report(*e);
@@ -43,10 +52,20 @@ int run(const SimulateOptions& o) {
   io::AtomicFile file;
   if (auto e = file.open(o.output)) return report(*e);
   std::string buffer;
-  buffer += "# spinroll simulate " + o.scenario + " seed " + std::to_string(seed) + "\n";
+  buffer += "# spinroll simulate " + (o.scenario == "-" ? std::string(kStdinName) : o.scenario) +
+            " seed " + std::to_string(seed) + "\n";
   io::append_log_header(buffer, columns);
   io::LogRow row;
   while (simulator.next(row)) {
+    // The scenario's limits keep every value finite; should one not be, nothing is written.
+    bool finite = std::isfinite(row.t_s);
+    for (const io::Channel c : columns) finite = finite && (!row.has(c) || std::isfinite(row[c]));
+    if (!finite) {
+      print_error(display_name(o.scenario) +
+                  ": the simulation produced a value that is not finite at t = " +
+                  std::to_string(row.t_s) + " s; no log written");
+      return kFailure;
+    }
     io::append_log_row(buffer, row, columns);
     if (buffer.size() >= (std::size_t{1} << 16)) {
       file.write(buffer);
@@ -65,7 +84,8 @@ void add_simulate(CLI::App& app, int& exit_code) {
   CLI::App* cmd = app.add_subcommand("simulate", "Simulate a scenario into a sensor log");
   cmd->add_option("SCENARIO", o->scenario, "Scenario (TOML, docs/scenario.md)")->required();
   cmd->add_option("-o,--output", o->output, "Sensor log to write (CSV)")->required();
-  cmd->add_option("--seed", o->seed, "Noise seed (default: the scenario's own, or 0)");
+  cmd->add_option("--seed", o->seed, "Noise seed (default: the scenario's own, or 0)")
+      ->check(unsigned_integer());
   cmd->callback([o, &exit_code] { exit_code = run(*o); });
 }
 

@@ -2,6 +2,7 @@
 #include "gnuplot.hpp"
 
 #include <fcntl.h>
+#include <signal.h>
 #include <spawn.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
@@ -17,8 +18,11 @@
 #include <system_error>
 
 #include "common.hpp"
+#include "files.hpp"
+#include "spinroll/io/atomic_file.hpp"
 #include "spinroll/io/csv_reader.hpp"
 #include "spinroll/io/number_format.hpp"
+#include "spinroll/io/temporary_files.hpp"
 
 extern char** environ;
 
@@ -250,6 +254,12 @@ TempDir::~TempDir() {
   if (path_.empty()) return;
   std::error_code ec;
   std::filesystem::remove_all(path_, ec);
+  io::release_temporary(path_);
+}
+
+void TempDir::release() noexcept {
+  io::release_temporary(path_);
+  path_.clear();
 }
 
 std::optional<std::string> TempDir::create(const std::string& prefix, const std::string& parent) {
@@ -265,6 +275,7 @@ std::optional<std::string> TempDir::create(const std::string& prefix, const std:
   if (::mkdtemp(name.data()) == nullptr)
     return "cannot create a temporary directory in " + base.string() + ": " + std::strerror(errno);
   path_ = name.data();
+  io::register_temporary(path_, /*directory=*/true);
   return std::nullopt;
 }
 
@@ -324,53 +335,54 @@ std::optional<std::string> DataFiles::add_xy(const std::string& stem,
 
 namespace {
 
-/// The output's temporary file `<out>.tmp.XXXXXX.png`, removed unless committed.
+/// The figure's output, all or nothing (io::AtomicFile): gnuplot writes the PNG to the
+/// output's temporary file, or, for an output written in place (standard output, a FIFO,
+/// a device), to a file in the figure's temporary directory that is copied out once it
+/// holds a PNG image.
 class TempOutput {
  public:
   TempOutput() = default;
   ~TempOutput() {
-    if (fd_ >= 0) ::close(fd_);
-    if (!temp_.empty()) ::unlink(temp_.c_str());
+    if (staging_fd_ >= 0) ::close(staging_fd_);
   }
   TempOutput(const TempOutput&) = delete;
   TempOutput& operator=(const TempOutput&) = delete;
 
-  std::optional<std::string> open(const std::string& path) {
-    path_ = path;
-    std::string templ = path + ".tmp.XXXXXX.png";
-    std::vector<char> name(templ.begin(), templ.end());
-    name.push_back('\0');
-    fd_ = ::mkostemps(name.data(), 4, O_CLOEXEC);
-    if (fd_ < 0) return "cannot create the output file " + path + ": " + std::strerror(errno);
-    temp_ = name.data();
-    // mkstemp creates 0600; give the file the permissions a plain creation would get.
-    const mode_t mask = ::umask(0);
-    ::umask(mask);
-    ::fchmod(fd_, 0666 & ~mask);
+  std::optional<std::string> open(const std::string& path, const TempDir& dir) {
+    if (auto e = out_.open(path)) return e->to_string();
+    if (!out_.in_place()) return std::nullopt;
+    const std::string staging = dir.file("figure.png");
+    staging_fd_ = ::open(staging.c_str(), O_RDWR | O_CREAT | O_TRUNC | O_CLOEXEC, 0600);
+    if (staging_fd_ < 0) return "cannot write " + staging + ": " + std::strerror(errno);
     return std::nullopt;
   }
-  [[nodiscard]] int fd() const noexcept { return fd_; }
+  [[nodiscard]] int fd() const noexcept { return staging_fd_ >= 0 ? staging_fd_ : out_.fd(); }
 
-  /// Checks that the file holds a PNG image and renames it into place.
+  /// Checks that the file holds a PNG image and moves (or copies) it into place.
   std::optional<std::string> commit() {
     unsigned char magic[8] = {};
-    const ssize_t n = ::pread(fd_, magic, sizeof magic, 0);
+    const ssize_t n = ::pread(fd(), magic, sizeof magic, 0);
     static constexpr unsigned char kPng[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
     if (n != static_cast<ssize_t>(sizeof magic) || std::memcmp(magic, kPng, sizeof kPng) != 0)
       return "gnuplot finished but wrote no PNG image";
-    const int closed = ::close(fd_);
-    fd_ = -1;
-    if (closed != 0) return "cannot write the output file " + path_ + ": " + std::strerror(errno);
-    if (std::rename(temp_.c_str(), path_.c_str()) != 0)
-      return "cannot move the output file into place as " + path_ + ": " + std::strerror(errno);
-    temp_.clear();
+    if (staging_fd_ >= 0) {
+      char buf[65536];
+      for (off_t at = 0;;) {
+        const ssize_t got = ::pread(staging_fd_, buf, sizeof buf, at);
+        if (got < 0 && errno == EINTR) continue;
+        if (got < 0) return std::string("cannot read the figure back: ") + std::strerror(errno);
+        if (got == 0) break;
+        out_.write(std::string_view(buf, static_cast<std::size_t>(got)));
+        at += got;
+      }
+    }
+    if (auto e = out_.commit()) return e->to_string();
     return std::nullopt;
   }
 
  private:
-  std::string path_;
-  std::string temp_;
-  int fd_{-1};
+  io::AtomicFile out_;
+  int staging_fd_{-1};
 };
 
 std::string read_text(const std::string& path) {
@@ -407,7 +419,7 @@ int render_script(const std::string& script_text, const TempDir& dir, const std:
     return kFailure;
   }
   TempOutput out;
-  if (auto e = out.open(output)) {
+  if (auto e = out.open(output, dir)) {
     print_error(*e);
     return kFailure;
   }
@@ -429,9 +441,20 @@ int render_script(const std::string& script_text, const TempDir& dir, const std:
   std::vector<char*> argv;
   for (std::string& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
+  // gnuplot gets the signals' defaults back: spinroll blocks some and ignores SIGPIPE.
+  posix_spawnattr_t attr;
+  posix_spawnattr_init(&attr);
+  sigset_t none, defaults;
+  sigemptyset(&none);
+  sigemptyset(&defaults);
+  for (const int sig : {SIGPIPE, SIGINT, SIGTERM, SIGHUP}) sigaddset(&defaults, sig);
+  posix_spawnattr_setsigmask(&attr, &none);
+  posix_spawnattr_setsigdefault(&attr, &defaults);
+  posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETSIGMASK | POSIX_SPAWN_SETSIGDEF);
   pid_t pid = -1;
-  const int spawned = ::posix_spawnp(&pid, "gnuplot", &actions, nullptr, argv.data(), environ);
+  const int spawned = ::posix_spawnp(&pid, "gnuplot", &actions, &attr, argv.data(), environ);
   posix_spawn_file_actions_destroy(&actions);
+  posix_spawnattr_destroy(&attr);
   ::close(messages_fd);
   if (spawned != 0) {
     if (spawned == ENOENT)
@@ -476,9 +499,7 @@ int render(const Figure& figure, const TempDir& dir, const std::string& output) 
 
 void warn_unknown(const std::string& file, const std::vector<std::string>& unknown) {
   if (unknown.empty()) return;
-  std::string list;
-  for (const auto& u : unknown) list += (list.empty() ? "" : ", ") + u;
-  print_warning(file + ": ignoring unknown column" + (unknown.size() > 1 ? "s: " : ": ") + list);
+  print_warning(unknown_columns_message(file, unknown));
 }
 
 std::string basename(const std::string& path) {

@@ -137,7 +137,8 @@ class TempDir {
   [[nodiscard]] std::string file(const std::string& name) const { return path_ + "/" + name; }
   [[nodiscard]] const std::string& path() const noexcept { return path_; }
   /// Stops removing the directory (it has been moved into place).
-  void release() noexcept { path_.clear(); }
+  /// The directory is no longer temporary (it was moved into place).
+  void release() noexcept;
 
  private:
   std::string path_;

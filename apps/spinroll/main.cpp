@@ -4,11 +4,14 @@
 #include <iostream>
 
 #include "common.hpp"
+#include "files.hpp"
 
 namespace spinroll::cli {
 
 int report(const io::Error& error) {
-  std::cerr << "spinroll: " << error.to_string() << '\n';
+  io::Error shown = error;
+  shown.file = display_name(error.file);
+  std::cerr << "spinroll: " << shown.to_string() << '\n';
   return error.kind == io::Error::Kind::data ? kInvalidData : kFailure;
 }
 void print_error(const std::string& message) { std::cerr << "spinroll: " << message << '\n'; }
@@ -20,6 +23,7 @@ void print_warning(const std::string& message) {
 
 int main(int argc, char** argv) {
   using namespace spinroll::cli;
+  handle_signals();
   CLI::App app{
       "spinroll: roll angle of fast-rotating objects from a spin-axis gyro corrected by a\n"
       "magnetometer, light sensors and accelerometers (error-state Kalman filter)."};

@@ -14,16 +14,18 @@ namespace {
 
 class FileSource final : public RowSource {
  public:
-  explicit FileSource(std::string path) : path_(std::move(path)) {}
+  FileSource(std::string path, const io::LogLimits& limits)
+      : path_(std::move(path)), limits_(limits) {}
   /// Opens the log (again, for a second pass: a fresh reader from the first row).
   std::optional<io::Error> open() {
     reader_ = std::make_unique<io::SensorLogReader>();
+    reader_->set_limits(limits_);
     return reader_->open(path_, /*read_truth=*/false);
   }
   [[nodiscard]] const io::SensorLogReader& reader() const { return *reader_; }
   bool can_rewind() const override {
     std::error_code ec;
-    return std::filesystem::is_regular_file(path_, ec);
+    return path_ != "-" && std::filesystem::is_regular_file(path_, ec);
   }
   bool rewind() override { return !open(); }
   std::uint64_t size_bytes() const override {
@@ -40,6 +42,7 @@ class FileSource final : public RowSource {
 
  private:
   std::string path_;
+  io::LogLimits limits_;
   std::unique_ptr<io::SensorLogReader> reader_;
 };
 
@@ -226,7 +229,7 @@ std::optional<io::Error> estimate_rows(RowSource& source, const EstimatorSetting
 
 std::optional<io::Error> estimate_log(const std::string& path, const EstimatorSettings& settings,
                                       EstimateSink& sink, EstimateSummary& summary) {
-  FileSource source(path);
+  FileSource source(path, settings.limits);
   if (auto e = source.open()) return e;
   sink.begin(source.reader().unknown_columns());
   return estimate_rows(source, settings, sink, summary);

@@ -23,7 +23,8 @@ io::Error data_error(const std::string& path, std::size_t line, std::string mess
 /// One pass over the log's transverse magnetometer samples: `on_sample(t, y, z)` for every
 /// row with finite mag_y and mag_z, in time order.
 template <typename OnSample>
-std::optional<io::Error> for_each_sample(const std::string& path, OnSample&& on_sample) {
+std::optional<io::Error> for_each_sample(const std::string& path, OnSample&& on_sample,
+                                         std::size_t* lines = nullptr) {
   io::SensorLogReader log;
   if (auto e = log.open(path, false)) return e;
   if (!log.has_column(Channel::mag_y) || !log.has_column(Channel::mag_z)) {
@@ -38,7 +39,10 @@ std::optional<io::Error> for_each_sample(const std::string& path, OnSample&& on_
   for (;;) {
     const io::ReadStatus st = log.next(row);
     if (st == io::ReadStatus::error) return log.error();
-    if (st == io::ReadStatus::end) return std::nullopt;
+    if (st == io::ReadStatus::end) {
+      if (lines != nullptr) *lines = log.line();
+      return std::nullopt;
+    }
     if (!row.has(Channel::mag_y) || !row.has(Channel::mag_z)) continue;
     const double y = row[Channel::mag_y], z = row[Channel::mag_z];
     if (std::isfinite(y) && std::isfinite(z)) on_sample(row.t_s, y, z);
@@ -84,8 +88,16 @@ std::optional<io::Error> magnetometer_calibration(const std::string& log_path,
   result = MagnetometerCalibrationResult{};
   // Pass 1: how many samples there are.
   std::size_t count = 0;
-  if (auto e = for_each_sample(log_path, [&](double, double, double) { ++count; })) return e;
-  if (count == 0) return data_error(log_path, 0, "the log has no row with both mag_y and mag_z");
+  std::size_t lines = 0;
+  if (auto e = for_each_sample(
+          log_path, [&](double, double, double) { ++count; }, &lines))
+    return e;
+  if (count == 0) {
+    // At the end of the log: every row was read and none had both.
+    io::Error e = data_error(log_path, lines + 1, "the log has no row with both mag_y and mag_z");
+    e.column = 1;
+    return e;
+  }
 
   // Pass 2: an even subsample for the fit, a smaller one for the plot.
   EvenPick fit_pick(count, max_samples), plot_pick(count, max_plot_points);

@@ -180,6 +180,23 @@ std::optional<double> parse_number(std::string_view cell, bool& bad) noexcept {
   return negative ? -v : v;
 }
 
+bool number_out_of_range(std::string_view cell) noexcept {
+  std::string_view s = trim(cell);
+  if (!s.empty() && (s.front() == '+' || s.front() == '-')) s.remove_prefix(1);
+  if (s.empty() || !(is_digit(s.front()) || (s.front() == '.' && s.size() > 1 && is_digit(s[1]))))
+    return false;
+  double v = 0.0;
+  const auto r =
+      fast_float::from_chars(s.data(), s.data() + s.size(), v, fast_float::chars_format::general);
+  return r.ptr == s.data() + s.size() && (r.ec == std::errc::result_out_of_range || std::isinf(v));
+}
+
+std::string bad_number_message(std::string_view cell) {
+  if (number_out_of_range(cell))
+    return "number out of range (beyond +-1.8e308, the range of double): " + quote_cell(cell);
+  return "not a decimal number: " + quote_cell(cell);
+}
+
 CsvReader::~CsvReader() {
   if (fd_ >= 0) ::close(fd_);
 }
@@ -216,8 +233,10 @@ bool CsvReader::fail(std::size_t column, std::string message, Error::Kind kind) 
 }
 
 std::optional<Error> CsvReader::open(const std::string& path) {
-  path_ = path;
-  fd_ = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  // "-" is standard input (a copy of its descriptor: closing it leaves stdin open).
+  path_ = path == "-" ? std::string("<stdin>") : path;
+  fd_ = path == "-" ? ::fcntl(STDIN_FILENO, F_DUPFD_CLOEXEC, 0)
+                    : ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd_ < 0) {
     Error e;
     e.kind = Error::Kind::io;
@@ -273,7 +292,7 @@ std::optional<Error> CsvReader::open(const std::string& path) {
   }
   for (std::size_t col = 0; col < header_.size(); ++col) {
     if (!seen.insert(header_[col]).second) {
-      fail(col, "duplicate column name '" + header_[col] + "' in the header");
+      fail(col, "duplicate column name " + quote_cell(header_[col]) + " in the header");
       return error_;
     }
   }
@@ -315,7 +334,26 @@ bool CsvReader::refill() {
     begin_ = 0;
   }
   const std::size_t capacity = buffer_.size() - kPadding;
-  if (end_ == capacity) buffer_.resize(2 * capacity + kPadding);
+  if (end_ == capacity) {
+    // One line fills the buffer. Before it grows: a NUL byte means binary data (no need
+    // to wait for a newline that /dev/zero never sends), and a line has a bounded length.
+    if (has_nul(std::string_view(buffer_.data(), end_))) {
+      error_.line = line_no_ + 1;  // the line not read to its end yet
+      return false;
+    }
+    if (capacity >= kMaxLineBytes) {
+      error_ = Error{};
+      error_.file = path_;
+      error_.line = line_no_ + 1;
+      error_.column = 1;
+      error_.message =
+          "line longer than " + std::to_string(kMaxLineBytes >> 20) +
+          " MiB: not a sensor log (it starts " +
+          quote_cell(std::string_view(buffer_.data(), std::min<std::size_t>(end_, 32))) + ")";
+      return false;
+    }
+    buffer_.resize(std::min(2 * capacity, kMaxLineBytes) + kPadding);
+  }
   data_ = buffer_.data();
   ssize_t n;
   do {
@@ -402,7 +440,7 @@ bool CsvReader::parse_row(std::string_view line) {
       bool bad = false;
       const std::string_view cell(p, static_cast<std::size_t>(stop - p));
       const std::optional<double> value = parse_number(cell, bad);
-      if (bad) return fail_row(line, col, "not a decimal number: " + quote_cell(cell));
+      if (bad) return fail_row(line, col, bad_number_message(cell));
       present_[col] = value.has_value() ? 1 : 0;
       values_[col] = value.value_or(0.0);
       texts_[col] = trim(cell);

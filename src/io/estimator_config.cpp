@@ -8,7 +8,7 @@ std::optional<Error> load_estimator_config(const std::string& path, EstimatorSet
   detail::TomlReader r(path);
   if (!r.ok()) return r.error();
   r.sections({"estimator", "gyro", "magnetometer", "gate", "warmup", "accelerometer", "optical",
-              "encoder"});
+              "encoder", "limits"});
 
   std::string mode = "filter";
   r.get("estimator", "mode", mode, {"filter", "gyro_only", "magnetometer_only"});
@@ -16,19 +16,19 @@ std::optional<Error> load_estimator_config(const std::string& path, EstimatorSet
            : mode == "magnetometer_only" ? EstimatorMode::magnetometer_only
                                          : EstimatorMode::filter;
 
-  r.get("gyro", "noise_sigma_rad_s", s.gyro.noise_sigma_rad_s, 0.0, 1e300, true);
-  r.get("gyro", "scale_rw", s.gyro.scale_rw, 0.0);
-  r.get("gyro", "bias_rw_rad_s", s.gyro.bias_rw_rad_s, 0.0);
-  r.get("gyro", "initial_bias_rad_s", s.gyro.initial_bias_rad_s);
+  r.get("gyro", "noise_sigma_rad_s", s.gyro.noise_sigma_rad_s, 0.0, 1e4, true);
+  r.get("gyro", "scale_rw", s.gyro.scale_rw, 0.0, 10.0);
+  r.get("gyro", "bias_rw_rad_s", s.gyro.bias_rw_rad_s, 0.0, 1e4);
+  r.get("gyro", "initial_bias_rad_s", s.gyro.initial_bias_rad_s, -1e4, 1e4);
   r.get("gyro", "initial_scale_error", s.gyro.initial_scale_error, -0.9, 10.0);
-  r.get("gyro", "initial_bias_sigma_rad_s", s.gyro.initial_bias_sigma_rad_s, 0.0, 1e300, true);
-  r.get("gyro", "initial_scale_sigma", s.gyro.initial_scale_sigma, 0.0, 1e300, true);
-  r.get("gyro", "range_rad_s", s.gyro.range_rad_s, 0.0, 1e300, true);
+  r.get("gyro", "initial_bias_sigma_rad_s", s.gyro.initial_bias_sigma_rad_s, 0.0, 1e4, true);
+  r.get("gyro", "initial_scale_sigma", s.gyro.initial_scale_sigma, 0.0, 10.0, true);
+  r.get("gyro", "range_rad_s", s.gyro.range_rad_s, 0.0, 1e8, true);
   r.get("gyro", "detect_saturation", s.gyro.detect_saturation);
-  r.get("gyro", "saturated_rate_rw", s.gyro.saturated_rate_rw, 0.0, 1e300, true);
+  r.get("gyro", "saturated_rate_rw", s.gyro.saturated_rate_rw, 0.0, 1e8, true);
 
   r.get("magnetometer", "enabled", s.magnetometer.enabled);
-  r.get("magnetometer", "noise_sigma", s.magnetometer.noise_sigma, 0.0, 1e300, true);
+  r.get("magnetometer", "noise_sigma", s.magnetometer.noise_sigma, 0.0, 1e15, true);
   r.get("magnetometer", "offset", s.magnetometer.offset);
   r.get("magnetometer", "soft_iron", s.magnetometer.soft_iron);
   std::string calibration = (r.has("magnetometer", "offset") || r.has("magnetometer", "soft_iron")) ? "fixed" : "auto";
@@ -36,25 +36,25 @@ std::optional<Error> load_estimator_config(const std::string& path, EstimatorSet
   s.magnetometer.calibration = calibration == "fixed" ? MagnetometerSettings::Calibration::fixed
                                : calibration == "none" ? MagnetometerSettings::Calibration::none
                                                        : MagnetometerSettings::Calibration::automatic;
-  r.get("magnetometer", "expected_strength", s.magnetometer.expected_strength, 0.0, 1e300, true);
+  r.get("magnetometer", "expected_strength", s.magnetometer.expected_strength, 0.0, 1e15, true);
   r.get("magnetometer", "disturbance_fraction", s.magnetometer.disturbance_fraction, 0.0, 10.0, true);
-  r.get("magnetometer", "recalibrate_after_s", s.magnetometer.recalibrate_after_s, 0.0);
-  r.get("magnetometer", "refine_every_s", s.magnetometer.refine_every_s, 0.0);
-  r.get("magnetometer", "refine_window_s", s.magnetometer.refine_window_s, 0.0, 1e300, true);
+  r.get("magnetometer", "recalibrate_after_s", s.magnetometer.recalibrate_after_s, 0.0, 1e10);
+  r.get("magnetometer", "refine_every_s", s.magnetometer.refine_every_s, 0.0, 1e10);
+  r.get("magnetometer", "refine_window_s", s.magnetometer.refine_window_s, 0.0, 1e10, true);
   r.get("magnetometer", "delay_s", s.magnetometer.delay_s, -1.0, 1.0);
   r.get("magnetometer", "min_field_fraction", s.magnetometer.min_field_fraction, 0.0, 1.0);
 
-  r.get("gate", "sigma", s.gate.sigma, 0.0);
-  r.get("gate", "reacquire_after_s", s.gate.reacquire_after_s, 0.0);
+  r.get("gate", "sigma", s.gate.sigma, 0.0, 1e6);
+  r.get("gate", "reacquire_after_s", s.gate.reacquire_after_s, 0.0, 1e10);
 
   r.get("warmup", "gyro_samples", s.warmup.gyro_samples, 0, 10000000L);
   r.get("warmup", "mag_samples", s.warmup.mag_samples, 0, 10000000L);
   r.get("warmup", "max_rows", s.warmup.max_rows, 0, 10000000L);
 
-  r.get("accelerometer", "radius_m", s.geometry.accelerometer_radius_m, 0.0);
+  r.get("accelerometer", "radius_m", s.geometry.accelerometer_radius_m, 0.0, 1e3);
   r.get("accelerometer", "enabled", s.accelerometer.enabled);
-  r.get("accelerometer", "noise_sigma_m_s2", s.accelerometer.noise_sigma_m_s2, 0.0, 1e300, true);
-  r.get("accelerometer", "range_m_s2", s.accelerometer.range_m_s2, 0.0, 1e300, true);
+  r.get("accelerometer", "noise_sigma_m_s2", s.accelerometer.noise_sigma_m_s2, 0.0, 1e12, true);
+  r.get("accelerometer", "range_m_s2", s.accelerometer.range_m_s2, 0.0, 1e12, true);
   r.get("accelerometer", "delay_s", s.accelerometer.delay_s, -1.0, 1.0);
   r.get("optical", "sensor_angles_deg", s.geometry.light_sensor_angles_deg);
   r.get("optical", "enabled", s.optical.enabled);
@@ -63,7 +63,7 @@ std::optional<Error> load_estimator_config(const std::string& path, EstimatorSet
   s.optical.mode = optical_mode == "events"     ? OpticalSourceSettings::Mode::events
                    : optical_mode == "resolver" ? OpticalSourceSettings::Mode::resolver
                                                 : OpticalSourceSettings::Mode::automatic;
-  r.get("optical", "noise_sigma", s.optical.noise_sigma, 0.0, 1e300, true);
+  r.get("optical", "noise_sigma", s.optical.noise_sigma, 0.0, 1e15, true);
   r.get("optical", "delay_s", s.optical.delay_s, -1.0, 1.0);
   r.get("optical", "max_offset_rad", s.optical.max_offset_rad, 0.0, 3.0, true);
   std::vector<double> sensors;
@@ -80,6 +80,17 @@ std::optional<Error> load_estimator_config(const std::string& path, EstimatorSet
   }
   r.get("optical", "source_angle_deg", s.geometry.light_source_angle_deg);
   r.get("encoder", "counts_per_rev", s.geometry.encoder_counts_per_rev, 1, 1000000000L);
+
+  // Plausibility limits of the log's values (docs/limits.md).
+  auto& l = s.limits;
+  r.get("limits", "time_s", l.time_s, 0.0, 9007199254740992.0, true);
+  r.get("limits", "rate_rad_s", l.rate_rad_s, 0.0, 1e8, true);
+  r.get("limits", "acceleration_m_s2", l.acceleration_m_s2, 0.0, 1e12, true);
+  r.get("limits", "magnetic", l.magnetic, 0.0, 1e15, true);
+  r.get("limits", "light", l.light, 0.0, 1e15, true);
+  r.get("limits", "encoder_counts", l.encoder_counts, 0.0, 9007199254740992.0, true);
+  r.get("limits", "roll_rad", l.roll_rad, 0.0, 1e18, true);
+  r.get("limits", "scale_error", l.scale_error, 0.0, 1e6, true);
   r.finish();
   if (!r.ok()) return r.error();
 

@@ -527,7 +527,25 @@ struct ImportReader::Impl {
   enum class Line { text, end, error };
 
   Line next_line() {
-    if (!std::getline(in, line)) {
+    // A line is read up to a bounded length (memory stays bounded on any input).
+    line.clear();
+    std::streambuf* const buf = in.rdbuf();
+    bool any = false;
+    for (;;) {
+      const int c = buf->sbumpc();
+      if (c == std::char_traits<char>::eof()) break;
+      any = true;
+      if (c == '\n') break;
+      if (line.size() >= CsvReader::kMaxLineBytes) {
+        fail_file("line longer than " + std::to_string(CsvReader::kMaxLineBytes >> 20) +
+                  " MiB: not the logger's CSV (it starts " +
+                  quote_cell(std::string_view(line).substr(0, 32)) + ")");
+        error.line = line_no + 1;
+        return Line::error;
+      }
+      line.push_back(static_cast<char>(c));
+    }
+    if (!any) {
       if (in.bad()) {
         fail_file(std::string("read error: ") + std::strerror(errno), Error::Kind::io);
         error.line = line_no + 1;
@@ -669,7 +687,7 @@ struct ImportReader::Impl {
       }
       bool bad = false;
       const std::optional<double> x = parse_number(cell, bad);
-      if (bad) return fail_slot(slot, "not a decimal number: " + quote_cell(cell));
+      if (bad) return fail_slot(slot, bad_number_message(cell));
       v.v = *x;
     }
     return ReadStatus::row;
@@ -828,7 +846,7 @@ std::optional<Error> ImportReader::open(const std::string& raw_path, const Impor
   *impl_ = Impl{};
   Impl& m = *impl_;
   m.map = &map;
-  m.path = raw_path;
+  m.path = raw_path == "-" ? std::string("<stdin>") : raw_path;
   if (auto msg = map.validate()) {
     m.error = Error{};
     m.error.file = map.path;
@@ -836,7 +854,7 @@ std::optional<Error> ImportReader::open(const std::string& raw_path, const Impor
     return m.error;
   }
   m.raw.assign(1 + map.columns.size(), RawValue{});
-  m.in.open(raw_path, std::ios::binary);
+  m.in.open(raw_path == "-" ? std::string("/dev/stdin") : raw_path, std::ios::binary);
   if (!m.in) {
     m.fail_file(std::string("cannot open: ") + std::strerror(errno), Error::Kind::io);
     return m.error;

@@ -14,6 +14,16 @@ constexpr std::array<std::string_view, kChannelCount> kNames = {
     "gyro_scale_error_true",
 };
 
+std::string out_of_limits(Channel c, double v, double limit) {
+  std::string message = std::string(kNames[static_cast<std::size_t>(c)]) + " value ";
+  append_shortest(message, v);
+  message += " is beyond the plausible +-";
+  append_shortest(message, limit);
+  message += std::string(" (docs/limits.md; the estimator configuration's ") + LogLimits::key(c) +
+             " changes it)";
+  return message;
+}
+
 }  // namespace
 
 std::string_view channel_name(Channel c) noexcept { return kNames[static_cast<std::size_t>(c)]; }
@@ -22,6 +32,83 @@ std::optional<Channel> channel_from_name(std::string_view name) noexcept {
   for (std::size_t i = 0; i < kChannelCount; ++i)
     if (kNames[i] == name) return static_cast<Channel>(i);
   return std::nullopt;
+}
+
+double LogLimits::of(Channel c) const noexcept {
+  switch (c) {
+    case Channel::gyro_x:
+    case Channel::rate_true:
+    case Channel::gyro_bias_true:
+      return rate_rad_s;
+    case Channel::acc_y:
+    case Channel::acc_z:
+      return acceleration_m_s2;
+    case Channel::mag_x:
+    case Channel::mag_y:
+    case Channel::mag_z:
+      return magnetic;
+    case Channel::light_1:
+    case Channel::light_2:
+      return light;
+    case Channel::encoder:
+      return encoder_counts;
+    case Channel::roll_true:
+      return roll_rad;
+    case Channel::gyro_scale_error_true:
+      return scale_error;
+    case Channel::count_:
+      break;
+  }
+  return 0.0;
+}
+
+const char* LogLimits::key(Channel c) noexcept {
+  switch (c) {
+    case Channel::gyro_x:
+    case Channel::rate_true:
+    case Channel::gyro_bias_true:
+      return "limits.rate_rad_s";
+    case Channel::acc_y:
+    case Channel::acc_z:
+      return "limits.acceleration_m_s2";
+    case Channel::mag_x:
+    case Channel::mag_y:
+    case Channel::mag_z:
+      return "limits.magnetic";
+    case Channel::light_1:
+    case Channel::light_2:
+      return "limits.light";
+    case Channel::encoder:
+      return "limits.encoder_counts";
+    case Channel::roll_true:
+      return "limits.roll_rad";
+    case Channel::gyro_scale_error_true:
+      return "limits.scale_error";
+    case Channel::count_:
+      break;
+  }
+  return "limits";
+}
+
+std::optional<std::string> LogLimits::validate() const {
+  const std::pair<const char*, double> all[] = {{"limits.time_s", time_s},
+                                                {"limits.rate_rad_s", rate_rad_s},
+                                                {"limits.acceleration_m_s2", acceleration_m_s2},
+                                                {"limits.magnetic", magnetic},
+                                                {"limits.light", light},
+                                                {"limits.encoder_counts", encoder_counts},
+                                                {"limits.roll_rad", roll_rad},
+                                                {"limits.scale_error", scale_error}};
+  for (const auto& [name, v] : all)
+    if (!(v > 0.0) || !std::isfinite(v)) return std::string(name) + " must be positive and finite";
+  if (time_s > 9007199254740992.0) return "limits.time_s must be at most 2^53 s";
+  if (encoder_counts > 9007199254740992.0) return "limits.encoder_counts must be at most 2^53";
+  return std::nullopt;
+}
+
+void SensorLogReader::set_limits(const LogLimits& limits) noexcept {
+  for (std::size_t i = 0; i < kChannelCount; ++i) limit_[i] = limits.of(static_cast<Channel>(i));
+  time_limit_s_ = limits.time_s;
 }
 
 std::optional<Error> SensorLogReader::open(const std::string& path, bool read_truth) {
@@ -34,8 +121,8 @@ std::optional<Error> SensorLogReader::open(const std::string& path, bool read_tr
     e.file = path;
     e.line = csv_.line();
     e.column = 1;
-    e.message = "the header has no 't' column (header: '" + header.front() +
-                (header.size() > 1 ? ",...'" : "'") + ")";
+    e.message = "the header has no 't' column (it starts " + quote_cell(header.front()) +
+                (header.size() > 1 ? ", ..." : "") + ")";
     return e;
   }
   t_column_ = *t;
@@ -75,6 +162,15 @@ ReadStatus SensorLogReader::next(LogRow& row) {
     return ReadStatus::error;
   }
   const double t = csv_.value(t_column_);
+  if (!(std::fabs(t) <= time_limit_s_)) {
+    std::string message = "time stamp ";
+    append_shortest(message, t);
+    message += " s is beyond the plausible +-";
+    append_shortest(message, time_limit_s_);
+    message += " s (docs/limits.md; the estimator configuration's limits.time_s changes it)";
+    error_ = csv_.error_at(t_column_, std::move(message));
+    return ReadStatus::error;
+  }
   if (last_t_ && !(t > *last_t_)) {
     // Shortest round-trip text: 6 fixed decimals would show 1e-7 and 2e-7 both as 0.
     std::string message = "time stamp ";
@@ -100,6 +196,10 @@ ReadStatus SensorLogReader::next(LogRow& row) {
     const auto c = static_cast<std::size_t>(col);
     if (!csv_.present(c)) continue;
     const double v = csv_.value(c);
+    if (!(std::fabs(v) <= limit_[i])) {
+      error_ = csv_.error_at(c, out_of_limits(static_cast<Channel>(i), v, limit_[i]));
+      return ReadStatus::error;
+    }
     if (static_cast<Channel>(i) == Channel::encoder && v != std::floor(v)) {
       error_ = csv_.error_at(c, "encoder count is not an integer");
       return ReadStatus::error;

@@ -1,5 +1,8 @@
 #include "io/toml_reader.hpp"
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <cerrno>
 #include <cmath>
 #include <cstring>
@@ -8,20 +11,45 @@
 
 namespace spinroll::io::detail {
 
-TomlReader::TomlReader(const std::string& path) : path_(path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
+TomlReader::TomlReader(const std::string& path) : path_(path == "-" ? "<stdin>" : path) {
+  // "-" is standard input. The whole file is read, up to a bound: a configuration is
+  // small, and /dev/zero or a log given by mistake must not fill the memory.
+  const int fd = path == "-" ? STDIN_FILENO : ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  const auto io_failure = [&](const std::string& what, int err) {
     Error e;
     e.kind = Error::Kind::io;
-    e.file = path;
-    e.message = std::string("cannot open: ") + std::strerror(errno);
+    e.file = path_;
+    e.message = what + ": " + std::strerror(err);
     error_ = e;
+  };
+  if (fd < 0) {
+    io_failure("cannot open", errno);
     return;
   }
-  std::ostringstream text;
-  text << in.rdbuf();
+  std::string text;
+  char buf[65536];
+  for (;;) {
+    const ssize_t n = ::read(fd, buf, sizeof buf);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) {
+      io_failure("read error", errno);
+      break;
+    }
+    if (n == 0) break;
+    if (text.size() + static_cast<std::size_t>(n) > kMaxFileBytes) {
+      Error e;
+      e.file = path_;
+      e.message = "larger than " + std::to_string(kMaxFileBytes >> 20) +
+                  " MiB: not a configuration, scenario or map (TOML) file";
+      error_ = e;
+      break;
+    }
+    text.append(buf, static_cast<std::size_t>(n));
+  }
+  if (fd != STDIN_FILENO) ::close(fd);
+  if (error_) return;
   try {
-    root_ = toml::parse(text.str(), path);
+    root_ = toml::parse(text, path_);
   } catch (const toml::parse_error& err) {
     Error e;
     e.file = path;
@@ -145,7 +173,7 @@ void TomlReader::get(std::string_view section, std::string_view key, std::option
   if (!std::isfinite(*x) || *x < lo || *x > hi || (lo_open && *x <= lo)) {
     std::ostringstream m;
     m << "'" << name << "' = " << *x << " is out of range (" << (lo_open ? "above " : "at least ")
-      << lo << (hi < 1e300 ? ", at most " + std::to_string(hi) : std::string()) << ")";
+      << lo << ", at most " << hi << ")";
     fail_at(n->source(), m.str());
     return;
   }
@@ -239,6 +267,10 @@ void TomlReader::get(std::string_view section, std::string_view key, std::vector
     const std::optional<double> x = number(e);
     if (!x || !std::isfinite(*x)) {
       fail_at(e.source(), "'" + name + "' must hold only numbers");
+      return;
+    }
+    if (std::fabs(*x) > kMaxMagnitude) {
+      fail_at(e.source(), "'" + name + "' holds a number beyond +-1e15");
       return;
     }
     out.push_back(*x);

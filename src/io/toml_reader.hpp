@@ -20,7 +20,14 @@ namespace spinroll::io::detail {
 
 class TomlReader {
  public:
-  /// Parses `path`; on failure error() is set.
+  /// The largest magnitude of a number read, unless a key gives its own range: far beyond
+  /// any physical value of spinroll's keys, and far from overflow in what they compute.
+  static constexpr double kMaxMagnitude = 1e15;
+
+  /// The largest TOML file read.
+  static constexpr std::size_t kMaxFileBytes = std::size_t{16} << 20;
+
+  /// Parses `path` ("-": standard input); on failure error() is set.
   explicit TomlReader(const std::string& path);
 
   [[nodiscard]] bool ok() const noexcept { return !error_.has_value(); }
@@ -33,10 +40,10 @@ class TomlReader {
   [[nodiscard]] bool has(std::string_view section, std::string_view key) const;
 
   /// Typed getters of `section.key`; the value is left as it is when the key is absent.
-  void get(std::string_view section, std::string_view key, double& v,
-           double lo = -1e300, double hi = 1e300, bool lo_open = false);
+  void get(std::string_view section, std::string_view key, double& v, double lo = -kMaxMagnitude,
+           double hi = kMaxMagnitude, bool lo_open = false);
   void get(std::string_view section, std::string_view key, std::optional<double>& v,
-           double lo = -1e300, double hi = 1e300, bool lo_open = false);
+           double lo = -kMaxMagnitude, double hi = kMaxMagnitude, bool lo_open = false);
   void get(std::string_view section, std::string_view key, int& v, long lo, long hi);
   void get(std::string_view section, std::string_view key, std::uint64_t& v);
   void get(std::string_view section, std::string_view key, bool& v);
@@ -113,6 +120,10 @@ void TomlReader::get(std::string_view section, std::string_view key,
       const std::optional<double> x = number(*inner->get(i));
       if (!x || !std::isfinite(*x)) {
         fail_at(inner->get(i)->source(), "'" + name + "' must hold only numbers");
+        return;
+      }
+      if (std::fabs(*x) > kMaxMagnitude) {
+        fail_at(inner->get(i)->source(), "'" + name + "' holds a number beyond +-1e15");
         return;
       }
       row[i] = *x;

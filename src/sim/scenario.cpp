@@ -1,7 +1,10 @@
 #include "spinroll/sim/scenario.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <numbers>
+#include <utility>
 
 namespace spinroll::sim {
 
@@ -54,7 +57,188 @@ std::optional<std::string> check_chain(const SensorChain& c, const char* name, d
 }
 }  // namespace
 
+double Scenario::rate_bound_rad_s() const noexcept {
+  // The largest |torque| of the spin profile, with six sigma of the random torque.
+  double spin_torque = std::fabs(torque.spin.mean_n_m);
+  if (torque.spin.kind == TorqueProfile::Kind::sine)
+    spin_torque += std::fabs(torque.spin.amplitude_n_m);
+  if (torque.spin.kind != TorqueProfile::Kind::constant &&
+      torque.spin.kind != TorqueProfile::Kind::sine)
+    for (const auto& p : torque.spin.points) spin_torque = std::max(spin_torque, std::fabs(p[1]));
+  spin_torque += 6.0 * torque.noise_n_m;
+  const double w0 = std::fabs(body.initial_rate_rad_s);
+  double spin = w0 + spin_torque / body.inertia_kg_m2[0] * duration_s;
+  if (body.friction_n_m_s > 0.0)
+    spin = std::min(spin, std::max(w0, spin_torque / body.friction_n_m_s));
+  const double j_t = std::min(body.inertia_kg_m2[1], body.inertia_kg_m2[2]);
+  const double transverse =
+      std::hypot(body.initial_transverse_rate_rad_s[0], body.initial_transverse_rate_rad_s[1]) +
+      std::fabs(torque.transverse_amplitude_n_m) / j_t * duration_s;
+  return spin + transverse;
+}
+
+double Scenario::stiffness_per_s() const noexcept {
+  const double j_t = std::min(body.inertia_kg_m2[1], body.inertia_kg_m2[2]);
+  return std::max(body.friction_n_m_s / body.inertia_kg_m2[0], body.transverse_damping_n_m_s / j_t);
+}
+
+double Scenario::integration_steps() const noexcept {
+  return duration_s * (rate_bound_rad_s() / body.max_step_rad + stiffness_per_s()) +
+         duration_s * rate_hz;
+}
+
+namespace {
+
+/// v in [lo, hi]; false for NaN.
+bool within(double v, double lo, double hi) noexcept {
+  return v >= lo && v <= hi;
+}
+
+/// Every element in [lo, hi].
+template <std::size_t N>
+bool all_within(const std::array<double, N>& a, double lo, double hi) noexcept {
+  for (const double v : a)
+    if (!within(v, lo, hi)) return false;
+  return true;
+}
+
+std::string number(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3g", v);
+  return buf;
+}
+
+// Bounds of docs/limits.md: beyond any physical value, far from overflow.
+constexpr double kTimeS = 1e9;        // any time in a scenario (s)
+constexpr double kTorqueNm = 1e6;     // torques (N m)
+constexpr double kField = 1e12;       // fields and levels, in the sensor's unit
+constexpr double kAngleDeg = 1e6;     // angles in degrees
+constexpr double kFrequencyHz = 1e7;  // frequencies
+
+std::optional<std::string> check_chain_bounds(const SensorChain& c, const std::string& n) {
+  if (!c.enabled) return std::nullopt;
+  if (!(c.lowpass_hz == 0.0 || within(c.lowpass_hz, 1e-3, 1e9)))
+    return n + ".lowpass_hz must be 0 (none) or in [1e-3, 1e9] Hz";
+  if (!(c.range > 0.0) || (std::isfinite(c.range) && c.range > 1e15) || std::isnan(c.range))
+    return n + ".range must be positive, at most 1e15 (or absent: no saturation)";
+  if (!(c.lsb == 0.0 || within(c.lsb, 1e-12, 1e12)))
+    return n + ".lsb must be 0 (none) or in [1e-12, 1e12]";
+  return std::nullopt;
+}
+
+}  // namespace
+
 std::optional<std::string> Scenario::validate() const {
+  if (auto e = validate_basic()) return e;
+  // Bounds that keep every value finite and the run bounded (docs/limits.md).
+  if (!all_within(body.inertia_kg_m2, 1e-9, 1e6))
+    return "body.inertia_kg_m2 must be in [1e-9, 1e6] kg m^2";
+  const auto& J = body.inertia_kg_m2;
+  for (int i = 0; i < 3; ++i) {
+    const double others =
+        J[static_cast<std::size_t>((i + 1) % 3)] + J[static_cast<std::size_t>((i + 2) % 3)];
+    if (J[static_cast<std::size_t>(i)] > others * (1.0 + 1e-9))
+      return "body.inertia_kg_m2 is not a rigid body's: each moment must be at most the sum of the "
+             "other two";
+  }
+  if (!within(body.friction_n_m_s, 0.0, 1e6))
+    return "body.friction_n_m_s must be in [0, 1e6] N m s";
+  if (!within(body.transverse_damping_n_m_s, 0.0, 1e6))
+    return "body.transverse_damping_n_m_s must be in [0, 1e6] N m s";
+  if (!within(std::fabs(body.initial_rate_rad_s), 0.0, kMaxScenarioRate))
+    return "body.initial_rate_rad_s must be within +-" + number(kMaxScenarioRate) + " rad/s";
+  if (!all_within(body.initial_transverse_rate_rad_s, -kMaxScenarioRate, kMaxScenarioRate))
+    return "body.initial_transverse_rate_rad_s must be within +-" + number(kMaxScenarioRate) +
+           " rad/s";
+  if (!within(body.initial_roll_rad, -1e6, 1e6))
+    return "body.initial_roll_rad must be within +-1e6 rad";
+  if (!(body.max_step_rad >= 1e-6)) return "body.max_step_rad must be in [1e-6, 0.5] rad";
+  const auto& tq = torque.spin;
+  if (!within(tq.mean_n_m, -kTorqueNm, kTorqueNm) ||
+      !within(tq.amplitude_n_m, -kTorqueNm, kTorqueNm))
+    return "torque.mean_n_m and torque.amplitude_n_m must be within +-1e6 N m";
+  if (!within(tq.frequency_hz, 0.0, kFrequencyHz))
+    return "torque.frequency_hz must be in [0, 1e7] Hz";
+  if (!within(tq.phase_rad, -1e6, 1e6)) return "torque.phase_rad must be within +-1e6 rad";
+  for (const auto& p : tq.points)
+    if (!within(p[0], -kTimeS, kTimeS) || !within(p[1], -kTorqueNm, kTorqueNm))
+      return "torque.points must hold times within +-1e9 s and torques within +-1e6 N m";
+  if (!within(torque.transverse_amplitude_n_m, -kTorqueNm, kTorqueNm))
+    return "torque.transverse_amplitude_n_m must be within +-1e6 N m";
+  if (!within(torque.transverse_frequency_hz, -kFrequencyHz, kFrequencyHz))
+    return "torque.transverse_frequency_hz must be within +-1e7 Hz";
+  if (!within(torque.noise_n_m, 0.0, kTorqueNm)) return "torque.noise_n_m must be in [0, 1e6] N m";
+  if (!within(torque.noise_corner_hz, 1e-9, kFrequencyHz))
+    return "torque.noise_corner_hz must be in [1e-9, 1e7] Hz";
+
+  if (const double w = rate_bound_rad_s(); !(w <= kMaxScenarioRate))
+    return "the body could spin at up to " + number(w) +
+           " rad/s (its initial rates and its torques over its inertia and friction for "
+           "simulation.duration_s), beyond the plausible " +
+           number(kMaxScenarioRate) +
+           " rad/s: lower body.initial_rate_rad_s or the torques, or raise body.friction_n_m_s";
+  if (const double n = integration_steps(); !(n <= kMaxIntegrationSteps))
+    return "the run needs about " + number(n) +
+           " integration steps (its spin rate over body.max_step_rad, " +
+           "friction and damping over inertia, for simulation.duration_s), more than " +
+           number(kMaxIntegrationSteps) +
+           ": raise body.max_step_rad, shorten the run or lower the friction";
+
+  for (const auto& [c, n] :
+       {std::pair{&gyro.chain, "gyro"}, std::pair{&accelerometer.chain, "accelerometer"},
+        std::pair{&magnetometer.chain, "magnetometer"}, std::pair{&light.chain, "light"}})
+    if (auto e = check_chain_bounds(*c, n)) return e;
+  if (!within(gyro.bias_rad_s, -1e4, 1e4) || !within(gyro.bias_sigma_rad_s, 0.0, 1e4))
+    return "gyro.bias_rad_s and gyro.bias_sigma_rad_s must be within +-1e4 rad/s";
+  if (!within(gyro.scale_error, -0.99, 10.0) || !within(gyro.scale_sigma, 0.0, 10.0))
+    return "gyro.scale_error must be in [-0.99, 10] and gyro.scale_sigma in [0, 10]";
+  if (!within(gyro.noise_sigma_rad_s, 0.0, 1e4) || !within(gyro.rate_random_walk, 0.0, 1e4) ||
+      !within(gyro.bias_instability_rad_s, 0.0, 1e4))
+    return "gyro noise, rate_random_walk and bias_instability_rad_s must be in [0, 1e4]";
+  if (!within(gyro.bias_correlation_s, 1e-6, 1e12))
+    return "gyro.bias_correlation_s must be in [1e-6, 1e12] s";
+  if (!all_within(gyro.misalignment_rad, -1.0, 1.0))
+    return "gyro.misalignment_rad must be within +-1 rad";
+  if (!all_within(accelerometer.position_m, -100.0, 100.0))
+    return "accelerometer.position_m must be within +-100 m";
+  if (!all_within(accelerometer.bias_m_s2, -1e6, 1e6) ||
+      !all_within(accelerometer.scale_error, -0.99, 10.0) ||
+      !within(accelerometer.noise_sigma_m_s2, 0.0, 1e6))
+    return "accelerometer.bias_m_s2 within +-1e6, scale_error in [-0.99, 10], noise_sigma_m_s2 in "
+           "[0, 1e6]";
+  const auto& m = magnetometer;
+  if (!all_within(m.field, -kField, kField) || !all_within(m.hard_iron, -kField, kField) ||
+      !all_within(m.motor_field_per_n_m, -kField, kField))
+    return "magnetometer.field, hard_iron and motor_field_per_n_m must be within +-1e12";
+  if (!all_within(m.soft_iron, -1e6, 1e6)) return "magnetometer.soft_iron must be within +-1e6";
+  if (!within(m.unit_per_nT, 1e-12, 1e6)) return "magnetometer.unit_per_nT must be in [1e-12, 1e6]";
+  if (!within(m.noise_relative, 0.0, 1e3)) return "magnetometer.noise_relative must be in [0, 1e3]";
+  for (const auto& d : m.disturbances)
+    if (!all_within(d.field, -kField, kField) || !within(d.start_s, -kTimeS, kTimeS) ||
+        !(d.end_s <= kTimeS || d.end_s == kInf) || !within(d.period_s, 0.0, kTimeS))
+      return "magnetometer.disturbances: field within +-1e12, times within +-1e9 s";
+  const auto& l = light;
+  if (!within(l.source_angle_deg, -kAngleDeg, kAngleDeg) ||
+      !all_within(l.sensor_angles_deg, -kAngleDeg, kAngleDeg))
+    return "light.source_angle_deg and light.sensor_angles_deg must be within +-1e6 deg";
+  if (!within(l.amplitude, 0.0, kField) || !within(l.ambient, -kField, kField))
+    return "light.amplitude must be in [0, 1e12] and light.ambient within +-1e12";
+  if (!within(l.pulse_width_deg, 1e-3, 180.0))
+    return "light.pulse_width_deg must be in [1e-3, 180] deg";
+  if (!within(l.noise_relative, 0.0, 1e3)) return "light.noise_relative must be in [0, 1e3]";
+  for (const auto& o : l.occlusions)
+    if (!within(o[0], -kTimeS, kTimeS) || !within(o[1], -kTimeS, kTimeS))
+      return "light.occlusions must hold times within +-1e9 s";
+  for (const auto& g : l.glare)
+    if (!within(g[0], -kTimeS, kTimeS) || !within(g[1], -kTimeS, kTimeS) ||
+        !within(g[2], -kField, kField))
+      return "light.glare must hold times within +-1e9 s and levels within +-1e12";
+  if (!within(encoder.zero_deg, -kAngleDeg, kAngleDeg))
+    return "encoder.zero_deg must be within +-1e6 deg";
+  return std::nullopt;
+}
+
+std::optional<std::string> Scenario::validate_basic() const {
   if (!(duration_s > 0.0) || !std::isfinite(duration_s)) return "simulation.duration_s must be positive";
   if (!(rate_hz > 0.0) || !std::isfinite(rate_hz)) return "simulation.rate_hz must be positive";
   if (duration_s * rate_hz > 1e9) return "simulation.duration_s * rate_hz exceeds 1e9 rows";

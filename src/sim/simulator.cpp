@@ -84,6 +84,8 @@ Simulator::Simulator(const Scenario& scenario, std::uint64_t seed, const Referen
   light_every_ = every(s_.rate_hz, s_.light.chain.rate_hz);
   encoder_every_ = every(s_.rate_hz, s_.encoder.rate_hz);
   ticks_ = static_cast<std::uint64_t>(std::floor(s_.duration_s * s_.rate_hz + 1e-9)) + 1;
+  rate_bound_ = s_.rate_bound_rad_s();
+  stiffness_ = s_.stiffness_per_s();
 
   const Eigen::Vector3d& b = fields_.magnetic;
   mag_sigma_ = s_.magnetometer.noise_relative * std::hypot(b.y(), b.z());
@@ -107,7 +109,12 @@ Simulator::Simulator(const Scenario& scenario, std::uint64_t seed, const Referen
   }
   memory_s = std::min(memory_s, 0.2);
   const double w = body_.rate_rad_s.norm();
-  const int steps = memory_s > 0.0 ? std::max(2, static_cast<int>(std::ceil(memory_s * std::max(w, 1.0) / s_.body.max_step_rad))) : 0;
+  // At most 1e6 steps: the chains' memory is a fraction of a second.
+  const int steps =
+      memory_s > 0.0
+          ? std::max(2, static_cast<int>(std::min(
+                            1e6, std::ceil(memory_s * std::max(w, 1.0) / s_.body.max_step_rad))))
+          : 0;
   const Eigen::Vector3d axis = w > 0.0 ? Eigen::Vector3d(body_.rate_rad_s / w) : Eigen::Vector3d::UnitX();
   for (int i = steps; i >= 0; --i) {
     const double t = -memory_s * i / std::max(steps, 1);
@@ -221,8 +228,14 @@ void Simulator::advance_to(double t_end) {
     const double a = std::exp(-2.0 * std::numbers::pi * s_.torque.noise_corner_hz * dt);
     torque_noise_ = a * torque_noise_ + std::sqrt(1.0 - a * a) * s_.torque.noise_n_m * truth_rng_.gaussian();
   }
-  const double w = body_.rate_rad_s.norm() + rate_dot_.norm() * dt;
-  const int n = std::max(1, static_cast<int>(std::ceil(w * dt / s_.body.max_step_rad)));
+  // Sub-steps: a rotation of at most max_step_rad each, and shorter than the inverse of
+  // the stiffness (friction or damping over inertia: RK4 is stable for h lambda < 2.78).
+  // The rate used is at most twice the scenario's bound (Scenario::validate()), so the
+  // step count stays bounded whatever the integration does.
+  const double w = std::min(body_.rate_rad_s.norm() + rate_dot_.norm() * dt, 2.0 * rate_bound_);
+  const double substeps =
+      std::max({1.0, std::ceil(w * dt / s_.body.max_step_rad), std::ceil(dt * stiffness_)});
+  const int n = static_cast<int>(std::min(substeps, 1e9));
   const double h = dt / n;
   const double step = 2.0 * std::numbers::pi / s_.encoder.counts_per_rev;
   const double zero = s_.encoder.zero_deg * kDeg;

@@ -3,6 +3,7 @@
 #include <Eigen/Core>
 #include <Eigen/LU>
 #include <algorithm>
+#include <cmath>
 #include <numbers>
 
 #include "spinroll/core/angle.hpp"
@@ -37,7 +38,12 @@ std::optional<OpticalEvent> OpticalEventDetector::add(double psi, double light) 
       dir_ = psi >= search_start_psi_ ? 1.0 : -1.0;
       // The next peak after the brightest sample whose window lies wholly ahead.
       double next = best_psi_ + dir_ * 2.0 * kHalfTurn;
-      while (dir_ * (next - psi) < kHalfTurn) next += dir_ * 2.0 * kHalfTurn;
+      // Whole turns to add, in closed form: a loop adding 2 pi would run |psi| / 2 pi
+      // times after a jump of psi, and for ever once 2 pi is below psi's resolution.
+      if (const double short_by = kHalfTurn - dir_ * (next - psi); short_by > 0.0) {
+        next += dir_ * std::ceil(short_by / (2.0 * kHalfTurn)) * 2.0 * kHalfTurn;
+        if (!(dir_ * (next - psi) >= kHalfTurn)) next = psi + dir_ * kHalfTurn;  // rounding
+      }
       start_window(next);
       misses_ = 0;
     }

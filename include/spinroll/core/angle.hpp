@@ -3,6 +3,7 @@
 // resolution however long the object spins.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <numbers>
@@ -32,25 +33,39 @@ class UnwrappedAngle {
  public:
   constexpr UnwrappedAngle() = default;
   explicit UnwrappedAngle(T wrapped_rad, std::int64_t revolutions = 0) noexcept
-      : wrapped_(wrap_pi(wrapped_rad)), revolutions_(revolutions) {}
+      : wrapped_(wrap_pi(wrapped_rad)),
+        revolutions_(std::clamp<std::int64_t>(revolutions, -kMaxRevolutions, kMaxRevolutions)) {}
 
-  /// Adds an increment of any size.
+  /// Adds an increment of any size. The revolutions saturate at the limits of int64
+  /// (no signed overflow); a non-finite increment leaves the revolutions as they are and
+  /// makes the wrapped part NaN.
   void add(T delta_rad) noexcept {
     T a = wrapped_ + delta_rad;
     if (a > kPi<T> || a <= -kPi<T>) {
       const T turns = std::round(a / kTwoPi<T>);
+      // |turns| < 2^62 converts exactly into an int64; beyond (or NaN) it cannot be counted.
+      if (!(std::fabs(turns) < T(4611686018427387904.0))) {
+        if (turns == turns) revolutions_ = turns > 0 ? kMaxRevolutions : -kMaxRevolutions;
+        wrapped_ = turns == turns ? T(0) : turns;
+        return;
+      }
       a -= turns * kTwoPi<T>;
-      revolutions_ += static_cast<std::int64_t>(turns);
+      std::int64_t k = static_cast<std::int64_t>(turns);
       if (a > kPi<T>) {
         a -= kTwoPi<T>;
-        ++revolutions_;
+        ++k;
       } else if (a <= -kPi<T>) {
         a += kTwoPi<T>;
-        --revolutions_;
+        --k;
       }
+      // |k| <= 2^62 + 1 and |revolutions_| <= kMaxRevolutions: the sum cannot overflow.
+      revolutions_ = std::clamp<std::int64_t>(revolutions_ + k, -kMaxRevolutions, kMaxRevolutions);
     }
     wrapped_ = a;
   }
+
+  /// The revolutions counted at most (either way): 2^62.
+  static constexpr std::int64_t kMaxRevolutions = std::int64_t{1} << 62;
 
   [[nodiscard]] T wrapped() const noexcept { return wrapped_; }
   [[nodiscard]] std::int64_t revolutions() const noexcept { return revolutions_; }

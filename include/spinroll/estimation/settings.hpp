@@ -7,6 +7,8 @@
 #include <optional>
 #include <string>
 
+#include "spinroll/io/sensor_log.hpp"
+
 namespace spinroll {
 
 enum class EstimatorMode {
@@ -135,6 +137,7 @@ struct EstimatorSettings {
   GateSettings gate;
   WarmupSettings warmup;
   Geometry geometry;
+  io::LogLimits limits;  ///< plausibility limits of the log's values
 
   /// A message naming the first invalid key, nothing when all values are valid.
   [[nodiscard]] std::optional<std::string> validate() const;

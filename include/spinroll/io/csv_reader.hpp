@@ -18,12 +18,16 @@ enum class ReadStatus { row, end, error };
 
 class CsvReader {
  public:
+  /// The longest line read (bytes): a longer one is invalid data, so memory stays bounded.
+  static constexpr std::size_t kMaxLineBytes = std::size_t{64} << 20;
+
   CsvReader() = default;
   ~CsvReader();
   CsvReader(const CsvReader&) = delete;
   CsvReader& operator=(const CsvReader&) = delete;
 
-  /// Opens `path` and reads up to and including the header line.
+  /// Opens `path` ("-": standard input, named "<stdin>" in messages) and reads up to and
+  /// including the header line.
   [[nodiscard]] std::optional<Error> open(const std::string& path);
 
   [[nodiscard]] const std::vector<std::string>& header() const noexcept { return header_; }
@@ -89,5 +93,12 @@ class CsvReader {
 /// cell; sets `bad` when the cell holds anything else (hexadecimal, nan, inf, text,
 /// or a value outside the range of double).
 [[nodiscard]] std::optional<double> parse_number(std::string_view cell, bool& bad) noexcept;
+
+/// Whether a cell that parse_number() rejected is a well-formed decimal number whose
+/// magnitude exceeds the range of double (1e400): out of range rather than not a number.
+[[nodiscard]] bool number_out_of_range(std::string_view cell) noexcept;
+
+/// The message for a cell parse_number() rejected: out of range, or not a decimal number.
+[[nodiscard]] std::string bad_number_message(std::string_view cell);
 
 }  // namespace spinroll::io

@@ -69,8 +69,40 @@ struct LogRow {
          c == Channel::gyro_scale_error_true;
 }
 
+/// Plausibility limits of a log's values (docs/limits.md): a time stamp or a value
+/// beyond them is invalid data, so that no command computes with numbers no sensor gives
+/// (a 1e30 rad/s gyro, an unsigned counter read as a rate). The estimator configuration's
+/// [limits] table changes them.
+struct LogLimits {
+  /// |t| at most this (s): the time stamps keep a resolution of 0.5 us or finer.
+  double time_s{4e9};
+  /// |gyro_x|, |rate_true| and |gyro_bias_true| (rad/s): 16,000 revolutions per second.
+  double rate_rad_s{1e5};
+  /// |acc_y|, |acc_z| (m/s^2): a million g.
+  double acceleration_m_s2{1e7};
+  /// |mag_x|, |mag_y|, |mag_z| in the log's unit.
+  double magnetic{1e12};
+  /// |light_1|, |light_2|.
+  double light{1e12};
+  /// |encoder| (counts): 2^53, the integers a double holds exactly.
+  double encoder_counts{9007199254740992.0};
+  /// |roll_true| (rad) and |gyro_scale_error_true|.
+  double roll_rad{1e15};
+  double scale_error{1e3};
+
+  /// The limit of a channel's values.
+  [[nodiscard]] double of(Channel c) const noexcept;
+  /// The estimator configuration's key of a channel's limit ("limits.rate_rad_s").
+  [[nodiscard]] static const char* key(Channel c) noexcept;
+  /// A message naming the first invalid limit (not positive, or not finite).
+  [[nodiscard]] std::optional<std::string> validate() const;
+};
+
 class SensorLogReader {
  public:
+  /// The plausibility limits checked from then on (default: LogLimits{}).
+  void set_limits(const LogLimits& limits) noexcept;
+
   /// Opens the log and checks its header (a `t` column is required). With
   /// `read_truth = false` the truth columns are known but not read (`spinroll estimate`
   /// never reads them, CONTRACT.md section 2): their cells are only counted.
@@ -96,6 +128,12 @@ class SensorLogReader {
   CsvReader csv_;
   std::size_t t_column_{0};
   std::array<int, kChannelCount> column_{};
+  std::array<double, kChannelCount> limit_ = [] {
+    std::array<double, kChannelCount> a{};
+    for (std::size_t i = 0; i < kChannelCount; ++i) a[i] = LogLimits{}.of(static_cast<Channel>(i));
+    return a;
+  }();
+  double time_limit_s_{LogLimits{}.time_s};
   std::vector<std::string> unknown_;
   std::optional<double> last_t_;
   std::size_t rows_{0};

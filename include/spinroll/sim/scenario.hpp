@@ -171,7 +171,29 @@ struct Scenario {
   bool gravity{true};      ///< accelerometers see gravity (WGS84 normal gravity at the site)
   bool write_truth{true};
 
+  /// A message naming the first invalid parameter; nothing when the scenario is valid.
+  /// Every parameter must be finite and within its documented range (docs/limits.md),
+  /// and the run bounded: the spin rate it can reach, its rows and its integration steps.
   [[nodiscard]] std::optional<std::string> validate() const;
+
+  /// The rules that were checked first: positive rates and durations, ordered times.
+  [[nodiscard]] std::optional<std::string> validate_basic() const;
+
+  /// An upper bound of |w| (rad/s) over the run: the initial rates, plus what the largest
+  /// torques can add over the duration (about the spin axis, at most up to the rate where
+  /// friction balances them).
+  [[nodiscard]] double rate_bound_rad_s() const noexcept;
+  /// The fastest decay rate of the body's damped motion (1/s): friction and damping over
+  /// inertia. An RK4 step must stay below its inverse to be stable.
+  [[nodiscard]] double stiffness_per_s() const noexcept;
+  /// About how many RK4 steps the run takes (rotation per step and stiffness).
+  [[nodiscard]] double integration_steps() const noexcept;
 };
+
+/// The largest spin or transverse rate a scenario may reach (rad/s): the log's
+/// plausibility limit of gyro_x (io::LogLimits).
+inline constexpr double kMaxScenarioRate = 1e5;
+/// The most RK4 steps a run may take.
+inline constexpr double kMaxIntegrationSteps = 2e9;
 
 }  // namespace spinroll::sim

@@ -82,6 +82,8 @@ class Simulator {
 
   std::uint64_t tick_{0};
   std::uint64_t ticks_{0};
+  double rate_bound_{0.0};  // Scenario::rate_bound_rad_s()
+  double stiffness_{0.0};   // Scenario::stiffness_per_s()
   std::uint64_t gyro_every_{1}, acc_every_{1}, mag_every_{1}, light_every_{1}, encoder_every_{1};
   double last_stamp_{-1e300};
   std::deque<io::LogRow> pending_;  // encoder edge rows before the next tick
