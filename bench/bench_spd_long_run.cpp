@@ -1,12 +1,13 @@
 // Long run of the float filter: 10^9 predict steps at 1 kHz (11.6 days of spin at
 // 7,000-10,000 deg/s) with a roll update every 5 steps and a rate update (H = [0, w, 1],
 // the accelerometers' kind) every 100, checking after every step that the covariance
-// stays symmetric positive definite: a Cholesky factorisation in float, and in double as
-// the reference. A check of numerical health, not a timing: it reports what it found as
-// counters and fails (SkipWithError) on the first covariance that is not SPD.
+// stays symmetric positive definite: exactly symmetric and a Cholesky factorisation in
+// float after every step, its eigenvalues in double every 4096 steps. A check of numerical
+// health, not a timing: it reports what it found as counters (the smallest ratio of the
+// eigenvalues seen) and fails (SkipWithError) on the first covariance that is not SPD.
 //
-//   build/bench_spd_long_run                              10^9 steps, about a minute
-//   SPINROLL_SPD_STEPS=10000000 build/bench_spd_long_run  a shorter run
+//   build/bench/bench_spd_long_run                        10^9 steps, about 100 s of CPU
+//   SPINROLL_SPD_STEPS=10000000 build/bench/bench_spd_long_run  a shorter run
 #include <benchmark/benchmark.h>
 
 #include <Eigen/Cholesky>

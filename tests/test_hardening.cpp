@@ -1,7 +1,7 @@
 // Hostile use of the command line (docs/limits.md): outputs that are inputs, links,
 // FIFOs and devices, standard input and output, signals, implausible numbers and inputs
 // that once hung or filled the memory. The real binary runs on files in a temporary
-// directory; every case has a time bound (run_program's timeout fails a hang).
+// directory; a hang fails through run_program's timeout (no timings are asserted).
 #include <gtest/gtest.h>
 #include <sys/resource.h>
 #include <sys/stat.h>
@@ -313,6 +313,12 @@ TEST(HardenNumbers, CommandLineNumbersAreChecked) {
         run_spinroll({"simulate", dir.file("s.toml"), "-o", dir.file("x.csv"), "--seed", seed});
     EXPECT_EQ(r.status, 2) << seed << "\n" << r;
   }
+  for (const char* counts : {"-5", "0", "1e400", "99999999999"}) {
+    const RunResult r =
+        run_spinroll({"evaluate", dir.file("e.csv"), "--truth", log, "--counts-per-rev", counts});
+    EXPECT_EQ(r.status, 2) << counts << "\n" << r;
+    EXPECT_LT(r.err.size(), 300u) << r;
+  }
   const RunResult max = run_spinroll(
       {"simulate", dir.file("s.toml"), "-o", dir.file("x.csv"), "--seed", "18446744073709551615"});
   EXPECT_EQ(max.status, 0) << max;
@@ -349,10 +355,8 @@ TEST(HardenLog, ImplausibleValuesAreInvalidData) {
   };
   for (const auto& l : logs) {
     write_file(dir.file("hostile.csv"), l.text);
-    const auto start = std::chrono::steady_clock::now();
     const RunResult r =
         run_spinroll({"estimate", dir.file("hostile.csv"), "-o", dir.file("out.csv")});
-    EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(20)) << l.name;
     EXPECT_EQ(r.status, 3) << l.name << "\n" << r;
     EXPECT_NE(r.err.find(l.message), std::string::npos) << l.name << "\n" << r;
     EXPECT_NE(r.err.find("hostile.csv:"), std::string::npos) << l.name << "\n" << r;
@@ -441,6 +445,24 @@ TEST(HardenLog, BinaryInputStaysInBoundedMemory) {
   EXPECT_LT(kb2, 400 * 1024);
   const RunResult r = run_spinroll({"estimate", dir.file("zeros.csv"), "-o", dir.file("e.csv")});
   EXPECT_NE(r.err.find("zeros.csv:1:1: binary data (a NUL byte)"), std::string::npos) << r;
+  // A line longer than 64 MiB: refused while it is read.
+  {
+    const int fd = ::open(dir.file("long-line.csv").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    ASSERT_GE(fd, 0);
+    const std::string head = "t,gyro_x\n0,";
+    ASSERT_EQ(::write(fd, head.data(), head.size()), static_cast<ssize_t>(head.size()));
+    const std::string ones(1 << 20, '1');
+    for (int i = 0; i < 65; ++i)
+      ASSERT_EQ(::write(fd, ones.data(), ones.size()), static_cast<ssize_t>(ones.size()));
+    ::close(fd);
+  }
+  const auto [status3, kb3] =
+      run_measured({"estimate", dir.file("long-line.csv"), "-o", dir.file("e.csv")});
+  EXPECT_EQ(status3, 3);
+  EXPECT_LT(kb3, 400 * 1024);
+  const RunResult line =
+      run_spinroll({"estimate", dir.file("long-line.csv"), "-o", dir.file("e.csv")});
+  EXPECT_NE(line.err.find("long-line.csv:2:1: line longer than 64 MiB"), std::string::npos) << line;
   // A configuration from /dev/zero: bounded too.
   const RunResult cfg = run_spinroll(
       {"estimate", dir.file("zeros.csv"), "--config", "/dev/zero", "-o", dir.file("e.csv")});
@@ -505,9 +527,7 @@ TEST(HardenScenario, StiffFrictionIsIntegratedStably) {
   write_file(dir.file("s.toml"),
              "[simulation]\nduration_s = 0.05\n[body]\nfriction_n_m_s = 100.0\n[torque]\nkind = "
              "\"constant\"\nmean_n_m = 0.15\n");
-  const auto start = std::chrono::steady_clock::now();
   const RunResult r = run_spinroll({"simulate", dir.file("s.toml"), "-o", dir.file("log.csv")});
-  EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(10));
   ASSERT_EQ(r.status, 0) << r;
   const auto lines = split_lines(read_file(dir.file("log.csv")));
   ASSERT_GT(lines.size(), 40u);

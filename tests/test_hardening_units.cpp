@@ -2,7 +2,6 @@
 // loops that never end and signed overflow (run under UBSan in the asan suite).
 #include <gtest/gtest.h>
 
-#include <chrono>
 #include <cmath>
 #include <limits>
 
@@ -42,13 +41,17 @@ TEST(HardenAngle, HugeIncrementsSaturateTheRevolutions) {
 TEST(HardenOptical, TheEventSearchEndsAtAnyRoll) {
   for (const double start : {0.0, 1e14, 1e17, -1e17}) {
     OpticalEventDetector d;
-    const auto t0 = std::chrono::steady_clock::now();
     double psi = start;
+    int events = 0;
     for (int i = 0; i < 2000; ++i) {
-      (void)d.add(psi, 1.0 + std::cos(psi));
+      events += d.add(psi, 1.0 + std::cos(psi)) ? 1 : 0;
       psi += i == 3 ? 1e14 : 0.05;  // a spike of the gyro
     }
-    EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(5)) << start;
+    // Every call returns (a loop by 2 pi toward 1e17 would not); at an ordinary roll the
+    // detector finds its windows again after the spike.
+    if (start == 0.0) {
+      EXPECT_GE(events, 5);
+    }
   }
 }
 

@@ -125,8 +125,9 @@ void add_evaluate(CLI::App& app, int& exit_code) {
                   "What to score against: auto (roll_true when the log has it, else the encoder), truth, encoder")
       ->check(CLI::IsMember({"auto", "truth", "encoder"}))
       ->capture_default_str();
-  cmd->add_option("--counts-per-rev", o->eval.encoder_counts_per_rev, "Encoder counts per revolution")
-      ->check(CLI::PositiveNumber)
+  cmd->add_option("--counts-per-rev", o->eval.encoder_counts_per_rev,
+                  "Encoder counts per revolution")
+      ->check(CLI::Range(1, 1000000000))
       ->capture_default_str();
   cmd->callback([o, &exit_code] {
     if (!o->labels.empty() && o->labels.size() != o->estimates.size()) {

@@ -845,7 +845,7 @@ void add_plot(CLI::App& app, int& exit_code) {
                    "revolutions at the median rate, from the settling time)")
       ->check(zoom_validator());
   complex->add_option("--counts-per-rev", x->counts_per_rev, "Encoder counts per revolution")
-      ->check(CLI::PositiveNumber)
+      ->check(CLI::Range(1, 1000000000))
       ->capture_default_str();
   complex->callback([x, &exit_code] { exit_code = run_complex(*x); });
 }

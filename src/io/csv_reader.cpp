@@ -2,6 +2,7 @@
 
 #include <fast_float/fast_float.h>
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -244,7 +245,14 @@ std::optional<Error> CsvReader::open(const std::string& path) {
     e.message = std::string("cannot open: ") + std::strerror(errno);
     return e;
   }
-  buffer_.resize(kChunk + kPadding);
+  // A file smaller than a read chunk gets a buffer of its size (at least 4 KiB): opening
+  // many small files stays cheap. The buffer grows when a line fills it.
+  std::size_t chunk = kChunk;
+  struct stat st {};
+  if (::fstat(fd_, &st) == 0 && S_ISREG(st.st_mode) && st.st_size >= 0 &&
+      static_cast<std::uint64_t>(st.st_size) < kChunk)
+    chunk = std::max<std::size_t>(4096, static_cast<std::size_t>(st.st_size) + 1);
+  buffer_.resize(chunk + kPadding);
   data_ = buffer_.data();
 
   std::string_view line;
