@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "common.hpp"
+#include "files.hpp"
 #include "spinroll/io/import.hpp"
 
 namespace spinroll::cli {
@@ -21,6 +22,9 @@ struct ImportOptions {
 };
 
 int run(const ImportOptions& o) {
+  std::vector<std::string> inputs = o.raws;
+  inputs.push_back(o.map);
+  if (const int status = check_files(inputs, {o.output}); status != kOk) return status;
   io::MergedImportMap maps;
   if (auto e = io::load_import_maps(o.map, maps)) return report(*e);
   if (maps.files.size() != o.raws.size()) {
