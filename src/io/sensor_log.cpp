@@ -67,6 +67,8 @@ double LogLimits::of(Channel c) const noexcept {
       return roll_rad;
     case Channel::gyro_scale_error_true:
       return scale_error;
+    case Channel::t_true:
+      return time_s;
     case Channel::count_:
       break;
   }
@@ -95,6 +97,8 @@ const char* LogLimits::key(Channel c) noexcept {
       return "limits.roll_rad";
     case Channel::gyro_scale_error_true:
       return "limits.scale_error";
+    case Channel::t_true:
+      return "limits.time_s";
     case Channel::count_:
       break;
   }
