@@ -2,12 +2,13 @@
 #   make demo   installs what is missing, builds, runs the paper scenarios, prints a table
 #   make test   the same set-up, then every test
 #   make bench  the benchmarks (bench/), including the end-to-end throughput run
+#   make check-format  fails when a tracked .hpp/.cpp file does not match .clang-format
 
 BUILD_DIR ?= build
 JOBS ?= $(shell nproc 2>/dev/null || echo 2)
 CMAKE_FLAGS ?=
 
-.PHONY: all setup configure build demo test bench format clean install
+.PHONY: all setup configure build demo test bench format check-format clean install
 
 all: build
 
@@ -35,6 +36,10 @@ bench: build
 
 format:
 	clang-format -i $$(git ls-files '*.hpp' '*.cpp')
+
+# Checks only, changes nothing: every tracked C++ file against .clang-format.
+check-format: setup
+	clang-format --dry-run -Werror $$(git ls-files '*.hpp' '*.cpp')
 
 install: build
 	cmake --install $(BUILD_DIR)
