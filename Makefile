@@ -3,12 +3,13 @@
 #   make test   the same set-up, then every test
 #   make bench  the benchmarks (bench/), including the end-to-end throughput run
 #   make check-format  fails when a tracked .hpp/.cpp file does not match .clang-format
+#   make check-docs    fails when a reference to docs/formats.md or docs/model.md does not resolve
 
 BUILD_DIR ?= build
 JOBS ?= $(shell nproc 2>/dev/null || echo 2)
 CMAKE_FLAGS ?=
 
-.PHONY: all setup configure build demo test bench format check-format clean install
+.PHONY: all setup configure build demo test bench format check-format check-docs clean install
 
 all: build
 
@@ -40,6 +41,11 @@ format:
 # Checks only, changes nothing: every tracked C++ file against .clang-format.
 check-format: setup
 	clang-format --dry-run -Werror $$(git ls-files '*.hpp' '*.cpp')
+
+# Every "docs/formats.md section N" and "docs/model.md eq. (N)" names a section or an
+# equation that exists, and every configuration key is documented.
+check-docs:
+	./scripts/check-doc-refs
 
 install: build
 	cmake --install $(BUILD_DIR)
