@@ -115,7 +115,7 @@ void add_evaluate(CLI::App& app, int& exit_code) {
   cmd->add_option("--label", o->labels, "Name of each estimate in the table (in order)");
   cmd->add_option("--truth", o->truth, "The sensor log: roll_true when simulated, else encoder")
       ->required();
-  cmd->add_flag("--json", o->json, "Print one JSON object (CONTRACT.md section 5)");
+  cmd->add_flag("--json", o->json, "Print one JSON object (docs/formats.md section 5)");
   cmd->add_option("--settle", o->eval.settle_s, "Seconds from the first time stamp not scored")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();

@@ -745,7 +745,7 @@ void add_plot(CLI::App& app, int& exit_code) {
   auto s = std::make_shared<SignalsOptions>();
   CLI::App* signals = plot->add_subcommand(
       "signals", "Fig. 2: a log's angular rate over the run and its sensors over a zoom window");
-  signals->add_option("LOG", s->log, "Sensor log (CSV, CONTRACT.md section 2)")->required();
+  signals->add_option("LOG", s->log, "Sensor log (CSV, docs/formats.md section 2)")->required();
   signals->add_option("-o,--output", s->output, "Figure to write (PNG)")->required();
   signals->add_option("--title", s->title, "Figure title (default: from the file name)");
   signals

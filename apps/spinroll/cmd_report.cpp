@@ -359,7 +359,7 @@ void add_report(CLI::App& app, int& exit_code) {
       "Estimate and evaluate one or more logs and write a self-contained HTML report with "
       "the figures (needs gnuplot)");
   cmd->add_option("LOG", o->logs,
-                  "Sensor logs (CSV, CONTRACT.md section 2) with roll_true or encoder")
+                  "Sensor logs (CSV, docs/formats.md section 2) with roll_true or encoder")
       ->required();
   cmd->add_option("-o,--output", o->output,
                   "Report directory: DIR/report.html and the figures (PNG) beside it")
