@@ -1,4 +1,4 @@
-// Tests of the `spinroll` command line against CONTRACT.md sections 2, 3 and 5: the
+// Tests of the `spinroll` command line against docs/formats.md sections 2, 3 and 5: the
 // real binary is run (fork/exec) on files in a temporary directory, and its exit
 // status, stdout, stderr and output files are checked.
 #include <gtest/gtest.h>
@@ -133,7 +133,7 @@ std::string fmt_number(double v, char conversion, int precision) {
 
 /// A log of a body spinning at about 120 rad/s with irregular 1 ms steps, a gyro with
 /// bias and scale-factor error, and a magnetometer seeing a field along reference +y
-/// (CONTRACT.md section 1: mag_y = cos(alpha), mag_z = -sin(alpha)). Deterministic.
+/// (docs/formats.md section 1: mag_y = cos(alpha), mag_z = -sin(alpha)). Deterministic.
 SyntheticLog synthetic_log(const SyntheticOptions& o) {
   std::mt19937 rng(12345);  // raw mt19937 output is the same everywhere
   const auto uniform = [&rng] { return static_cast<double>(rng()) / 4294967295.0 - 0.5; };
@@ -243,7 +243,7 @@ std::optional<double> number(const std::string& cell) {
   return v;
 }
 
-/// Checks the estimate against CONTRACT.md section 3 and parses it into `csv`.
+/// Checks the estimate against docs/formats.md section 3 and parses it into `csv`.
 void check_estimate_file(const std::string& path, Csv& csv) {
   csv = parse_csv(read_file(path));
   EXPECT_GE(csv.header.size(), kContractColumns.size());

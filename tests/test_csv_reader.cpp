@@ -1,4 +1,4 @@
-// Unit tests of the CSV layer (CONTRACT.md section 2): io::parse_number, io::CsvReader
+// Unit tests of the CSV layer (docs/formats.md section 2): io::parse_number, io::CsvReader
 // and io::SensorLogReader, on files written to a temporary directory.
 #include <gtest/gtest.h>
 

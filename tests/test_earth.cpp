@@ -1,6 +1,6 @@
 // Earth models: the WMM evaluation against NOAA's published check values, COF file
 // errors, WGS84 normal gravity against its closed forms, and the local -> reference
-// rotation of CONTRACT.md section 1.
+// rotation of docs/formats.md section 1.
 #include <gtest/gtest.h>
 
 #include <array>

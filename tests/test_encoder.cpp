@@ -1,4 +1,4 @@
-// Scoring against the reference encoder (CONTRACT.md section 5) on a simulated bench log:
+// Scoring against the reference encoder (docs/formats.md section 5) on a simulated bench log:
 // edges captured by the logger or a sampled count, against the truth-based score, and
 // missed and doubled counts found and corrected.
 #include <gtest/gtest.h>

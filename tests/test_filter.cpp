@@ -51,7 +51,7 @@ TEST(RollFilterModel, TransitionIsTheMatrixExponential) {
 
 TEST(RollFilterModel, ProcessNoiseMatchesVanLoan) {
   // Van Loan (1978): exp([[-A, Qc], [0, A^T]] dt) = [[., M12], [0, M22]], F = M22^T,
-  // Q = F M12: an independent computation of the integral in eq. 10.
+  // Q = F M12: an independent computation of the integral in docs/model.md eq. (10).
   const RollFilterSettings<double> s = strong_noise();
   for (const double omega : {0.0, 150.0, -120.0}) {
     for (const double k : {0.0, -0.05}) {

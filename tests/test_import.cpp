@@ -1,5 +1,5 @@
 // `spinroll import` (docs/import.md): a logger's own CSV or binary records into the sensor
-// log of CONTRACT.md section 2. Round trips from a simulated log through raw records with
+// log of docs/formats.md section 2. Round trips from a simulated log through raw records with
 // ticks, scales, offsets, sign flips and axis swaps applied inversely; counter wrap-around
 // of the time stamp and of the encoder; errors with their positions; the command line
 // (exit status 3, no output file left behind); the committed samples, which the generator
@@ -178,7 +178,7 @@ void expect_same_log(const std::vector<io::LogRow>& imported,
       ASSERT_EQ(a.has(c), b.has(c)) << "row " << i << " " << io::channel_name(c);
       if (!b.has(c)) continue;
       if (c == Channel::encoder) {
-        // The encoder's zero is arbitrary (CONTRACT.md section 2): counts relative to the first.
+        // The encoder's zero is arbitrary (docs/formats.md section 2.3): counts from the first.
         if (!encoder_seen) {
           first_encoder = b[c];
           first_encoder_import = a[c];
@@ -1032,7 +1032,7 @@ TEST(ImportSamples, BenchLoggerCsvImports) {
   }
   EXPECT_EQ(got.rows[100].t_s, 0.1);
   EXPECT_EQ(got.rows[0][Channel::gyro_x], 3528.57 * 0.017453292519943295);
-  // The roll the magnetometer gives (CONTRACT.md section 1) is the motion's.
+  // The roll the magnetometer gives (docs/formats.md section 1) is the motion's.
   const io::LogRow& r = got.rows[150];
   EXPECT_NEAR(
       std::remainder(std::atan2(-r[Channel::mag_z], r[Channel::mag_y]) - m.roll(0.15), 2 * kPi),

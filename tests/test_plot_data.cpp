@@ -1,6 +1,6 @@
 // Tests of the figure data behind `spinroll plot` (eval/plot_data.hpp): the min/max
 // decimation keeps every extreme within its point budget, zoom windows keep full
-// resolution, the derived curves (roll error, magnetometer roll) follow CONTRACT.md
+// resolution, the derived curves (roll error, magnetometer roll) follow docs/formats.md
 // section 1, and unreadable or invalid files give the right error kind.
 #include <gtest/gtest.h>
 #include <unistd.h>

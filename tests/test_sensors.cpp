@@ -78,7 +78,7 @@ TEST(SensorModels, AccelerometerReadsTheContractsKinematics) {
 }
 
 TEST(SensorModels, LightPeaksWhereTheSourceIsSeenStraightOn) {
-  // light_k peaks when alpha + phi_k = beta (CONTRACT.md section 2).
+  // light_k peaks when alpha + phi_k = beta (docs/formats.md section 2).
   sim::Scenario s = quiet();
   s.light.source_angle_deg = 40.0;
   s.light.ambient = 0.0;

@@ -1,5 +1,5 @@
 // The first simulator: dynamics against the closed form, determinism, noise statistics,
-// and the sign convention of CONTRACT.md section 1 from simulated field to roll.
+// and the sign convention of docs/formats.md section 1 from simulated field to roll.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -107,7 +107,7 @@ TEST(Simulator, GyroAndMagnetometerNoiseHaveTheirConfiguredVariance) {
 
 TEST(SignConvention, PositiveSpinTurnsTheMagnetometerRollPositive) {
   // A body spinning positively about x sees a reference-fixed field turn negatively;
-  // atan2(-m_z, m_y) of CONTRACT.md section 1 gives back +alpha.
+  // atan2(-m_z, m_y) of docs/formats.md section 1 gives back +alpha.
   sim::Scenario s = paper_scenario();
   s.duration_s = 0.05;
   s.magnetometer.noise_relative = 0.0;

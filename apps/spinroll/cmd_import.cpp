@@ -1,5 +1,5 @@
 // spinroll import RAW -o LOG.csv --map MAP.toml [-v]: a logger's own CSV or fixed-size
-// binary records into the sensor log of CONTRACT.md section 2 (docs/import.md).
+// binary records into the sensor log of docs/formats.md section 2 (docs/import.md).
 #include <cstdio>
 #include <memory>
 #include <string>

@@ -8,7 +8,7 @@
 
 namespace spinroll::cli {
 
-/// Exit statuses of CONTRACT.md section 5.
+/// Exit statuses of docs/formats.md section 5.
 enum Exit : int { kOk = 0, kFailure = 1, kUsage = 2, kInvalidData = 3 };
 
 /// Prints "spinroll: <error>" to stderr; returns 3 for invalid data, 1 otherwise.

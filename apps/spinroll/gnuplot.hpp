@@ -171,7 +171,7 @@ class DataFiles {
 
 /// Runs gnuplot on a script and writes the PNG to `output`, all or nothing (a temporary
 /// file beside it, renamed when gnuplot has finished). Prints what went wrong and returns
-/// the exit status (CONTRACT.md section 5).
+/// the exit status (docs/formats.md section 5).
 int render_script(const std::string& script_text, const TempDir& dir, const std::string& output);
 /// render_script() of the figure's script.
 int render(const Figure& figure, const TempDir& dir, const std::string& output);

@@ -1,4 +1,4 @@
-// spinroll: roll angle of fast-rotating objects. The command line (CONTRACT.md section 5).
+// spinroll: roll angle of fast-rotating objects. The command line (docs/formats.md section 5).
 #include <CLI/CLI.hpp>
 #include <exception>
 #include <iostream>

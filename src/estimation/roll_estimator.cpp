@@ -470,7 +470,7 @@ void RollEstimator::handle_accelerometer(const io::LogRow& row, EstimateRow& out
     ++counts_.acc_saturated;
     return;
   }
-  // Called with a configured radius only (CONTRACT.md section 4): without it the
+  // Called with a configured radius only (docs/formats.md section 4): without it the
   // centripetal term cannot be told from gravity.
   const double r = settings_.geometry.accelerometer_radius_m;
   // The samples are of t - delay: the rate then (the acceleration known from the gyro).

@@ -193,7 +193,7 @@ struct Edge {
   double angle_rad{0};
 };
 
-/// Finds the edges in the encoder counts of log rows streamed in order (CONTRACT.md
+/// Finds the edges in the encoder counts of log rows streamed in order (docs/formats.md
 /// section 5): a row that holds only the encoder cell was written at the edge, so its time
 /// is the edge's; where the encoder is only sampled the edge lies between two rows and the
 /// midpoint is taken. A step of more than one count is an anomaly (no edge angle).

@@ -14,7 +14,7 @@ inline constexpr T kPi = std::numbers::pi_v<T>;
 template <typename T>
 inline constexpr T kTwoPi = T(2) * std::numbers::pi_v<T>;
 
-/// Wraps an angle to (-pi, pi] (CONTRACT.md section 1).
+/// Wraps an angle to (-pi, pi] (docs/formats.md section 1).
 template <typename T>
 [[nodiscard]] inline T wrap_pi(T angle_rad) noexcept {
   if (angle_rad > -kPi<T> && angle_rad <= kPi<T>) return angle_rad;  // the common case

@@ -1,4 +1,4 @@
-// The spin-axis gyro error model (MODEL.md, "Gyro error model"; CONTRACT.md section 1):
+// The spin-axis gyro error model (docs/model.md section 1; docs/formats.md section 1):
 //   gyro_x = (1 + k) * omega + b + noise
 // with scale-factor error k (dimensionless) and zero bias b (rad/s).
 #pragma once
@@ -12,7 +12,7 @@ struct GyroErrors {
 };
 
 /// The exact inverse of the error model: omega = (gyro - b) / (1 + k).
-/// (The paper's eq. 22 is its first-order form (1 - k) * gyro - b.)
+/// (The paper's eq. (22) is its first-order form (1 - k) * gyro - b.)
 template <typename T>
 [[nodiscard]] constexpr T correct_rate(T gyro_rad_s, const GyroErrors<T>& e) noexcept {
   return (gyro_rad_s - e.bias_rad_s) / (T(1) + e.scale_error);

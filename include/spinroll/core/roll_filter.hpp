@@ -1,6 +1,6 @@
 // The roll filter: an indirect (error-state) Kalman filter in Joseph form that
 // integrates the corrected spin-axis gyro and estimates its scale-factor error and
-// zero bias from roll and rate measurements (MODEL.md, eq. 1-23).
+// zero bias from roll and rate measurements (docs/model.md, eqs. (1)-(23)).
 //
 // Fixed sizes, no allocation, templated on the scalar: RollFilter<float> is the
 // firmware build, RollFilter<double> the desktop one. Life cycle:
@@ -65,7 +65,7 @@ class RollFilter {
   using Row3 = Eigen::Matrix<T, 1, 3>;
   using Mat3 = Eigen::Matrix<T, 3, 3>;
 
-  /// Error-state indices (MODEL.md eq. 2): roll error, scale-factor error, zero bias.
+  /// Error-state indices (docs/model.md eq. (2)): roll error, scale-factor error, zero bias.
   static constexpr int kRoll = 0;
   static constexpr int kScale = 1;
   static constexpr int kBias = 2;
@@ -91,7 +91,7 @@ class RollFilter {
 
   /// Propagates over `dt_s` to the time of the raw gyro sample `gyro_rad_s`: the roll
   /// integrates the corrected rate (trapezoid between the previous and this sample),
-  /// the covariance follows eq. 15 with the exact F (eq. 9) and Q (eq. 10) of this
+  /// the covariance follows eq. (15) with the exact F (eq. (9)) and Q (eq. (10)) of this
   /// step's own dt. A non-positive or non-finite dt leaves the filter unchanged.
   void predict(T gyro_rad_s, T dt_s) noexcept {
     if (!(dt_s > T(0)) || !std::isfinite(dt_s) || !std::isfinite(gyro_rad_s)) return;
@@ -112,21 +112,21 @@ class RollFilter {
 
   /// The roll error at `offset_s` after the state's instant, by the corrected rate held
   /// over it: H x = d_alpha + c (omega dk + db) offset_s, the row a measurement of that
-  /// instant's roll has (eq. 9 over the offset; negative for an instant before the state).
+  /// instant's roll has (eq. (9) over the offset; negative for an instant before the state).
   [[nodiscard]] Row3 roll_row_at(T offset_s) const noexcept {
     const T c = T(1) / (T(1) + errors_.scale_error);
     return Row3(T(1), c * rate() * offset_s, c * offset_s);
   }
 
-  /// Roll measurement (magnetometer eq. 11-13, optical eq. 14): z = roll - measured,
+  /// Roll measurement (magnetometer eqs. (11)-(13), optical eq. (14)): z = roll - measured,
   /// wrapped to (-pi, pi], H = [1, 0, 0], variance `variance_rad2`.
   UpdateDiagnostics<T> update_roll(T measured_roll_rad, T variance_rad2, T gate_sigma) noexcept {
     const T z = wrap_pi(roll_.wrapped() - measured_roll_rad);
     return update(Row3(T(1), T(0), T(0)), z, variance_rad2, gate_sigma);
   }
 
-  /// Generic scalar update of the error state, eq. 16-18 in Joseph form, followed by
-  /// the feedback of eq. 20-23 and the reset of the error state. `z` is the
+  /// Generic scalar update of the error state, eqs. (16)-(18) in Joseph form, followed by
+  /// the feedback of eqs. (20)-(23) and the reset of the error state. `z` is the
   /// measurement residual predicted by H x (nominal minus measured).
   UpdateDiagnostics<T> update(const Row3& H, T z, T variance, T gate_sigma) noexcept {
     UpdateDiagnostics<T> d;
@@ -149,16 +149,16 @@ class RollFilter {
       d.status = UpdateStatus::rejected_gate;
       return d;
     }
-    const Vec3 K = PHt / S;                     // eq. 16, a scalar division: nothing to invert
-    const Mat3 P_new = joseph(K, H, variance);  // eq. 17
-    const Vec3 dx = K * z;                      // eq. 18
+    const Vec3 K = PHt / S;                     // eq. (16), a scalar division: nothing to invert
+    const Mat3 P_new = joseph(K, H, variance);  // eq. (17)
+    const Vec3 dx = K * z;                      // eq. (18)
     if (!P_new.allFinite() || !dx.allFinite()) {
       d.status = UpdateStatus::rejected_non_finite;
       return d;
     }
     P_ = P_new;
     symmetrise();
-    // Feedback (eq. 20-23), then the error state is zero again.
+    // Feedback (eqs. (20)-(23)), then the error state is zero again.
     roll_.add(-dx(kRoll));
     errors_.scale_error += dx(kScale);
     errors_.bias_rad_s += dx(kBias);
@@ -167,7 +167,7 @@ class RollFilter {
   }
 
   /// F = exp(A dt) for the error dynamics d_alpha' = (omega dk + db + nu) / (1 + k):
-  /// A is nilpotent, so the first-order series is exact (eq. 9, with the 1/(1+k) factor).
+  /// A is nilpotent, so the first-order series is exact (eq. (9), with the 1/(1+k) factor).
   [[nodiscard]] Mat3 transition(T rate_rad_s, T dt_s) const noexcept {
     const T c = T(1) / (T(1) + errors_.scale_error);
     Mat3 F = Mat3::Identity();
@@ -176,7 +176,7 @@ class RollFilter {
     return F;
   }
 
-  /// Q = integral of F(s) G Qc G^T F(s)^T ds over the step (eq. 10), exact for a rate
+  /// Q = integral of F(s) G Qc G^T F(s)^T ds over the step (eq. (10)), exact for a rate
   /// constant over the step.
   [[nodiscard]] Mat3 process_noise(T rate_rad_s, T dt_s) const noexcept {
     const T c = T(1) / (T(1) + errors_.scale_error);
@@ -233,10 +233,10 @@ class RollFilter {
  private:
   static constexpr T sq(T v) noexcept { return v * v; }
 
-  /// Advances the roll by `rate_mid * dt_s` and the covariance by eq. 15.
+  /// Advances the roll by `rate_mid * dt_s` and the covariance by eq. (15).
   void propagate(T rate_mid, T dt_s) noexcept {
     roll_.add(rate_mid * dt_s);
-    // F P F^T + Q with F = I + row 0 [0, f1, f2] (eq. 9): rows and columns 1, 2 of P
+    // F P F^T + Q with F = I + row 0 [0, f1, f2] (eq. (9)): rows and columns 1, 2 of P
     // stay, row and column 0 become f P. Equal to the dense product (tested).
     const Mat3 F = transition(rate_mid, dt_s);
     const T f1 = F(kRoll, kScale);

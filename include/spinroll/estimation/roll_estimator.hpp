@@ -91,7 +91,7 @@ class RollEstimator {
   RollEstimator(const EstimatorSettings& settings, const Tuning& tuning);
 
   /// Feeds one log row in time order. Returns true and fills `out` when the row holds
-  /// a gyro sample (one estimate row per gyro row, CONTRACT.md section 3).
+  /// a gyro sample (one estimate row per gyro row, docs/formats.md section 3).
   bool process(const io::LogRow& row, EstimateRow& out);
 
   [[nodiscard]] const RollFilter<double>& filter() const noexcept { return filter_; }

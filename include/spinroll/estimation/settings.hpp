@@ -1,4 +1,4 @@
-// Settings of the roll estimator: the contract's geometry keys (CONTRACT.md section 4)
+// Settings of the roll estimator: the contract's geometry keys (docs/formats.md section 4)
 // and spinroll's own keys. Every noise level is optional: when it is not given, the
 // estimator measures it from the log (see noise_survey.hpp).
 #pragma once
@@ -130,7 +130,7 @@ struct WarmupSettings {
   int max_rows = 100000;
 };
 
-/// Geometry of CONTRACT.md section 4.
+/// Geometry of docs/formats.md section 4.
 struct Geometry {
   double accelerometer_radius_m = 0.0;
   std::array<double, 2> light_sensor_angles_deg{0.0, 90.0};

@@ -37,7 +37,7 @@ struct MagnetometerCalibrationResult {
   double noise_radius_rms{0.0};
 };
 
-/// Reads the log at `log_path` (CONTRACT.md section 2) in two streaming passes (count the
+/// Reads the log at `log_path` (docs/formats.md section 2) in two streaming passes (count the
 /// rows with mag_y and mag_z, then take min(count, max_samples) of them evenly spread over
 /// the log, at least one) and calibrates:
 ///   1. calibrate(samples, 0) fits the ellipse;

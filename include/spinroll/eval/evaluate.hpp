@@ -1,4 +1,4 @@
-// Scores an estimate against a reference (CONTRACT.md section 5): the simulation's
+// Scores an estimate against a reference (docs/formats.md section 5): the simulation's
 // true roll when the log has `roll_true`, else the reference encoder's edges.
 #pragma once
 

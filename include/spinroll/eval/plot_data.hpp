@@ -103,7 +103,7 @@ struct SignalsFigure {
   Series encoder_counts;
 };
 
-/// Reads `log_path` (CONTRACT.md section 2) for the signals figure. A log with none of the
+/// Reads `log_path` (docs/formats.md section 2) for the signals figure. A log with none of the
 /// columns the figure shows is invalid data.
 [[nodiscard]] std::optional<io::Error> read_signals_figure(const std::string& log_path,
                                                            const PlotOptions& options,
@@ -117,7 +117,7 @@ struct ErrorSummary {
   double max_abs_deg{0};
 };
 
-/// The seed paper's Fig. 3: an estimate (CONTRACT.md section 3) against the log it was
+/// The seed paper's Fig. 3: an estimate (docs/formats.md section 3) against the log it was
 /// made from. Without `roll_true` in the log the truth and error curves stay empty.
 struct EstimateFigure {
   TimeWindow run;           ///< first to last time stamp of the log and the estimate
@@ -130,7 +130,7 @@ struct EstimateFigure {
 
   // Zoom window, degrees wrapped to (-180, 180].
   Series roll_true_deg;  ///< truth
-  Series roll_mag_deg;   ///< atan2(-mag_z, mag_y) from the log (CONTRACT.md section 1)
+  Series roll_mag_deg;   ///< atan2(-mag_z, mag_y) from the log (docs/formats.md section 1)
   Series roll_deg;       ///< the estimate
   // Whole run, decimated.
   Series roll_error_deg;           ///< wrap(roll - roll_true)
@@ -154,7 +154,7 @@ struct EstimateFigure {
                                                             EstimateFigure& figure);
 
 /// An estimate's roll error against one reference after the settling time, scored as
-/// `spinroll evaluate` scores it (CONTRACT.md section 5): the constant offset (circular
+/// `spinroll evaluate` scores it (docs/formats.md section 5): the constant offset (circular
 /// mean of the error) and the RMS and largest absolute error with that offset removed.
 struct ReferenceScore {
   std::size_t samples{0};
@@ -177,7 +177,7 @@ struct ComplexCurves {
 /// encoder. Each estimate's error against a reference is drawn with its own constant
 /// offset removed (the references have zeros of their own); at an encoder edge the
 /// estimate is interpolated to the edge's time and compared with the edge's angle, as
-/// `spinroll evaluate` does (CONTRACT.md section 5). A count step of more than one is
+/// `spinroll evaluate` does (docs/formats.md section 5). A count step of more than one is
 /// skipped here (evaluate finds missed and doubled counts and corrects the later counts),
 /// so on a log with such anomalies the figure's edge errors may differ from evaluate's.
 struct ComplexFigure {

@@ -35,7 +35,7 @@ enum class ReportSource : std::uint8_t {
 [[nodiscard]] const char* file_stem(ReportSource s) noexcept;
 
 /// One estimator's scores on a log: `spinroll evaluate` against each reference the log
-/// has (CONTRACT.md section 5): after the settling time, the constant offset (circular
+/// has (docs/formats.md section 5): after the settling time, the constant offset (circular
 /// mean of the error) and the RMS and largest error with it removed; against the truth
 /// also the final bias and scale-factor errors.
 struct SourceScores {
@@ -80,7 +80,7 @@ struct LogReport {
                                                         LogReport& report);
 
 /// One line of the effective configuration: a key of the estimator configuration (README,
-/// CONTRACT.md section 4) with its value as a TOML literal and where the value came from:
+/// docs/formats.md section 4) with its value as a TOML literal and where the value came from:
 /// "configured" (differs from the default), "default", or for what the estimator
 /// determines from the log when it is not configured: "measured" or "fallback".
 struct SettingLine {

@@ -1,4 +1,4 @@
-// A streaming reader for the comma-separated files of CONTRACT.md section 2: comment
+// A streaming reader for the comma-separated files of docs/formats.md section 2: comment
 // lines, a header, then rows with exactly as many cells; empty cells are "no sample".
 // Memory stays constant whatever the file length; only selected columns are parsed.
 #pragma once
@@ -84,7 +84,7 @@ class CsvReader {
   Error error_;
 };
 
-/// Parses one cell as a decimal number per CONTRACT.md section 2 (optional sign, digits,
+/// Parses one cell as a decimal number per docs/formats.md section 2 (optional sign, digits,
 /// optional fraction and exponent, spaces or tabs around). Returns nothing for an empty
 /// cell; sets `bad` when the cell holds anything else (hexadecimal, nan, inf, text,
 /// or a value outside the range of double).

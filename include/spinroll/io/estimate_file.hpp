@@ -1,4 +1,4 @@
-// The estimate file of CONTRACT.md section 3: seven contract columns, then spinroll's
+// The estimate file of docs/formats.md section 3: seven contract columns, then spinroll's
 // `sources` column and, on request, the innovation diagnostics of each source.
 #pragma once
 

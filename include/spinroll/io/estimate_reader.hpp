@@ -1,4 +1,4 @@
-// Reads estimate files (CONTRACT.md section 3) row by row, in constant memory, checking
+// Reads estimate files (docs/formats.md section 3) row by row, in constant memory, checking
 // that the time stamps increase. Used by evaluation and plotting.
 #pragma once
 

@@ -1,5 +1,5 @@
-// Reads the estimator configuration (CONTRACT.md section 4 plus spinroll's own keys,
-// documented in README.md) into EstimatorSettings. Unknown keys are errors.
+// Reads the estimator configuration (docs/formats.md section 4 plus spinroll's own keys,
+// all described there) into EstimatorSettings. Unknown keys are errors.
 #pragma once
 
 #include <optional>

@@ -1,4 +1,4 @@
-// Import of a logger's own records into the sensor log of CONTRACT.md section 2: a map
+// Import of a logger's own records into the sensor log of docs/formats.md section 2: a map
 // file (TOML, docs/import.md) says which raw field (a CSV column, or a typed field of a
 // fixed-size binary record) feeds which contract column, with which scale, offset and
 // sign, how time-stamp ticks become seconds, and where counters wrap around.

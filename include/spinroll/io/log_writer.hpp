@@ -1,4 +1,4 @@
-// Writes sensor logs (CONTRACT.md section 2) from LogRow values.
+// Writes sensor logs (docs/formats.md section 2) from LogRow values.
 #pragma once
 
 #include <string>

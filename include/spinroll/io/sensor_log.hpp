@@ -1,4 +1,4 @@
-// The sensor log of CONTRACT.md section 2, row by row: a timestamped sample struct
+// The sensor log of docs/formats.md section 2, row by row: a timestamped sample struct
 // with a presence mask for multi-rate sensors, and a streaming reader that validates
 // the contract's rules (a `t` column, strictly increasing time, integer encoder counts).
 #pragma once
@@ -63,7 +63,7 @@ struct LogRow {
   }
 };
 
-/// Whether a channel is a simulation truth column (CONTRACT.md section 2).
+/// Whether a channel is a simulation truth column (docs/formats.md section 2).
 [[nodiscard]] constexpr bool is_truth(Channel c) noexcept {
   return c == Channel::roll_true || c == Channel::rate_true || c == Channel::gyro_bias_true ||
          c == Channel::gyro_scale_error_true;
@@ -73,7 +73,7 @@ class SensorLogReader {
  public:
   /// Opens the log and checks its header (a `t` column is required). With
   /// `read_truth = false` the truth columns are known but not read (`spinroll estimate`
-  /// never reads them, CONTRACT.md section 2): their cells are only counted.
+  /// never reads them, docs/formats.md section 2): their cells are only counted.
   [[nodiscard]] std::optional<Error> open(const std::string& path, bool read_truth = true);
 
   /// Reads the next row; on `error`, error() says where and what.

@@ -1,6 +1,6 @@
 // Earth models for the simulator: the main geomagnetic field (a World Magnetic Model
 // coefficient file), WGS84 normal gravity, and the rotation from the local level frame
-// to the simulation reference frame of CONTRACT.md section 1.
+// to the simulation reference frame of docs/formats.md section 1.
 //
 // Local frames are at a geodetic position on the WGS84 ellipsoid: NED (north, east,
 // down along the ellipsoid normal) and ENU (east, north, up). The maths is done by
@@ -131,7 +131,7 @@ class MagneticFieldModel {
 /// (cos el cos az, cos el sin az, -sin el).
 [[nodiscard]] Eigen::Vector3d spin_axis_ned(double azimuth_deg, double elevation_deg) noexcept;
 
-/// Rotation R from local NED to the simulation reference frame (CONTRACT.md section 1):
+/// Rotation R from local NED to the simulation reference frame (docs/formats.md section 1):
 /// v_reference = R * v_ned, with reference x along the spin axis, z opposite to the
 /// projection of gravity on the plane transverse to the axis ("up"), y = z x x. The rows
 /// of R are the reference axes written in NED. Gravity is taken along local down (the

@@ -54,7 +54,7 @@ template <typename TorqueFn>
 }
 
 /// The twist of the attitude about the reference x axis (swing-twist decomposition),
-/// in (-pi, pi]: the roll of CONTRACT.md section 1 when the body spins about x.
+/// in (-pi, pi]: the roll of docs/formats.md section 1 when the body spins about x.
 [[nodiscard]] double twist_about_x(const Eigen::Quaterniond& body_to_reference) noexcept;
 
 /// Kinetic energy and angular momentum (reference frame), for conservation checks.

@@ -17,7 +17,7 @@
 
 namespace spinroll::sim {
 
-/// The fields the body sits in, in the reference frame of CONTRACT.md section 1.
+/// The fields the body sits in, in the reference frame of docs/formats.md section 1.
 struct ReferenceFields {
   Eigen::Vector3d gravity_m_s2{0.0, 0.0, -9.80665};  ///< gravity acceleration (points down)
   Eigen::Vector3d magnetic{0.0, 1.0, 0.0};           ///< magnetic field, output unit

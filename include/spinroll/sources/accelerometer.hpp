@@ -1,4 +1,4 @@
-// Accelerometer correction source (the paper's discussion; CONTRACT.md section 2): two
+// Accelerometer correction source (the paper's discussion; docs/formats.md section 2): two
 // transverse accelerometers at distance r from the spin axis read, with the axis
 // horizontal and reference z up,
 //   acc_y = g sin(alpha) - omega^2 r,   acc_z = g cos(alpha) + omega' r.

@@ -1,5 +1,5 @@
-// Magnetometer correction source (MODEL.md eq. 11-13): the roll from the two
-// transverse components of a calibrated magnetometer, with the sign of CONTRACT.md
+// Magnetometer correction source (docs/model.md eqs. (11)-(13)): the roll from the two
+// transverse components of a calibrated magnetometer, with the sign of docs/formats.md
 // section 1 (a transverse field along reference +y reads alpha = atan2(-m_z, m_y)),
 // and its variance from the component noise relative to the transverse field strength.
 #pragma once

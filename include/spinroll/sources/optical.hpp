@@ -1,4 +1,4 @@
-// Optical correction source (MODEL.md eq. 14): light sensors that see one source once
+// Optical correction source (docs/model.md eq. (14)): light sensors that see one source once
 // per revolution. Two ways to turn their signals into roll measurements:
 //
 // - Events (the paper's strategy, any response shape, one sensor is enough): around each
