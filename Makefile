@@ -4,6 +4,8 @@
 #   make bench  the benchmarks (bench/), including the end-to-end throughput run
 #   make fuzz   the libFuzzer targets (fuzz/), FUZZ_SECONDS each (default 60)
 #   With CI=true, make test also runs the whole suite under ASan + UBSan (build-asan/).
+#   make check-format  fails when a tracked .hpp/.cpp file does not match .clang-format
+#   make check-docs    fails when a reference to docs/formats.md or docs/model.md does not resolve
 
 BUILD_DIR ?= build
 JOBS ?= $(shell nproc 2>/dev/null || echo 2)
@@ -11,7 +13,7 @@ FUZZ_SECONDS ?= 60
 FUZZ_TARGETS = csv_reader estimator estimator_config scenario import_map
 CMAKE_FLAGS ?=
 
-.PHONY: all setup configure build demo test bench fuzz format clean install
+.PHONY: all setup configure build demo test bench fuzz format check-format check-docs clean install
 
 all: build
 
@@ -45,6 +47,15 @@ bench: build
 
 format:
 	clang-format -i $$(git ls-files '*.hpp' '*.cpp')
+
+# Checks only, changes nothing: every tracked C++ file against .clang-format.
+check-format: setup
+	clang-format --dry-run -Werror $$(git ls-files '*.hpp' '*.cpp')
+
+# Every "docs/formats.md section N" and "docs/model.md eq. (N)" names a section or an
+# equation that exists, and every configuration key is documented.
+check-docs:
+	./scripts/check-doc-refs
 
 install: build
 	cmake --install $(BUILD_DIR)
