@@ -40,7 +40,7 @@ sim::Scenario ideal(double duration_s) {
   return s;
 }
 
-/// The magnetometer's roll, atan2(-mag_z, mag_y) (CONTRACT.md section 1, field along +y).
+/// The magnetometer's roll, atan2(-mag_z, mag_y) (docs/formats.md section 1, field along +y).
 double mag_roll(const io::LogRow& r) {
   return std::atan2(-r[Channel::mag_z], r[Channel::mag_y]);
 }

@@ -379,7 +379,7 @@ int run(const EstimateOptions& o) {
 void add_estimate(CLI::App& app, int& exit_code) {
   auto opts = std::make_shared<EstimateOptions>();
   CLI::App* cmd = app.add_subcommand("estimate", "Estimate the roll from a sensor log");
-  cmd->add_option("LOG", opts->log, "Sensor log (CSV, CONTRACT.md section 2); - for standard input")
+  cmd->add_option("LOG", opts->log, "Sensor log (CSV, docs/formats.md section 2); - for standard input")
       ->required();
   cmd->add_option("-o,--output", opts->output, "Estimate to write (CSV); - for standard output")
       ->required();

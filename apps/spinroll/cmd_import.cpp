@@ -1,5 +1,5 @@
 // spinroll import RAW [RAW2 ...] -o LOG.csv --map MAP.toml [-v]: a logger's own CSV or
-// fixed-size binary records into the sensor log of CONTRACT.md section 2 (docs/import.md);
+// fixed-size binary records into the sensor log of docs/formats.md section 2 (docs/import.md);
 // several files (one per sensor, each with its own time column) merged by time with a
 // merged map.
 #include <cstdio>

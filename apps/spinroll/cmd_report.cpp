@@ -442,7 +442,7 @@ void add_report(CLI::App& app, int& exit_code) {
       "Estimate and evaluate one or more logs and write a self-contained HTML report with "
       "the figures (needs gnuplot)");
   cmd->add_option("LOG", o->logs,
-                  "Sensor logs (CSV, CONTRACT.md section 2); scored against roll_true or the "
+                  "Sensor logs (CSV, docs/formats.md section 2); scored against roll_true or the "
                   "encoder when they have them")
       ->required();
   cmd->add_option("-o,--output", o->output,

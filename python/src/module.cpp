@@ -246,7 +246,7 @@ void write_log(const std::string& path, const py::dict& log) {
 // ---------------------------------------------------------------------------------------
 // Estimates as columns
 
-/// The estimate's columns, in the estimate file's order (CONTRACT.md section 3 and
+/// The estimate's columns, in the estimate file's order (docs/formats.md section 3 and
 /// spinroll's own), gathered row by row.
 struct EstimateColumns {
   bool diagnostics{false};

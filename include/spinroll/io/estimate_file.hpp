@@ -1,4 +1,4 @@
-// The estimate file of CONTRACT.md section 3: seven contract columns, then spinroll's
+// The estimate file of docs/formats.md section 3: seven contract columns, then spinroll's
 // `sources` column, the 1-sigma uncertainties of the bias and scale-factor estimates and,
 // on request, the innovation diagnostics of each source.
 #pragma once
