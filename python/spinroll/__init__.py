@@ -138,24 +138,29 @@ def write_log(path, log):
     _spinroll.write_log(os.fspath(path), _columns(log))
 
 
-def _estimate(log, config, baseline, diagnostics, stream):
+def _estimate(log, config, baseline, diagnostics, stream, smooth=False):
     with _TomlFile(config, "config") as config_path:
         src = os.fspath(log) if _is_path(log) else _columns(log)
-        return _spinroll.estimate(src, config_path, baseline or "", bool(diagnostics), bool(stream))
+        # The smoother's scratch file (unnamed: nothing is left behind).
+        scratch = tempfile.gettempdir()
+        return _spinroll.estimate(src, config_path, baseline or "", bool(diagnostics), bool(stream),
+                                  bool(smooth), scratch)
 
 
-def estimate(log, config=None, *, baseline=None, diagnostics=False, stream=False, as_dataframe=None):
+def estimate(log, config=None, *, baseline=None, diagnostics=False, stream=False, smooth=False,
+             as_dataframe=None):
     """Estimates the roll of every gyro row of a log, exactly as ``spinroll estimate``.
 
     log: a dict of arrays, a DataFrame or a path. config: an estimator configuration, a
     path (TOML) or a dict of tables ({"gyro": {"noise_sigma_rad_s": 0.03}}). baseline:
     "gyro" or "magnetometer" for the single-source baselines. diagnostics: add the
     innovation and test-ratio columns. stream: as ``estimate --stream`` (nothing held
-    back for the noise survey, the configured or default noise levels).
+    back for the noise survey, the configured or default noise levels). smooth: as
+    ``estimate --smooth`` (the fixed-interval smoother over the whole log).
 
     Returns a dict of numpy arrays with the estimate file's columns (a DataFrame when the
     log was one, or with ``as_dataframe=True``)."""
-    est, _ = _estimate(log, config, baseline, diagnostics, stream)
+    est, _ = _estimate(log, config, baseline, diagnostics, stream, smooth)
     if as_dataframe is None:
         as_dataframe = _pd is not None and isinstance(log, _pd.DataFrame)
     return _as_dataframe(est, as_dataframe)

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "spinroll/estimation/estimate_log.hpp"
+#include "spinroll/estimation/smoother.hpp"
 #include "spinroll/estimation/stream_estimator.hpp"
 #include "spinroll/eval/calibration_data.hpp"
 #include "spinroll/eval/evaluate.hpp"
@@ -371,9 +372,14 @@ void apply_baseline(EstimatorSettings& s, const std::string& baseline) {
 
 /// estimate over a log file or over columns; returns (estimate dict, summary dict).
 py::tuple estimate(const py::object& log, const std::optional<std::string>& config,
-                   const std::string& baseline, bool diagnostics, bool stream) {
+                   const std::string& baseline, bool diagnostics, bool stream, bool smooth,
+                   const std::string& scratch_dir) {
   EstimatorSettings settings = load_settings(config);
   apply_baseline(settings, baseline);
+  if (smooth && (stream || diagnostics || !baseline.empty()))
+    throw py::value_error("smooth goes with neither stream, diagnostics nor a baseline");
+  SmoothOptions smoothing;
+  smoothing.scratch_dir = scratch_dir;
   EstimateColumns out;
   out.diagnostics = diagnostics;
   EstimateSummary summary;
@@ -382,15 +388,17 @@ py::tuple estimate(const py::object& log, const std::optional<std::string>& conf
     const auto path = py::cast<std::string>(log);
     py::gil_scoped_release release;
     CollectingSink sink(out);
-    error = stream ? estimate_log_stream(path, settings, sink, summary)
-                   : estimate_log(path, settings, sink, summary);
+    error = smooth   ? smooth_log(path, settings, smoothing, sink, summary)
+            : stream ? estimate_log_stream(path, settings, sink, summary)
+                     : estimate_log(path, settings, sink, summary);
   } else {
     const Columns cols(py::cast<py::dict>(log), /*with_truth=*/false);
     py::gil_scoped_release release;
     ArraySource source = cols.source();
     CollectingSink sink(out);
-    error = stream ? estimate_stream(source, settings, sink, summary)
-                   : estimate_rows(source, settings, sink, summary);
+    error = smooth   ? smooth_rows(source, settings, smoothing, sink, summary)
+            : stream ? estimate_stream(source, settings, sink, summary)
+                     : estimate_rows(source, settings, sink, summary);
   }
   if (error) raise(*error);
   return py::make_tuple(out.to_dict(), summary_dict(summary));
@@ -677,7 +685,7 @@ PYBIND11_MODULE(_spinroll, m) {
   m.def("write_log", &write_log, py::arg("path"), py::arg("log"));
   m.def("write_estimate", &write_estimate, py::arg("path"), py::arg("estimate"));
   m.def("estimate", &estimate, py::arg("log"), py::arg("config"), py::arg("baseline"),
-        py::arg("diagnostics"), py::arg("stream"));
+        py::arg("diagnostics"), py::arg("stream"), py::arg("smooth"), py::arg("scratch_dir"));
   m.def("simulate", &simulate, py::arg("scenario"), py::arg("seed"), py::arg("wmm_file"));
   m.def("calibrate", &calibrate, py::arg("path"), py::arg("max_samples"));
   m.def("evaluate", &evaluate, py::arg("estimate"), py::arg("log"), py::arg("settle_s"),

@@ -306,3 +306,14 @@ def test_dataframes_when_pandas_is_there(paper):
     out = spinroll.estimate(df)
     assert isinstance(out, pd.DataFrame)
     assert_same_estimate({k: out[k].to_numpy() for k in out.columns}, read_csv(est))
+
+
+def test_smoothed_estimate_equals_the_cli(paper, tmp_path):
+    log, _ = paper
+    est = tmp_path / "smooth.csv"
+    cli("estimate", log, "-o", est, "--smooth")
+    ref = read_csv(est)
+    assert_same_estimate(spinroll.estimate(str(log), smooth=True), ref)
+    assert_same_estimate(spinroll.estimate(spinroll.read_log(str(log)), smooth=True), ref)
+    with pytest.raises(ValueError):
+        spinroll.estimate(str(log), smooth=True, stream=True)
