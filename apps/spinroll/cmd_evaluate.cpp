@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "spinroll/io/number_format.hpp"
 #include "common.hpp"
 #include "files.hpp"
 #include "spinroll/eval/evaluate.hpp"
@@ -19,32 +20,14 @@ struct EvaluateOptions {
   eval::EvaluationOptions eval;
 };
 
- // JSON string escaping for file names and labels.
-std::string quoted(const std::string& s) {
-  std::string out = "\"";
-  for (const char c : s) {
-    if (c == '"' || c == '\\') {
-      out += '\\';
-      out += c;
-    } else if (static_cast<unsigned char>(c) < 0x20) {
-      char buf[8];
-      std::snprintf(buf, sizeof buf, "\\u%04x", c);
-      out += buf;
-    } else {
-      out += c;
-    }
-  }
-  return out + '"';
-}
-
-std::string plot_number(double v) {
+ std::string plot_number(double v) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%g", v);
   return buf;
 }
 
 void print_json(const eval::Evaluation& r, const std::string* estimate) {
-  if (estimate) std::printf("{\"estimate\": %s, ", quoted(*estimate).c_str());
+  if (estimate) std::printf("{\"estimate\": %s, ", io::json_quoted(*estimate).c_str());
   else std::printf("{");
   std::printf("\"reference\": \"%s\", \"settle_s\": %.17g, \"samples\": %zu, ", r.reference.c_str(),
               r.settle_s, r.samples);

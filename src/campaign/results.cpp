@@ -89,23 +89,6 @@ bool parse_unsigned(std::string_view s, T& v) {
   return !s.empty() && ec == std::errc{} && p == s.data() + s.size();
 }
 
-std::string json_string(std::string_view s) {
-  std::string out = "\"";
-  for (const char c : s) {
-    if (c == '"' || c == '\\') {
-      out += '\\';
-      out += c;
-    } else if (static_cast<unsigned char>(c) < 0x20) {
-      char buf[8];
-      std::snprintf(buf, sizeof buf, "\\u%04x", c);
-      out += buf;
-    } else {
-      out += c;
-    }
-  }
-  return out + '"';
-}
-
 std::string json_number(double v) {
   if (!std::isfinite(v)) return "null";
   std::string s;
@@ -130,7 +113,7 @@ std::string json_cell(const std::string& cell) {
     }
     if (numbers) return out + "]";
   }
-  return json_string(cell);
+  return io::json_quoted(cell);
 }
 
 double percentile(const std::vector<double>& sorted, double p) {
@@ -483,7 +466,7 @@ std::string summary_json(const ResultsHeader& h, const std::vector<PointSummary>
       ",\n  \"settle_s\": " + json_number(h.settle_s) +
       ",\n  \"nees_interval_s\": " + json_number(h.nees_interval_s) + ",\n  \"grid_keys\": [";
   for (std::size_t i = 0; i < h.grid_keys.size(); ++i)
-    o += (i ? ", " : "") + json_string(h.grid_keys[i]);
+    o += (i ? ", " : "") + io::json_quoted(h.grid_keys[i]);
   o += "],\n  \"points\": [";
   const auto with_bounds = [](double mean, double lo, double hi) {
     const bool inside = std::isfinite(mean) && mean > lo && mean < hi;
@@ -495,7 +478,7 @@ std::string summary_json(const ResultsHeader& h, const std::vector<PointSummary>
     o += i ? ",\n    {" : "\n    {";
     o += "\"point\": " + std::to_string(p.point) + ", \"grid\": {";
     for (std::size_t k = 0; k < h.grid_keys.size() && k < p.cells.size(); ++k)
-      o += (k ? ", " : "") + json_string(h.grid_keys[k]) + ": " + json_cell(p.cells[k]);
+      o += (k ? ", " : "") + io::json_quoted(h.grid_keys[k]) + ": " + json_cell(p.cells[k]);
     o += "},\n     \"runs\": " + std::to_string(p.runs) + ", \"ok\": " + std::to_string(p.ok) +
          ", \"diverged\": " + std::to_string(p.diverged) +
          ", \"failed\": " + std::to_string(p.failed);

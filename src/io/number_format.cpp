@@ -2,11 +2,12 @@
 
 #include <algorithm>
 #include <array>
-#include <utility>
 #include <charconv>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <cstring>
+#include <utility>
 
 namespace spinroll::io {
 namespace {
@@ -64,7 +65,9 @@ char* write_digits(std::uint64_t u, char* end) noexcept {
   return p;
 }
 
-char* shortest(char* p, double v) noexcept { return std::to_chars(p, p + 32, v).ptr; }
+char* shortest(char* p, double v) noexcept {
+  return std::to_chars(p, p + 32, v).ptr;
+}
 
 // The value is rounded once, to an integer count of 10^-decimals (half away from
 // zero), and that integer is written with the point inserted, right to left. The number
@@ -102,13 +105,16 @@ char* format_fixed_n(char* out, double v) noexcept {
 
 template <std::size_t... D>
 constexpr auto make_fixed_table(std::index_sequence<D...>) {
-  return std::array<char* (*)(char*, double) noexcept, sizeof...(D)>{&format_fixed_n<static_cast<int>(D)>...};
+  return std::array<char* (*)(char*, double) noexcept, sizeof...(D)>{
+      &format_fixed_n<static_cast<int>(D)>...};
 }
 constexpr auto kFixed = make_fixed_table(std::make_index_sequence<16>{});
 
 }  // namespace
 
-char* format_shortest(char* out, double v) noexcept { return shortest(out, v); }
+char* format_shortest(char* out, double v) noexcept {
+  return shortest(out, v);
+}
 
 void append_shortest(std::string& out, double v) {
   char buf[32];
@@ -122,6 +128,23 @@ char* format_fixed(char* out, double v, int decimals) noexcept {
 void append_fixed(std::string& out, double v, int decimals) {
   char buf[kMaxNumberChars];
   out.append(buf, format_fixed(buf, v, decimals));
+}
+
+std::string json_quoted(std::string_view s) {
+  std::string out = "\"";
+  for (const char c : s) {
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += c;
+    } else if (static_cast<unsigned char>(c) < 0x20) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\u%04x", c);
+      out += buf;
+    } else {
+      out += c;
+    }
+  }
+  return out + '"';
 }
 
 }  // namespace spinroll::io

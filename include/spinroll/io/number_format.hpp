@@ -3,6 +3,7 @@
 
 #include <cstddef>
 #include <string>
+#include <string_view>
 
 namespace spinroll::io {
 
@@ -18,5 +19,8 @@ void append_shortest(std::string& out, double v);
 /// `v` with at most `decimals` (0-15) decimals, trailing zeros dropped; values too large
 /// for that fall back to the shortest round-trip form.
 void append_fixed(std::string& out, double v, int decimals);
+
+/// `s` as a JSON string: quoted, with quotes, backslashes and control characters escaped.
+[[nodiscard]] std::string json_quoted(std::string_view s);
 
 }  // namespace spinroll::io
