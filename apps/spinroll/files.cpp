@@ -119,14 +119,13 @@ int copy_stdin(std::vector<std::string*> inputs) {
     std::string templ = (dir / "spinroll-stdin.XXXXXX").string();
     std::vector<char> name(templ.begin(), templ.end());
     name.push_back('\0');
-    const int fd = ::mkostemp(name.data(), O_CLOEXEC);
+    const int fd = io::create_temporary_file(name);
     if (fd < 0) {
       print_error(std::string("cannot copy standard input to ") + dir.string() + ": " +
                   std::strerror(errno));
       return kFailure;
     }
     const std::string path = name.data();
-    io::register_temporary(path);
     static const bool at_exit = std::atexit([] { io::remove_temporaries(); }) == 0;
     (void)at_exit;
     std::vector<char> buf(std::size_t{1} << 16);

@@ -272,10 +272,9 @@ std::optional<std::string> TempDir::create(const std::string& prefix, const std:
   std::string templ = (base / (prefix + "XXXXXX")).string();
   std::vector<char> name(templ.begin(), templ.end());
   name.push_back('\0');
-  if (::mkdtemp(name.data()) == nullptr)
+  if (!io::create_temporary_directory(name))
     return "cannot create a temporary directory in " + base.string() + ": " + std::strerror(errno);
   path_ = name.data();
-  io::register_temporary(path_, /*directory=*/true);
   return std::nullopt;
 }
 

@@ -136,7 +136,6 @@ class TempDir {
                                     const std::string& parent = "");
   [[nodiscard]] std::string file(const std::string& name) const { return path_ + "/" + name; }
   [[nodiscard]] const std::string& path() const noexcept { return path_; }
-  /// Stops removing the directory (it has been moved into place).
   /// The directory is no longer temporary (it was moved into place).
   void release() noexcept;
 

@@ -92,11 +92,10 @@ std::optional<Error> AtomicFile::open(const std::string& path) {
   std::string templ = temp_template(target_);
   std::vector<char> name(templ.begin(), templ.end());
   name.push_back('\0');
-  fd_ = ::mkostemp(name.data(), O_CLOEXEC);
+  fd_ = create_temporary_file(name);
   if (fd_ < 0) return io_error(path, "cannot create the output file", errno);
   owns_fd_ = true;
   temp_path_ = name.data();
-  register_temporary(temp_path_);
   // mkstemp creates 0600: give the file the permissions of the file it replaces, or
   // those a plain creation would get.
   if (exists) {
