@@ -44,9 +44,11 @@ struct EstimateOptions {
 class DirectSink final : public EstimateSink {
  public:
   DirectSink(int fd, std::string log, bool diagnostics, bool every_row)
-      : fd_(fd), log_(std::move(log)), diagnostics_(diagnostics), every_row_(every_row) {
-    io::append_estimate_header(buffer_, diagnostics_);
-    flush();
+      : fd_(fd), log_(std::move(log)), format_(diagnostics), every_row_(every_row) {}
+  /// Writes the header at once (a stream's reader waits for it).
+  bool header_now(bool t_sample) {
+    format_.append_header(buffer_, t_sample);
+    return flush();
   }
   void begin(const std::vector<std::string>& unknown) override {
     if (unknown.empty()) return;
@@ -55,11 +57,13 @@ class DirectSink final : public EstimateSink {
     print_warning(log_ + ": ignoring unknown column" + (unknown.size() > 1 ? "s: " : ": ") + list);
   }
   void row(const EstimateRow& r) override {
-    io::append_estimate_row(buffer_, r, diagnostics_);
+    format_.append_row(buffer_, r);
     if (every_row_ || buffer_.size() >= (std::size_t{1} << 16)) flush();
   }
-  /// Writes what is buffered; false after a write error (errno_ says which).
+  /// Writes what is buffered (at the end: the header, should no row have come); false
+  /// after a write error (errno_ says which).
   bool flush() {
+    format_.append_end(buffer_);
     std::size_t done = 0;
     while (done < buffer_.size() && errno_ == 0) {
       const ssize_t n = ::write(fd_, buffer_.data() + done, buffer_.size() - done);
@@ -77,7 +81,7 @@ class DirectSink final : public EstimateSink {
  private:
   int fd_;
   std::string log_;
-  bool diagnostics_;
+  io::EstimateFormat format_;
   bool every_row_;
   std::string buffer_;
   int errno_{0};
@@ -177,7 +181,7 @@ class FileSink final : public EstimateSink {
   }
 
   void write_loop() {
-    io::append_estimate_header(file_.buffer(), diagnostics_);
+    io::EstimateFormat format(diagnostics_);
     std::vector<EstimateRow> rows;
     for (;;) {
       {
@@ -190,10 +194,11 @@ class FileSink final : public EstimateSink {
       }
       space_.notify_one();
       for (const EstimateRow& r : rows) {
-        io::append_estimate_row(file_.buffer(), r, diagnostics_);
+        format.append_row(file_.buffer(), r);
         file_.written();
       }
     }
+    format.append_end(file_.buffer());
   }
 
   using Clock = std::chrono::steady_clock;
@@ -240,7 +245,24 @@ void print_summary(const EstimateSummary& s) {
                  u(c.gyro_saturated), u(c.saturations));
 }
 
+void print_timing(const EstimateSummary& s) {
+  if (!s.restamp) return;
+  for (std::size_t i = 0; i < timing::kSensorCount; ++i) {
+    const timing::StreamReport& r = s.restamp->streams[i];
+    if (r.samples == 0) continue;
+    std::fprintf(stderr,
+                 "spinroll: %s stamps: %s (%.0f %% of steps short, %.1f %% long); %s; nominal "
+                 "rate %.6g Hz (%s); largest correction %.4g ms\n",
+                 std::string(timing::sensor_name(static_cast<timing::Sensor>(i))).c_str(),
+                 r.bursty ? "bursty" : "regular", 100.0 * r.short_fraction,
+                 100.0 * r.long_fraction,
+                 r.restamped ? "instants rebuilt" : "kept as sample instants", r.nominal_rate_hz,
+                 r.rate_given ? "configured" : "measured", 1e3 * r.largest_correction_s);
+  }
+}
+
 void print_calibration(const EstimateSummary& s) {
+  print_timing(s);
   std::fprintf(stderr, "spinroll: gyro delay %.4g ms (%s%s); accelerometer delay %.4g ms (%s)\n",
                1e3 * s.tuning.gyro_delay_s, to_string(s.tuning.gyro_delay_source),
                s.tuning.gyro_delay_refined ? ", against the light sensors' roll" : "",
@@ -293,6 +315,7 @@ int run_direct(const EstimateOptions& o, const std::string& log,
   bool written = true;
   {
     DirectSink sink(fd, o.log, o.diagnostics, o.stream);
+    if (o.stream) (void)sink.header_now(settings.timing.mode == timing::RestampMode::on);
     error = o.stream ? estimate_log_stream(log, settings, sink, summary)
                      : estimate_log(log, settings, sink, summary);
     written = sink.flush();

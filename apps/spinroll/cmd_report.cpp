@@ -30,6 +30,7 @@
 #include "spinroll/eval/plot_data.hpp"
 #include "spinroll/eval/report.hpp"
 #include "spinroll/io/estimator_config.hpp"
+#include "spinroll/io/temporary_files.hpp"
 
 namespace spinroll::cli {
 namespace {
@@ -253,8 +254,9 @@ std::optional<std::string> commit(plot::TempDir& staging, const fs::path& out,
     const mode_t mask = ::umask(0);
     ::umask(mask);
     ::chmod(staging.path().c_str(), 0777 & ~mask);
-    fs::rename(staging.path(), out, ec);
-    if (ec) return "cannot move the report into place as " + out.string() + ": " + ec.message();
+    // Renamed and forgotten as one step: a signal finds it either staged or in place.
+    if (const int err = io::rename_temporary(staging.path(), out.string()); err != 0)
+      return "cannot move the report into place as " + out.string() + ": " + std::strerror(err);
     staging.release();
     return std::nullopt;
   }

@@ -6,6 +6,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <charconv>
 #include <cmath>
 #include <limits>
 #include <optional>
@@ -254,9 +255,18 @@ struct EstimateColumns {
   std::vector<double> t, roll, roll_unwrapped, rate, bias, scale, sigma, bias_sigma, scale_sigma;
   std::vector<double> sources;
   std::vector<double> mag_innovation, mag_ratio, optical_innovation, optical_ratio;
+  std::vector<double> t_sample;  // with instants rebuilt from arrival stamps
 
   void add(const EstimateRow& r) {
-    t.push_back(r.t_s);
+    // The log's stamp (the row's identity); the instant used goes to t_sample.
+    if (r.retimed && r.t_text_size > 0) {
+      double stamp = r.t_s;
+      std::from_chars(r.t_text.data(), r.t_text.data() + r.t_text_size, stamp);
+      t.push_back(stamp);
+    } else {
+      t.push_back(r.t_s);
+    }
+    if (r.retimed || !t_sample.empty()) t_sample.push_back(r.t_s);
     roll.push_back(r.roll_rad);
     roll_unwrapped.push_back(r.roll_unwrapped_rad);
     rate.push_back(r.rate_rad_s);
@@ -298,6 +308,7 @@ struct EstimateColumns {
       d["optical_innovation"] = to_array(optical_innovation);
       d["optical_test_ratio"] = to_array(optical_ratio);
     }
+    if (t_sample.size() == t.size() && !t_sample.empty()) d["t_sample"] = to_array(t_sample);
     return d;
   }
 };

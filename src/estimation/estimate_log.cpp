@@ -1,6 +1,7 @@
 #include "spinroll/estimation/estimate_log.hpp"
 
 #include "spinroll/core/angle.hpp"
+#include "spinroll/estimation/restamped_source.hpp"
 #include "spinroll/sources/gyro_saturation.hpp"
 
 #include <algorithm>
@@ -96,10 +97,8 @@ void resolve_delays(const EstimatorSettings& settings, const NoiseLevels& m, Tun
   }
 }
 
-}  // namespace
-
-std::optional<io::Error> estimate_rows(RowSource& source, const EstimatorSettings& settings,
-                                       EstimateSink& sink, EstimateSummary& summary) {
+std::optional<io::Error> estimate_timed_rows(RowSource& source, const EstimatorSettings& settings,
+                                             EstimateSink& sink, EstimateSummary& summary) {
   MagCalibration2D<double> cal;
   cal.offset = settings.magnetometer.offset;
   cal.soft_iron = settings.magnetometer.soft_iron;
@@ -309,6 +308,23 @@ std::optional<io::Error> estimate_rows(RowSource& source, const EstimatorSetting
   summary.final_roll_sigma_rad = estimator.filter().roll_sigma();
   summary.final_covariance = estimator.filter().covariance();
   return std::nullopt;
+}
+
+}  // namespace
+
+std::optional<io::Error> estimate_rows(RowSource& source, const EstimatorSettings& settings,
+                                       EstimateSink& sink, EstimateSummary& summary) {
+  if (auto msg = settings.timing.validate()) {
+    io::Error e;
+    e.message = *msg;
+    return e;
+  }
+  if (settings.timing.mode == timing::RestampMode::off)
+    return estimate_timed_rows(source, settings, sink, summary);
+  RestampedSource timed(source, settings.timing);
+  auto error = estimate_timed_rows(timed, settings, sink, summary);
+  summary.restamp = timed.result();
+  return error;
 }
 
 std::optional<io::Error> estimate_log(const std::string& path, const EstimatorSettings& settings,

@@ -200,6 +200,7 @@ bool RollEstimator::process(const io::LogRow& row, EstimateRow& out) {
   // The row's estimate: the corrections since the last gyro row, and the state, which is
   // of the gyro's delay before the row's stamp, brought to the stamp by the rate.
   out.t_s = row.t_s;
+  out.retimed = row.retimed;
   out.t_text = row.t_text;
   out.t_text_size = row.t_text_size;
   out.sources = row_.sources;

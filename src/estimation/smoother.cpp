@@ -123,6 +123,7 @@ Mat3 load(const double* in) noexcept {
 enum StepFlags : std::uint8_t {
   kBreak = 1,   ///< the state has no link to the step before (a restart)
   kOutput = 2,  ///< the state after this step is a gyro row's estimate
+  kRetimed = 4,  ///< the row's instant was rebuilt from arrival stamps
 };
 
 /// One step of the forward filter: a transition of the error state (F, with the
@@ -161,6 +162,7 @@ struct SmoothedRow {
   std::array<char, 31> t_text;
   std::uint8_t t_text_size;
   std::uint8_t sources;
+  bool retimed;
 };
 static_assert(std::is_trivially_copyable_v<SmoothedRow>);
 
@@ -211,6 +213,7 @@ class Recorder final : public EstimateSink, public RollFilterObserver<double> {
     if (!open_) start(Mat3::Identity(), !any_);
     if (filter_ != nullptr) last_.take(*filter_);
     cur_.flags |= kOutput;
+    if (r.retimed) cur_.flags |= kRetimed;
     cur_.t_s = r.t_s;
     cur_.t_text = r.t_text;
     cur_.t_text_size = r.t_text_size;
@@ -353,6 +356,7 @@ class Backward {
     out.t_text = r.t_text;
     out.t_text_size = r.t_text_size;
     out.sources = r.sources;
+    out.retimed = (r.flags & kRetimed) != 0;
     out.roll_rad = wrap_pi(wrapped);
     out.roll_unwrapped_rad = static_cast<double>(r.roll_revolutions) * kTwoPi<double> + wrapped;
     out.scale_error = r.scale_error + e(1);
@@ -449,6 +453,7 @@ std::optional<io::Error> smooth(
       return e;
     for (const SmoothedRow& r : rows) {
       est.t_s = r.t_s;
+      est.retimed = r.retimed;
       est.t_text = r.t_text;
       est.t_text_size = r.t_text_size;
       est.roll_rad =

@@ -1,5 +1,7 @@
 #include "spinroll/estimation/stream_estimator.hpp"
 
+#include "spinroll/estimation/restamped_source.hpp"
+
 #include <cmath>
 
 namespace spinroll {
@@ -46,8 +48,18 @@ EstimateSummary StreamEstimator::summary() const {
   return s;
 }
 
-std::optional<io::Error> estimate_stream(RowSource& source, const EstimatorSettings& settings,
+std::optional<io::Error> estimate_stream(RowSource& input, const EstimatorSettings& settings,
                                          EstimateSink& sink, EstimateSummary& summary) {
+  if (auto msg = settings.timing.validate()) {
+    io::Error e;
+    e.message = *msg;
+    return e;
+  }
+  // A stream holds nothing back: its stamps are the instants unless `restamp = "on"` asks
+  // for them to be rebuilt as the rows come (with the restamper's latency, docs/timing.md).
+  std::optional<RestampedSource> timed;
+  if (settings.timing.mode == timing::RestampMode::on) timed.emplace(input, settings.timing);
+  RowSource& source = timed ? static_cast<RowSource&>(*timed) : input;
   StreamEstimator estimator(settings);
   io::LogRow row;
   EstimateRow out;
@@ -62,6 +74,7 @@ std::optional<io::Error> estimate_stream(RowSource& source, const EstimatorSetti
     if (estimator.process(row, out)) sink.row(out);
   }
   summary = estimator.summary();
+  if (timed) summary.restamp = timed->result();
   return error;
 }
 

@@ -21,24 +21,24 @@ using io::Channel;
 class FileSink final : public EstimateSink {
  public:
   FileSink(io::AtomicFile& file, std::function<void(double)> progress, bool diagnostics = false)
-      : file_(file), progress_(std::move(progress)), diagnostics_(diagnostics) {
-    io::append_estimate_header(file_.buffer(), diagnostics_);
-  }
+      : file_(file), progress_(std::move(progress)), format_(diagnostics) {}
   void progress(std::uint64_t rows, double fraction) override {
     (void)rows;
     if (progress_) progress_(fraction);
   }
   void begin(const std::vector<std::string>& unknown) override { unknown_ = unknown; }
   void row(const EstimateRow& r) override {
-    io::append_estimate_row(file_.buffer(), r, diagnostics_);
+    format_.append_row(file_.buffer(), r);
     file_.written();
   }
+  /// The header, should no row have come.
+  void end() { format_.append_end(file_.buffer()); }
   [[nodiscard]] const std::vector<std::string>& unknown_columns() const { return unknown_; }
 
  private:
   io::AtomicFile& file_;
   std::function<void(double)> progress_;
-  bool diagnostics_;
+  io::EstimateFormat format_;
   std::vector<std::string> unknown_;
 };
 
@@ -379,6 +379,18 @@ void run_section(Html& h, const LogReport& log) {
   row("rows, gyro rows", count(c.rows) + ", " + count(c.gyro_rows));
   row("gyro noise", general(t.gyro_sigma_rad_s) + " rad/s per sample (" +
                         to_string(t.gyro_sigma_source) + "), dt " + general(t.gyro_dt_s) + " s");
+  if (const auto& r = log.summary.restamp) {
+    for (std::size_t i = 0; i < timing::kSensorCount; ++i) {
+      const timing::StreamReport& st = r->streams[i];
+      if (st.samples == 0) continue;
+      row(std::string(timing::sensor_name(static_cast<timing::Sensor>(i))) + " stamps",
+          std::string(st.bursty ? "bursty" : "regular") + "; " +
+              (st.restamped ? "instants rebuilt from the arrivals" : "taken as the instants") +
+              "; nominal rate " + general(st.nominal_rate_hz) + " Hz (" +
+              (st.rate_given ? "configured" : "measured") + "); largest correction " +
+              general(1e3 * st.largest_correction_s) + " ms");
+    }
+  }
   if (c.mag_samples > 0) {
     row("magnetometer noise", general(t.mag_sigma) + " per component (" +
                                   to_string(t.mag_sigma_source) + "), field " +
@@ -517,6 +529,7 @@ std::optional<io::Error> build_log_report(const std::string& log_path,
         error = estimate_log(log_path, run, sink, summary);
       }
       if (error) return error;
+      sink.end();
       if (auto e = file.commit()) return e;
     }
     if (source == ReportSource::filter) report.summary = summary;
@@ -652,6 +665,22 @@ std::vector<SettingLine> effective_settings(const EstimatorSettings& s, const Tu
 
   add("encoder", "counts_per_rev", std::to_string(s.geometry.encoder_counts_per_rev),
       std::to_string(d.geometry.encoder_counts_per_rev));
+
+  add("timing", "restamp", toml_quoted(std::string(timing::restamp_mode_name(s.timing.mode)).c_str()),
+      toml_quoted(std::string(timing::restamp_mode_name(d.timing.mode)).c_str()));
+  add("timing", "lookahead_s", toml_float(s.timing.lookahead_s), toml_float(d.timing.lookahead_s));
+  add("timing", "lookahead_reads", std::to_string(s.timing.lookahead_bursts),
+      std::to_string(d.timing.lookahead_bursts));
+  add("timing", "detect_s", toml_float(s.timing.detect_s), toml_float(d.timing.detect_s));
+  for (std::size_t i = 0; i < timing::kSensorCount; ++i) {
+    static const std::array<std::string, timing::kSensorCount> keys = [] {
+      std::array<std::string, timing::kSensorCount> k;
+      for (std::size_t j = 0; j < timing::kSensorCount; ++j)
+        k[j] = std::string(timing::sensor_name(static_cast<timing::Sensor>(j))) + "_rate_hz";
+      return k;
+    }();
+    optional("timing", keys[i].c_str(), s.timing.nominal_rate_hz[i]);
+  }
   return lines;
 }
 

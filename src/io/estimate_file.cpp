@@ -21,15 +21,17 @@ char* format_update(char* p, const UpdateDiagnostics<double>& d) noexcept {
 
 }  // namespace
 
-void append_estimate_header(std::string& out, bool diagnostics) {
+void append_estimate_header(std::string& out, bool diagnostics, bool t_sample) {
   out +=
       "t,roll,roll_unwrapped,rate,gyro_bias,gyro_scale_error,roll_sigma,sources,gyro_bias_sigma,"
       "gyro_scale_error_sigma";
   if (diagnostics) out += ",mag_innovation,mag_test_ratio,optical_innovation,optical_test_ratio";
+  if (t_sample) out += ",t_sample";
   out += '\n';
 }
 
-void append_estimate_row(std::string& out, const EstimateRow& r, bool diagnostics) {
+void append_estimate_row(std::string& out, const EstimateRow& r, bool diagnostics,
+                         bool t_sample) {
   // Formatted into a local buffer (12 numbers at most) and appended in one piece.
   char buf[16 * kMaxNumberChars];
   char* p = buf;
@@ -61,8 +63,34 @@ void append_estimate_row(std::string& out, const EstimateRow& r, bool diagnostic
     p = format_update(p, r.mag);
     p = format_update(p, r.optical);
   }
+  if (t_sample) {
+    *p++ = ',';
+    p = format_shortest(p, r.t_s);
+  }
   *p++ = '\n';
   out.append(buf, p);
+}
+
+void EstimateFormat::append_row(std::string& out, const EstimateRow& row) {
+  if (!header_) {
+    t_sample_ = row.retimed;
+    append_estimate_header(out, diagnostics_, t_sample_);
+    header_ = true;
+  }
+  append_estimate_row(out, row, diagnostics_, t_sample_);
+}
+
+void EstimateFormat::append_header(std::string& out, bool t_sample) {
+  if (header_) return;
+  t_sample_ = t_sample;
+  append_estimate_header(out, diagnostics_, t_sample_);
+  header_ = true;
+}
+
+void EstimateFormat::append_end(std::string& out) {
+  if (header_) return;
+  append_estimate_header(out, diagnostics_, false);
+  header_ = true;
 }
 
 }  // namespace spinroll::io

@@ -8,7 +8,7 @@ std::optional<Error> load_estimator_config(const std::string& path, EstimatorSet
   detail::TomlReader r(path);
   if (!r.ok()) return r.error();
   r.sections({"estimator", "gyro", "magnetometer", "gate", "warmup", "accelerometer", "optical",
-              "encoder", "limits"});
+              "encoder", "limits", "timing"});
 
   std::string mode = "filter";
   r.get("estimator", "mode", mode, {"filter", "gyro_only", "magnetometer_only"});
@@ -95,9 +95,28 @@ std::optional<Error> load_estimator_config(const std::string& path, EstimatorSet
   r.get("limits", "encoder_counts", l.encoder_counts, 0.0, 9007199254740992.0, true);
   r.get("limits", "roll_rad", l.roll_rad, 0.0, 1e18, true);
   r.get("limits", "scale_error", l.scale_error, 0.0, 1e6, true);
+  // Sample instants from arrival stamps (docs/timing.md).
+  auto& t = s.timing;
+  std::string restamp(timing::restamp_mode_name(t.mode));
+  r.get("timing", "restamp", restamp, {"auto", "on", "off"});
+  t.mode = timing::restamp_mode_from_name(restamp).value_or(timing::RestampMode::automatic);
+  r.get("timing", "lookahead_s", t.lookahead_s, 1e-3, 3600.0);
+  int bursts = static_cast<int>(t.lookahead_bursts);
+  r.get("timing", "lookahead_reads", bursts, 1, 1000000L);
+  t.lookahead_bursts = static_cast<std::size_t>(bursts);
+  r.get("timing", "detect_s", t.detect_s, 1e-3, 3600.0);
+  for (std::size_t i = 0; i < timing::kSensorCount; ++i) {
+    const std::string key =
+        std::string(timing::sensor_name(static_cast<timing::Sensor>(i))) + "_rate_hz";
+    r.get("timing", key, t.nominal_rate_hz[i], 0.0, 1e7, true);
+  }
   r.finish();
   if (!r.ok()) return r.error();
 
+  if (auto msg = t.validate()) {
+    r.fail_check(*msg);
+    return r.error();
+  }
   if (auto msg = s.validate()) {
     r.fail_check(*msg);
     return r.error();

@@ -114,6 +114,11 @@ void StreamRestamper::finish() {
   if (!decided_) decide();
 }
 
+void StreamRestamper::advance(double now_s) {
+  if (decided_ && report_.restamped && !held_.empty() && now_s - last_s_ > lookahead_s_)
+    release_to_ = count_;
+}
+
 void StreamRestamper::decide() {
   // Every sample is still held: the detection window is the whole of held_.
   const std::size_t n = held_.size();
@@ -220,7 +225,7 @@ bool StreamRestamper::pop(double& sample_s) {
   const double arrival = held_.front();
   double t = arrival;
   if (report_.restamped) {
-    if (!finished_ &&
+    if (!finished_ && next_out_ >= release_to_ &&
         (last_s_ - arrival < lookahead_s_ || bursts_ - held_burst_.front() < lookahead_bursts_))
       return false;
     held_burst_.pop_front();
@@ -270,8 +275,10 @@ void LogRestamper::push(const io::LogRow& row) {
       r.sensors |= static_cast<std::uint8_t>(1u << static_cast<unsigned>(*s));
   }
   for (std::size_t i = 0; i < kSensorCount; ++i) {
-    if (!r.has(static_cast<Sensor>(i))) continue;
-    streams_[i].push(row.t_s);
+    if (r.has(static_cast<Sensor>(i)))
+      streams_[i].push(row.t_s);
+    else
+      streams_[i].advance(row.t_s);
     double t = 0.0;
     while (streams_[i].pop(t)) instants_[i].push_back(t);
   }

@@ -13,6 +13,7 @@
 #include "spinroll/estimation/settings.hpp"
 #include "spinroll/io/error.hpp"
 #include "spinroll/io/sensor_log.hpp"
+#include "spinroll/timing/restamp.hpp"
 
 namespace spinroll {
 
@@ -40,6 +41,8 @@ struct EstimateSummary {
   GyroErrors<double> final_errors;
   double final_roll_sigma_rad{0};
   Eigen::Matrix3d final_covariance{Eigen::Matrix3d::Zero()};
+  /// What the restamper found in each stream (nothing with `timing.restamp = "off"`).
+  std::optional<timing::RestampResult> restamp;
 };
 
 /// Supplies log rows in time order (a file reader, a simulator, a buffer).
@@ -65,8 +68,9 @@ class RowSource {
   [[nodiscard]] virtual bool rewind() { return false; }
 };
 
-/// Estimates the roll of every gyro row the source supplies, in order. Returns the
-/// first error of the input (nothing was passed to the sink after it).
+/// Estimates the roll of every gyro row the source supplies, in order, at the instants
+/// its samples were taken (rebuilt from arrival stamps as `settings.timing` says). Returns
+/// the first error of the input (nothing was passed to the sink after it).
 [[nodiscard]] std::optional<io::Error> estimate_rows(RowSource& source,
                                                      const EstimatorSettings& settings,
                                                      EstimateSink& sink, EstimateSummary& summary);

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "spinroll/io/sensor_log.hpp"
+#include "spinroll/timing/restamp.hpp"
 
 namespace spinroll {
 
@@ -151,6 +152,9 @@ struct EstimatorSettings {
   WarmupSettings warmup;
   Geometry geometry;
   io::LogLimits limits;  ///< plausibility limits of the log's values
+  /// Sample instants rebuilt from host arrival stamps (docs/timing.md): by default of the
+  /// streams whose stamps come in bursts.
+  timing::RestampSettings timing;
 
   /// A message naming the first invalid key, nothing when all values are valid.
   [[nodiscard]] std::optional<std::string> validate() const;

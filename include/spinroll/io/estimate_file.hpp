@@ -24,7 +24,10 @@ enum SourceBits : std::uint8_t {
 
 /// One row of the estimate and the diagnostics behind it.
 struct EstimateRow {
+  /// The row's time: the log's stamp (t_text when not empty) and the instant the estimate
+  /// is of; the two differ when the instants were rebuilt from arrival stamps (`retimed`).
   double t_s{0};
+  bool retimed{false};
   /// The input's time-stamp text, echoed when not empty (a copy: rows may outlive
   /// the input line).
   std::array<char, 31> t_text{};
@@ -48,10 +51,32 @@ struct EstimateRow {
 
 /// The header line, newline included:
 /// t,roll,roll_unwrapped,rate,gyro_bias,gyro_scale_error,roll_sigma,sources,
-/// gyro_bias_sigma,gyro_scale_error_sigma and with `diagnostics` also
-/// mag_innovation,mag_test_ratio,optical_innovation,optical_test_ratio.
-void append_estimate_header(std::string& out, bool diagnostics = false);
+/// gyro_bias_sigma,gyro_scale_error_sigma, with `diagnostics` also
+/// mag_innovation,mag_test_ratio,optical_innovation,optical_test_ratio, and with
+/// `t_sample` last t_sample (the instant the estimator used for the row).
+void append_estimate_header(std::string& out, bool diagnostics = false, bool t_sample = false);
 /// One row, newline included. Diagnostics cells are empty where no update was attempted.
-void append_estimate_row(std::string& out, const EstimateRow& row, bool diagnostics = false);
+void append_estimate_row(std::string& out, const EstimateRow& row, bool diagnostics = false,
+                         bool t_sample = false);
+
+/// Writes an estimate file's header and rows, the columns decided by its first row: the
+/// `t_sample` column when that row's instant was rebuilt from arrival stamps.
+class EstimateFormat {
+ public:
+  explicit EstimateFormat(bool diagnostics = false) noexcept : diagnostics_(diagnostics) {}
+  /// The header now, with the `t_sample` column or without (a stream's reader wants it
+  /// before the first row).
+  void append_header(std::string& out, bool t_sample);
+  /// The header before the first row, then the row.
+  void append_row(std::string& out, const EstimateRow& row);
+  /// The header, when no row came.
+  void append_end(std::string& out);
+  [[nodiscard]] bool t_sample() const noexcept { return t_sample_; }
+
+ private:
+  bool diagnostics_;
+  bool header_{false};
+  bool t_sample_{false};
+};
 
 }  // namespace spinroll::io

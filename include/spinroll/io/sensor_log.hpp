@@ -48,6 +48,9 @@ struct LogRow {
   std::uint8_t t_text_size{0};
   std::array<double, kChannelCount> value{};
   std::uint32_t mask{0};
+  /// `t_s` is the instant the samples were taken, rebuilt from host arrival stamps, and
+  /// `t_text` the log's own stamp (timing/restamp.hpp).
+  bool retimed{false};
 
   [[nodiscard]] bool has(Channel c) const noexcept {
     return (mask >> static_cast<unsigned>(c)) & 1u;

@@ -104,6 +104,10 @@ class StreamRestamper {
   void push(double arrival_s);
   /// No more samples: every held sample can be given.
   void finish();
+  /// The log has reached `now_s` (a later row without this stream): when the stream has
+  /// been silent for longer than the look-ahead, its held samples are given with the
+  /// envelope seen so far (a stream that stops holds no rows back).
+  void advance(double now_s);
   /// The next sample's instant, in order; false while it has to wait for later arrivals.
   bool pop(double& sample_s);
   [[nodiscard]] const StreamReport& report() const noexcept { return report_; }
@@ -125,6 +129,7 @@ class StreamRestamper {
 
   bool decided_{false};
   bool finished_{false};
+  std::size_t release_to_{0};           // samples before this index are given at once
   double threshold_s_{0.0};             // a step below this continues a burst
   std::deque<double> held_;             // arrivals of the samples not given yet
   std::deque<std::size_t> held_burst_;  // their bursts' numbers, once enveloped
