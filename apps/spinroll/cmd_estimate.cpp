@@ -274,6 +274,14 @@ void print_calibration(const EstimateSummary& s) {
                s.tuning.mag_delay_sigma_s
                    ? (", fit +- " + std::to_string(1e3 * *s.tuning.mag_delay_sigma_s) + " ms").c_str()
                    : "");
+  if (s.tuning.mag_roll_noise_rad > 0.0)
+    std::fprintf(stderr,
+                 "spinroll: magnetometer roll noise against the gyro %.4g rad over 2 s windows "
+                 "(the samples' noise %.4g rad)%s\n",
+                 s.tuning.mag_roll_noise_rad,
+                 s.tuning.mag_field_strength > 0.0 ? s.tuning.mag_sigma / s.tuning.mag_field_strength
+                                                   : 0.0,
+                 s.tuning.mag_variance_scale > 1.0 ? ": weighted by it" : "");
   const auto& a = p->adequacy;
   if (p->calibration) {
     const auto& c = *p->calibration;

@@ -51,6 +51,10 @@ class FileSource final : public RowSource {
 // The delay fit reads at most this much of the log (s) a first time.
 constexpr double kDelayFitS = 120.0;
 
+// The magnetometer is weighted by its roll noise against the gyro when that is this many
+// times what the samples' own noise gives.
+constexpr double kRollNoiseFactor = 2.0;
+
 // Progress is reported every this many rows read.
 constexpr std::uint64_t kProgressEvery = std::uint64_t{1} << 16;
 
@@ -185,6 +189,16 @@ std::optional<io::Error> estimate_timed_rows(RowSource& source, const EstimatorS
       if (a.verdict == MagVerdict::degraded && a.noise_radius_rms > 0.0)
         t.mag_variance_scale = std::clamp(std::pow(a.radius_rms / a.noise_radius_rms, 2), 1.0, 1e4);
     }
+    // A roll noise against the gyro well above what the samples' noise gives (by more than
+    // kRollNoiseFactor): the magnetometer is weighted by what it does.
+    if (measured.mag_roll_noise_rad && t.mag_field_strength > 0.0 && t.mag_sigma > 0.0 &&
+        !settings.magnetometer.noise_sigma) {
+      t.mag_roll_noise_rad = *measured.mag_roll_noise_rad;
+      const double white = t.mag_sigma / t.mag_field_strength;
+      const double ratio = t.mag_roll_noise_rad / white;
+      if (ratio > kRollNoiseFactor)
+        t.mag_variance_scale = std::max(t.mag_variance_scale, std::min(ratio * ratio, 1e4));
+    }
     return t;
   };
 
@@ -205,7 +219,8 @@ std::optional<io::Error> estimate_timed_rows(RowSource& source, const EstimatorS
   const bool dry_run =
       (has_light && !settings.gyro.delay_s) || (has_acc && !settings.accelerometer.delay_s);
   std::optional<Tuning> dry_tuning;
-  if ((fit_mag_delay || dry_run) && more && source.can_rewind() &&
+  // A log held back whole is all there: its held rows are the first pass.
+  if ((fit_mag_delay || dry_run) && (!more || source.can_rewind()) &&
       settings.mode == EstimatorMode::filter) {
     MagnetometerDrift drift(calibration, settings.magnetometer.disturbance_fraction);
     std::optional<RollEstimator> dry;
@@ -226,7 +241,7 @@ std::optional<io::Error> estimate_timed_rows(RowSource& source, const EstimatorS
     }
     std::uint64_t read = held.size();
     bool saturated = false;
-    for (;;) {
+    while (more) {
       const io::ReadStatus s = source.next(row);
       if (s == io::ReadStatus::error) return source.error();
       if (s == io::ReadStatus::end) break;
@@ -241,18 +256,22 @@ std::optional<io::Error> estimate_timed_rows(RowSource& source, const EstimatorS
         break;
       if (++read % kProgressEvery == 0) sink.progress(read, done(0));
     }
-    passes = 2;
-    first_pass_rows = read;
-    if (!source.rewind()) {
-      io::Error e;
-      e.message = "cannot read the log a second time";
-      return e;
+    if (more) {
+      passes = 2;
+      first_pass_rows = read;
+      if (!source.rewind()) {
+        io::Error e;
+        e.message = "cannot read the log a second time";
+        return e;
+      }
+      held.clear();
     }
-    held.clear();
     if (const auto f = drift.regression().fit(); fit_mag_delay && f) {
       summary.measured.mag_delay_s = f->delay_s;
       summary.measured.mag_delay_sigma_s = f->sigma_s;
     }
+    if (const auto v = drift.roll_noise().white_equivalent_variance(); fit_mag_delay && v)
+      summary.measured.mag_roll_noise_rad = std::sqrt(*v);
     if (dry) dry_tuning = dry->tuning();
   }
   summary.tuning = tuning_of(summary.measured);

@@ -9,6 +9,8 @@
 
 #include <Eigen/Core>
 #include <Eigen/LU>
+#include <Eigen/QR>
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <optional>
@@ -79,6 +81,103 @@ class DelayRegression {
   std::size_t n_{0};
 };
 
+/// The magnetometer roll's error as the gyro sees it over short windows: in each window
+/// the residual (magnetometer roll minus raw gyro angle) is fitted on [1, t, psi, g] (its
+/// offset, the bias, the scale-factor error and a delay, all constant over a window) and
+/// what the fit leaves is the magnetometer's own error with the gyro's noise over a window,
+/// which is small. White magnetometer noise leaves the sample noise; errors the sample
+/// noise does not show (a wobbling axis tilting the field into the roll, a residual
+/// calibration error, vibration) leave more: the roll noise to weight the magnetometer by.
+class WindowedRollNoise {
+ public:
+  static constexpr double kWindowS = 2.0;
+  static constexpr std::size_t kMinSamples = 24;
+
+  void add(double t_s, double gyro_angle_rad, double gyro_rad_s, double residual_rad) {
+    if (n_ == 0 || t_s - t0_ > kWindowS) {
+      close();
+      t0_ = t_s;
+      a0_ = gyro_angle_rad;
+      r0_ = residual_rad;
+    }
+    const Eigen::Vector4d h(1.0, t_s - t0_, gyro_angle_rad - a0_, gyro_rad_s / 100.0);
+    const double r = residual_rad - r0_;
+    normal_ += h * h.transpose();
+    rhs_ += h * r;
+    ee_ += r * r;
+    if (n_ > 0) {  // the lag-one products, for the residual's correlation
+      rr1_ += r * r_prev_;
+      hr1_ += h * r_prev_;
+      h1r_ += h_prev_ * r;
+      hh1_ += h * h_prev_.transpose();
+    }
+    h_prev_ = h;
+    r_prev_ = r;
+    ++n_;
+  }
+  /// The roll noise variance, rad^2, over the windows closed so far (and the open one).
+  [[nodiscard]] std::optional<double> variance() const {
+    WindowedRollNoise w = *this;
+    w.close();
+    if (w.dof_ < 64.0) return std::nullopt;
+    return w.ss_ / w.dof_;
+  }
+  /// The residual's correlation between successive samples (0 for white noise), over the
+  /// same windows.
+  [[nodiscard]] std::optional<double> lag_one_correlation() const {
+    WindowedRollNoise w = *this;
+    w.close();
+    if (w.dof_ < 64.0 || !(w.ss_ > 0.0)) return std::nullopt;
+    return std::clamp(w.ss1_ / w.ss_, -1.0, 1.0);
+  }
+  /// The variance a white noise would need to weigh as much as this correlated one over
+  /// many samples: var (1 + rho) / (1 - rho) for a first-order (AR(1)) noise.
+  [[nodiscard]] std::optional<double> white_equivalent_variance(double max_rho = 0.999) const {
+    const auto v = variance();
+    const auto rho = lag_one_correlation();
+    if (!v || !rho) return std::nullopt;
+    const double r = std::clamp(*rho, 0.0, max_rho);
+    return *v * (1.0 + r) / (1.0 - r);
+  }
+
+ private:
+  void close() {
+    if (n_ >= kMinSamples) {
+      // Least squares with a rank-deficient window allowed (a constant rate makes t and
+      // psi one regressor, and g none).
+      const Eigen::CompleteOrthogonalDecomposition<Eigen::Matrix4d> cod(normal_);
+      const Eigen::Vector4d x = cod.solve(rhs_);
+      const double ss = std::max(0.0, ee_ - x.dot(rhs_));
+      const double ss1 = rr1_ - x.dot(hr1_) - x.dot(h1r_) + x.dot(hh1_ * x);
+      if (std::isfinite(ss) && std::isfinite(ss1)) {
+        ss_ += ss;
+        ss1_ += ss1;
+        dof_ += static_cast<double>(n_) - static_cast<double>(cod.rank());
+      }
+    }
+    normal_.setZero();
+    rhs_.setZero();
+    ee_ = 0.0;
+    rr1_ = 0.0;
+    hr1_.setZero();
+    h1r_.setZero();
+    hh1_.setZero();
+    n_ = 0;
+  }
+
+  double t0_{0}, a0_{0}, r0_{0};
+  Eigen::Matrix4d normal_{Eigen::Matrix4d::Zero()};
+  Eigen::Vector4d rhs_{Eigen::Vector4d::Zero()};
+  double ee_{0};
+  std::size_t n_{0};
+  Eigen::Vector4d h_prev_{Eigen::Vector4d::Zero()};
+  double r_prev_{0};
+  double rr1_{0};
+  Eigen::Vector4d hr1_{Eigen::Vector4d::Zero()}, h1r_{Eigen::Vector4d::Zero()};
+  Eigen::Matrix4d hh1_{Eigen::Matrix4d::Zero()};
+  double ss_{0}, ss1_{0}, dof_{0};
+};
+
 /// Follows the magnetometer roll against the raw gyro angle row by row (the angle by the
 /// trapezoid rule, the difference continuously across revolutions) and fits the delay.
 /// With a `disturbance_fraction`, the first sample whose field strength departs that much
@@ -133,9 +232,11 @@ class MagnetometerDrift {
     have_mag_ = true;
     last_residual_ = residual;
     fit_.add(t, angle, gyro_, residual);
+    noise_.add(t, angle, gyro_, residual);
     return Sample{residual, r};
   }
   [[nodiscard]] const DelayRegression& regression() const noexcept { return fit_; }
+  [[nodiscard]] const WindowedRollNoise& roll_noise() const noexcept { return noise_; }
 
  private:
   MagCalibration2D<double> cal_;
@@ -146,6 +247,7 @@ class MagnetometerDrift {
   bool have_gyro_{false}, have_mag_{false};
   double first_t_{0}, gyro_t_{0}, gyro_{0}, angle_{0}, last_residual_{0};
   DelayRegression fit_;
+  WindowedRollNoise noise_;
 };
 
 }  // namespace spinroll

@@ -26,6 +26,8 @@ struct NoiseLevels {
   /// The magnetometer's delay against the gyro and its standard error (see NoiseSurvey).
   std::optional<double> mag_delay_s;
   std::optional<double> mag_delay_sigma_s;
+  /// The magnetometer roll's noise against the gyro over 2 s windows, rad (1-sigma).
+  std::optional<double> mag_roll_noise_rad;
   std::size_t gyro_samples{0};
   std::size_t mag_samples{0};
 };

@@ -38,7 +38,10 @@ struct Tuning {
   MagCalibration2D<double> mag_calibration{};
   std::optional<CalibrationPicture> mag_picture;
   bool mag_usable{true};         ///< false: the adequacy verdict is "not usable"
-  double mag_variance_scale{1};  ///< above 1 for a degraded calibration
+  double mag_variance_scale{1};  ///< above 1 for a degraded calibration or a roll noise
+                                 ///< the samples' noise does not show
+  /// The magnetometer roll noise measured against the gyro, rad (0: not measured).
+  double mag_roll_noise_rad{0};
   /// The gyro's own delay, s: configured, or measured as a magnetometer that leads the
   /// gyro (no sensor reports a rate before it happened: the gyro lags). The state is of
   /// this much before each gyro row's stamp, and the estimate is brought to the stamp.
