@@ -114,11 +114,14 @@ RollEstimator::RollEstimator(const EstimatorSettings& settings, const Tuning& tu
   as.noise_sigma_rad_s = tuning.acc_sigma_m_s2;
   acc_saturation_ = {GyroSaturationDetector<double>(as), GyroSaturationDetector<double>(as)};
 
-  GyroSaturationDetector<double>::Settings gs;
-  gs.range_rad_s = settings.gyro.range_rad_s.value_or(0.0);
-  gs.detect_flat_tops = settings.gyro.detect_saturation;
-  gs.noise_sigma_rad_s = tuning.gyro_sigma_rad_s;
-  saturation_ = GyroSaturationDetector<double>(gs);
+  SaturationHold<double, double>::Settings hs;
+  hs.detector.range_rad_s = settings.gyro.range_rad_s.value_or(0.0);
+  hs.detector.detect_flat_tops = settings.gyro.detect_saturation;
+  hs.detector.noise_sigma_rad_s = tuning.gyro_sigma_rad_s;
+  hs.filter = tuning.filter;
+  hs.rate_rw_configured = settings.gyro.saturated_rate_rw.has_value();
+  hs.rate_rw = settings.gyro.saturated_rate_rw.value_or(0.0);
+  saturation_ = SaturationHold<double, double>(hs);
 }
 
 bool RollEstimator::process(const io::LogRow& row, EstimateRow& out) {
@@ -253,7 +256,7 @@ constexpr double kDriftMinStretchS = 10.0;   // a fit over a shorter stretch is 
 
 void RollEstimator::track_gyro_delay(double t_s, double measured_rad, double variance_rad2,
                                      double raw_offset_s) {
-  if (!measure_gyro_delay_ || saturated_) return;
+  if (!measure_gyro_delay_ || saturation_.active()) return;
   const double angle = raw_angle_ + filter_.last_gyro() * raw_offset_s;
   const double r = wrap_pi(measured_rad - angle);
   // After a gap (the source hidden) the residual's revolutions are not known: start afresh.
@@ -294,8 +297,7 @@ void RollEstimator::track_gyro_delay(double t_s, double measured_rad, double var
 }
 
 double RollEstimator::roll_at(double offset_s) const noexcept {
-  if (offset_s == 0.0) return filter_.roll();
-  return wrap_pi(filter_.roll() + filter_.rate() * offset_s);
+  return spinroll::roll_at(filter_, offset_s);
 }
 
 // The optical roll counts as present when it corrected the filter this recently, s.
@@ -306,134 +308,18 @@ constexpr double kDelayEveryS = 2.0;
 constexpr double kDelayMinRateSpread = 2.0;  // rad/s, RMS spread of the rate in the window
 constexpr double kDelaySignificance = 10.0;  // the slope in its standard errors
 
-// Back in range for this long (and this many samples) ends a saturation.
-constexpr double kInRangeS = 0.005;
-constexpr int kInRangeSamples = 3;
-// The raw rate's slope before a saturation is smoothed over this long.
-constexpr double kSlopeWindowS = 0.05;
-// Unless configured, the held rate's random walk lets the rate change by the slope seen
-// before the saturation (or this floor) over this correlation time.
-constexpr double kSaturatedAccelerationFloor = 5.0;  // rad/s^2
-constexpr double kSaturatedCorrelationS = 0.05;
-// While saturated the acceleration is the filter's rate derivative over this long.
-constexpr double kSaturatedSlopeWindowS = 0.2;
-
 double RollEstimator::gyro_input(double t_s, double gyro_rad_s, double dt_s, bool& saturated) {
   if (settings_.mode != EstimatorMode::filter) return gyro_rad_s;
-  const bool out_of_range = saturation_.saturated(gyro_rad_s);
-  if (!saturated_) {
-    if (!out_of_range) {
-      if (have_prev_gyro_ && dt_s > 0.0)
-        gyro_slope_ += std::min(1.0, dt_s / kSlopeWindowS) * ((gyro_rad_s - prev_gyro_) / dt_s - gyro_slope_);
-      prev_gyro_ = gyro_rad_s;
-      have_prev_gyro_ = true;
-      return gyro_rad_s;
-    }
-    enter_saturation(t_s);
-  }
-  if (out_of_range) {
-    in_range_run_ = 0;
-  } else if (in_range_run_++ == 0) {
-    in_range_since_ = t_s;
-  }
-  if (in_range_run_ >= kInRangeSamples && t_s - in_range_since_ >= kInRangeS) {
-    leave_saturation(t_s);
-    prev_gyro_ = gyro_rad_s;
-    return gyro_rad_s;
-  }
-  saturated = true;
-  // The rate's slope follows the filter's rate (smoothed well beyond the filter's own
-  // time constant): the held rate then goes on with the acceleration the other sources
-  // measure, and the random walk is sized to it.
-  const double rate = filter_.rate();
-  if (dt_s > 0.0) {
-    accel_ += std::min(1.0, dt_s / kSaturatedSlopeWindowS) * ((rate - saturated_rate_) / dt_s - accel_);
-    hold_slope_ = accel_ * (1.0 + filter_.errors().scale_error);
-    if (!settings_.gyro.saturated_rate_rw) {
-      auto fs = tuning_.filter;
-      const double rw = (std::fabs(accel_) + kSaturatedAccelerationFloor) * std::sqrt(kSaturatedCorrelationS);
-      fs.bias_rw_psd = rw * rw;
-      filter_.set_settings(fs);
-    }
-  }
-  saturated_rate_ = rate;
-  hold_gyro_ += hold_slope_ * dt_s;
-  return hold_gyro_;
-}
-
-void RollEstimator::enter_saturation(double t_s) {
-  saturated_ = true;
-  saturated_since_ = t_s;
-  in_range_run_ = 0;
-  ++counts_.saturations;
-  saved_errors_ = filter_.errors();
-  saved_covariance_ = filter_.covariance().bottomRightCorner<2, 2>();
-  // Hold the last in-range sample, going on with its slope; the bias state takes up the
-  // difference from the true rate, with a random walk wide enough to follow it.
-  hold_gyro_ = filter_.last_gyro();
-  hold_slope_ = gyro_slope_;
-  accel_ = gyro_slope_ / (1.0 + filter_.errors().scale_error);
-  saturated_rate_ = filter_.rate();
-  double rw = 0.0;
-  if (settings_.gyro.saturated_rate_rw) {
-    rw = *settings_.gyro.saturated_rate_rw;
-  } else {
-    rw = (std::fabs(gyro_slope_) + kSaturatedAccelerationFloor) * std::sqrt(kSaturatedCorrelationS);
-  }
-  auto fs = tuning_.filter;
-  fs.bias_rw_psd = rw * rw;
-  filter_.set_settings(fs);
-}
-
-void RollEstimator::leave_saturation(double t_s) {
-  saturated_ = false;
-  filter_.set_settings(tuning_.filter);
-  // The gyro errors as they were, grown by their random walks over the saturation.
-  const double span = std::max(0.0, t_s - saturated_since_);
-  Eigen::Matrix2d P = saved_covariance_;
-  P(0, 0) += tuning_.filter.scale_rw_psd * span;
-  P(1, 1) += tuning_.filter.bias_rw_psd * span;
-  filter_.restore_errors(saved_errors_, P);
+  const std::uint64_t episodes = saturation_.episodes();
+  const double input = saturation_.input(filter_, t_s, gyro_rad_s, dt_s, saturated);
+  counts_.saturations += saturation_.episodes() - episodes;
+  return input;
 }
 
 UpdateDiagnostics<double> RollEstimator::delayed_roll_update(double measured_rad, double variance_rad2,
                                                              double delay_s) {
-  const double offset = offset_s(delay_s);
-  if (offset == 0.0) return filter_.update_roll(measured_rad, variance_rad2, settings_.gate.sigma);
-  // The sample measured the roll at `offset` from the state's instant (negative: before
-  // it): z = roll(offset) - measured, with roll(offset) = roll + rate offset and
-  // d_alpha(offset) = d_alpha + c (omega dk + db) offset. The gyro's white noise over the
-  // offset is not in the error state: it adds to R.
-  const double c = 1.0 / (1.0 + filter_.errors().scale_error);
-  const double R = variance_rad2 + tuning_.filter.gyro_noise_psd * c * c * std::fabs(offset);
-  return filter_.update(filter_.roll_row_at(offset), wrap_pi(filter_.roll() + filter_.rate() * offset - measured_rad),
-                        R, settings_.gate.sigma);
-}
-
-// The magnetometer's innovations are averaged over blocks of this many samples; the
-// blocks' mean square over this many blocks (exponentially) is compared with white noise's.
-constexpr std::uint64_t kCorrelationBlock = 64;
-constexpr double kCorrelationBlocks = 32.0;
-constexpr double kMaxCorrelationScale = 100.0;
-
-void RollEstimator::track_mag_correlation(const UpdateDiagnostics<double>& d) {
-  // White innovations average out over a block: the block mean's variance is S / N. An
-  // error that holds over many samples (a field that the motor's current turns, a zero
-  // slightly off) does not, and the filter, averaging many samples, would take it for
-  // roll: the magnetometer's variance is scaled by how far the block means exceed white
-  // noise's, so that its many samples count for what they are worth together. A filter
-  // held by the magnetometer alone follows it, its innovations stay white and the scale 1.
-  block_sum_ += d.innovation;
-  block_var_ += d.innovation_variance;
-  if (++block_n_ < kCorrelationBlock) return;
-  const double n = static_cast<double>(block_n_);
-  const double mean = block_sum_ / n;
-  const double white = block_var_ / (n * n);  // the variance of a mean of n white samples
-  block_sum_ = block_var_ = 0.0;
-  block_n_ = 0;
-  const double w = 1.0 / kCorrelationBlocks;
-  block_ratio_ += w * (mean * mean / white - block_ratio_);
-  mag_correlation_scale_ = std::clamp(block_ratio_, 1.0, kMaxCorrelationScale);
+  return spinroll::delayed_roll_update(filter_, offset_s(delay_s), measured_rad, variance_rad2,
+                                       settings_.gate.sigma);
 }
 
 void RollEstimator::handle_magnetometer(const io::LogRow& row, EstimateRow& out) {
@@ -445,7 +331,7 @@ void RollEstimator::handle_magnetometer(const io::LogRow& row, EstimateRow& out)
     // A weak or disturbed field: the gyro, with the latest bias and scale factor,
     // carries the roll until the field is steady again.
     ++(sample.status == MagSampleStatus::weak ? counts_.mag_weak : counts_.mag_disturbed);
-    rejecting_ = false;
+    reacquisition_.clear();
     if (sample.status == MagSampleStatus::disturbed) follow_disturbance(row);
     return;
   }
@@ -482,38 +368,24 @@ void RollEstimator::handle_magnetometer(const io::LogRow& row, EstimateRow& out)
     align_accelerometers(row.t_s, wrap_pi(m.roll_rad - filter_.rate() * offset_s(tuning_.mag_delay_s)));
   if (row.t_s - last_optical_t_ < kOpticalRecentS)
     refine_delay(row.t_s, wrap_pi(roll_at(ahead_s_) - m.roll_rad), filter_.rate());
-  out.mag = delayed_roll_update(m.roll_rad, m.variance_rad2 * mag_correlation_scale_, tuning_.mag_delay_s);
-  if (std::isfinite(out.mag.innovation) && out.mag.innovation_variance > 0.0) track_mag_correlation(out.mag);
+  out.mag = delayed_roll_update(m.roll_rad, m.variance_rad2 * mag_correlation_.scale(), tuning_.mag_delay_s);
+  if (std::isfinite(out.mag.innovation) && out.mag.innovation_variance > 0.0) mag_correlation_.add(out.mag);
   if (out.mag.accepted()) {
     ++counts_.mag_accepted;
     absolute_set_by_source_ = true;
     out.sources |= io::kSourceMagnetometer;
-    rejecting_ = false;
+    reacquisition_.clear();
     return;
   }
   ++counts_.mag_rejected;
   if (out.mag.status != UpdateStatus::rejected_gate || !(settings_.gate.reacquire_after_s > 0.0)) return;
   // Lost lock, or a field turned for good? Re-acquire when the magnetometer has disagreed
   // with the filter for a while, steadily (a disturbance makes the disagreement wander).
-  if (!rejecting_) {
-    rejecting_ = true;
-    rejected_since_ = row.t_s;
-    disagreement_sin_ = disagreement_cos_ = 0.0;
-    disagreement_n_ = 0;
-  }
-  disagreement_sin_ += std::sin(out.mag.innovation);
-  disagreement_cos_ += std::cos(out.mag.innovation);
-  ++disagreement_n_;
-  if (row.t_s - rejected_since_ < settings_.gate.reacquire_after_s || disagreement_n_ < 10) return;
-  // Circular spread of the disagreement over the run.
-  const double resultant = std::hypot(disagreement_sin_, disagreement_cos_) / static_cast<double>(disagreement_n_);
-  const double spread = std::sqrt(std::max(0.0, -2.0 * std::log(std::max(resultant, 1e-12))));
-  if (spread < std::max(0.05, 5.0 * std::sqrt(m.variance_rad2))) {
+  if (reacquisition_.rejected(row.t_s, out.mag.innovation, m.variance_rad2, settings_.gate.reacquire_after_s)) {
     // The sample's roll brought to the state's instant (its delay and its row's offset).
     filter_.reset_roll(wrap_pi(m.roll_rad - filter_.rate() * offset_s(tuning_.mag_delay_s)), m.variance_rad2);
     ++counts_.reacquisitions;
   }
-  rejecting_ = false;
 }
 
 constexpr double kStandardGravity = 9.80665;  // m/s^2: the leak's scale (any site's g is near)

@@ -13,6 +13,7 @@
 #include "spinroll/estimation/delay_regression.hpp"
 #include "spinroll/estimation/delay_tracker.hpp"
 #include "spinroll/estimation/noise_survey.hpp"
+#include "spinroll/estimation/realtime_core.hpp"
 #include "spinroll/estimation/settings.hpp"
 #include "spinroll/io/estimate_file.hpp"
 #include "spinroll/io/sensor_log.hpp"
@@ -117,10 +118,6 @@ class RollEstimator {
   /// The raw rate the filter integrates: the gyro's sample, or while the gyro is
   /// saturated a held rate that the other sources correct (through the bias state).
   double gyro_input(double t_s, double gyro_rad_s, double dt_s, bool& saturated);
-  void enter_saturation(double t_s);
-  void leave_saturation(double t_s);
-  /// Scales the magnetometer's variance by how correlated its innovations are.
-  void track_mag_correlation(const UpdateDiagnostics<double>& d);
   /// A roll measurement of the current row by a sensor with the delay `delay_s`: it
   /// measured the roll at offset_s(delay_s) from the state's instant.
   UpdateDiagnostics<double> delayed_roll_update(double measured_rad, double variance_rad2,
@@ -191,20 +188,9 @@ class RollEstimator {
   int aligning_{0};
   double align_sin_{0}, align_cos_{0};
   // Re-acquisition: a run of consecutive gate rejections of undisturbed samples.
-  double rejected_since_{0};
-  bool rejecting_{false};
-  double disagreement_sin_{0}, disagreement_cos_{0};
-  std::uint64_t disagreement_n_{0};
+  Reacquisition<double, double> reacquisition_;
   // gyro saturation: the errors before it (restored after), the held raw rate
-  GyroSaturationDetector<double> saturation_;
-  bool saturated_{false};
-  double saturated_since_{0}, in_range_since_{0};
-  int in_range_run_{0};
-  GyroErrors<double> saved_errors_{};
-  Eigen::Matrix2d saved_covariance_{Eigen::Matrix2d::Zero()};
-  double hold_gyro_{0}, hold_slope_{0}, accel_{0}, saturated_rate_{0};
-  double prev_gyro_{0}, gyro_slope_{0};
-  bool have_prev_gyro_{false};
+  SaturationHold<double, double> saturation_;
   // magnetometer delay against the optical roll: exponentially weighted sums of the
   // magnetometer's residual r on the rate w (centred at w0)
   double last_optical_t_{-1e300};
@@ -213,8 +199,7 @@ class RollEstimator {
   double delay_last_t_{0}, delay_next_t_{0};
   bool delay_started_{false};
   // the magnetometer innovations' block means against white noise's
-  double block_sum_{0}, block_var_{0}, block_ratio_{1}, mag_correlation_scale_{1};
-  std::uint64_t block_n_{0};
+  InnovationCorrelation<double> mag_correlation_;
   // magnetometer-only baseline
   UnwrappedAngle<double> mag_roll_{};
   // optical

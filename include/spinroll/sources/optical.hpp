@@ -22,6 +22,8 @@
 #include <cstdint>
 #include <optional>
 
+#include "spinroll/core/angle.hpp"
+
 namespace spinroll {
 
 /// Why an event was not used.
@@ -92,77 +94,167 @@ class OpticalEventDetector {
 /// the mean and variance over many revolutions. Fed sample by sample, the averages carry a
 /// little of the signal's own fundamental (an exponential average of a sinusoid lags it),
 /// which biases an angle computed from them; fed whole revolutions (add_revolution), they
-/// do not.
-class SinusoidTracker {
+/// do not. Templated on the scalar (float for firmware).
+template <typename T>
+class BasicSinusoidTracker {
  public:
   /// One whole revolution's mean and variance; `weight` as for its samples together.
-  void add_revolution(double mean, double var, double weight) noexcept {
-    const double w = std::min(1.0, weight);
-    const double d = mean - mean_;
+  void add_revolution(T mean, T var, T weight) noexcept {
+    const T w = std::min(T(1), weight);
+    const T d = mean - mean_;
     mean_ += w * d;
-    var_ += w * ((1.0 - w) * d * d + var - var_);
+    var_ += w * ((T(1) - w) * d * d + var - var_);
   }
   /// `weight`: of a new sample in the long run; the first samples are averaged with
   /// equal weights (1/n) until that is smaller, so the estimates are unbiased early on.
-  void add(double light, double weight) noexcept {
+  void add(T light, T weight) noexcept {
     ++n_;
-    const double w = std::max(weight, 1.0 / static_cast<double>(n_));
-    const double d = light - mean_;
+    const T w = std::max(weight, T(1) / static_cast<T>(n_));
+    const T d = light - mean_;
     mean_ += w * d;
-    var_ += w * ((1.0 - w) * d * d - var_);
+    var_ += w * ((T(1) - w) * d * d - var_);
   }
-  [[nodiscard]] double offset() const noexcept { return mean_; }
+  [[nodiscard]] T offset() const noexcept { return mean_; }
   /// Amplitude of the sinusoid: sqrt(2 (variance - noise^2)).
-  [[nodiscard]] double amplitude(double noise_sigma) const noexcept {
-    return std::sqrt(std::max(0.0, 2.0 * (var_ - noise_sigma * noise_sigma)));
+  [[nodiscard]] T amplitude(T noise_sigma) const noexcept {
+    return std::sqrt(std::max(T(0), T(2) * (var_ - noise_sigma * noise_sigma)));
   }
   [[nodiscard]] std::uint64_t samples() const noexcept { return n_; }
 
  private:
-  double mean_{0}, var_{0};
+  T mean_{0}, var_{0};
   std::uint64_t n_{0};
 };
+using SinusoidTracker = BasicSinusoidTracker<double>;
 
 /// The resolver: two sinusoidal sensors mounted at phi_1, phi_2 give theta = roll - beta.
-class OpticalResolver {
+/// Templated on the scalar (float for firmware); fixed size, no allocation.
+template <typename T>
+class BasicOpticalResolver {
  public:
-  OpticalResolver(double phi1_rad, double phi2_rad) noexcept;
+  BasicOpticalResolver(T phi1_rad, T phi2_rad) noexcept
+      : phi1_(phi1_rad),
+        phi2_(phi2_rad),
+        inv_det_(T(1) / std::sin(phi1_rad - phi2_rad)),
+        sin1_(std::sin(phi1_rad)),
+        cos1_(std::cos(phi1_rad)),
+        sin2_(std::sin(phi2_rad)),
+        cos2_(std::cos(phi2_rad)) {}
 
   struct Sample {
-    double theta{0};     ///< roll minus the source angle, rad
-    double variance{0};  ///< rad^2
-    double radius{0};    ///< of the normalised point (1 for a perfect resolver)
+    T theta{0};     ///< roll minus the source angle, rad
+    T variance{0};  ///< rad^2
+    T radius{0};    ///< of the normalised point (1 for a perfect resolver)
   };
 
   /// Updates the trackers with one pair of samples (weight: averaging weight of this
   /// sample, e.g. dt / time constant) and returns the angle once the trackers have settled.
-  std::optional<Sample> add(double light_1, double light_2, double weight, double noise_1,
-                            double noise_2);
+  std::optional<Sample> add(T l1, T l2, T weight, T noise_1, T noise_2) noexcept {
+    // Once adequate, a sample far off the unit circle (the source hidden, glare) is not a
+    // sinusoid's: it is left out of the trackers, which would otherwise take a window to
+    // forget it. Off the circle for a whole window, the signals changed for good: learn afresh.
+    if (adequate()) {
+      const T a1 = t1_.amplitude(noise_1), a2 = t2_.amplitude(noise_2);
+      if (a1 > T(0) && a2 > T(0)) {
+        const T u1 = (l1 - t1_.offset()) / a1, u2 = (l2 - t2_.offset()) / a2;
+        const T c = inv_det_ * (-sin2_ * u1 + sin1_ * u2);
+        const T s = inv_det_ * (-cos2_ * u1 + cos1_ * u2);
+        if (std::fabs(std::hypot(c, s) - T(1)) > kOutlierRadius) {
+          outlier_weight_ += weight;
+          if (outlier_weight_ < T(1)) return std::nullopt;
+          *this = BasicOpticalResolver(phi1_, phi2_);
+        } else {
+          outlier_weight_ = T(0);
+        }
+      }
+    }
+    if (!by_revolution_) {
+      t1_.add(l1, weight);
+      t2_.add(l2, weight);
+    } else {
+      rev_sum_[0] += l1;
+      rev_sum_[1] += l2;
+      rev_sq_[0] += l1 * l1;
+      rev_sq_[1] += l2 * l2;
+      rev_weight_ += weight;
+      ++rev_n_;
+    }
+    ++n_;
+    const T a1 = t1_.amplitude(noise_1);
+    const T a2 = t2_.amplitude(noise_2);
+    if (!(a1 > T(0)) || !(a2 > T(0))) return std::nullopt;
+    balance_ = a1 / a2;
+    const T u1 = (l1 - t1_.offset()) / a1;
+    const T u2 = (l2 - t2_.offset()) / a2;
+    // cos(theta + phi_i) = u_i: [cos phi_i, -sin phi_i] [cos theta, sin theta]^T = u_i.
+    const T c = inv_det_ * (-sin2_ * u1 + sin1_ * u2);
+    const T s = inv_det_ * (-cos2_ * u1 + cos1_ * u2);
+    Sample out;
+    out.radius = std::hypot(c, s);
+    out.theta = std::atan2(s, c);
+    // Once settled sample by sample over a whole window and adequate (so that its angle is a
+    // true one), the trackers take whole revolutions of the resolver's own angle.
+    window_weight_ += weight;
+    if (by_revolution_ || (window_weight_ >= T(0.2) && adequate())) {
+      theta_unwrapped_ += by_revolution_ ? wrap_pi(out.theta - last_theta_) : T(0);
+      last_theta_ = out.theta;
+      if (!by_revolution_) {
+        by_revolution_ = true;
+        rev_start_ = theta_unwrapped_;
+      } else if (std::fabs(theta_unwrapped_ - rev_start_) >= T(2) * kPi<T> && rev_n_ >= 8) {
+        const T n = static_cast<T>(rev_n_);
+        for (int i = 0; i < 2; ++i) {
+          const T mean = rev_sum_[i] / n;
+          const T var = std::max(T(0), rev_sq_[i] / n - mean * mean);
+          (i == 0 ? t1_ : t2_).add_revolution(mean, var, rev_weight_);
+        }
+        rev_sum_[0] = rev_sum_[1] = rev_sq_[0] = rev_sq_[1] = rev_weight_ = T(0);
+        rev_n_ = 0;
+        rev_start_ = theta_unwrapped_;
+      }
+    }
+    // The shape error is averaged ten times faster than the trackers: it tells how well
+    // they fit now, not how they fitted while they settled.
+    const T w = std::max(std::min(T(1), T(10) * weight), T(1) / static_cast<T>(n_));
+    radius_err2_ += w * ((out.radius - T(1)) * (out.radius - T(1)) - radius_err2_);
+    // Angular noise: the normalised noise of the two channels, through the 2x2 map.
+    const T n1 = noise_1 / a1, n2 = noise_2 / a2;
+    out.variance = (n1 * n1 + n2 * n2) * inv_det_ * inv_det_ / T(2);
+    noise_radius2_ = out.variance;  // the noise's share of (radius - 1)^2
+    if (n_ < kSettle) return std::nullopt;
+    return out;
+  }
 
   /// Adequacy: the normalised point stays near the unit circle (a sinusoidal shape: the
   /// RMS of radius - 1 beyond what the noise explains under 0.05) and the two amplitudes
   /// are balanced (ratio within [0.5, 2]). Updated with every sample.
-  [[nodiscard]] bool adequate() const noexcept;
-  [[nodiscard]] double radius_rms_error() const noexcept { return std::sqrt(radius_err2_); }
-  [[nodiscard]] double balance() const noexcept { return balance_; }
+  [[nodiscard]] bool adequate() const noexcept {
+    // The shape error beyond what the noise explains.
+    const T shape2 = radius_err2_ - noise_radius2_;
+    return n_ >= kSettle && shape2 < T(0.05) * T(0.05) && balance_ > T(0.5) && balance_ < T(2);
+  }
+  [[nodiscard]] T radius_rms_error() const noexcept { return std::sqrt(radius_err2_); }
+  [[nodiscard]] T balance() const noexcept { return balance_; }
 
  private:
-  double phi1_, phi2_, inv_det_;
-  SinusoidTracker t1_, t2_;
-  double radius_err2_{1.0};
-  double noise_radius2_{0.0};
-  double balance_{0.0};
+  T phi1_, phi2_, inv_det_;
+  T sin1_, cos1_, sin2_, cos2_;  // of the mounting angles
+  BasicSinusoidTracker<T> t1_, t2_;
+  T radius_err2_{1};
+  T noise_radius2_{0};
+  T balance_{0};
   std::uint64_t n_{0};
-  double outlier_weight_{0.0};  // of the consecutive samples off the circle
+  T outlier_weight_{0};  // of the consecutive samples off the circle
   // The revolution being collected (once the resolver gives angles): its sums, its
   // samples' weight, and its start on the unwrapped angle.
-  double rev_sum_[2]{0.0, 0.0}, rev_sq_[2]{0.0, 0.0}, rev_weight_{0.0};
+  T rev_sum_[2]{T(0), T(0)}, rev_sq_[2]{T(0), T(0)}, rev_weight_{0};
   std::uint64_t rev_n_{0};
-  double theta_unwrapped_{0.0}, rev_start_{0.0}, last_theta_{0.0};
+  T theta_unwrapped_{0}, rev_start_{0}, last_theta_{0};
   bool by_revolution_{false};
-  double window_weight_{0.0};  // the samples' weights so far (1: a whole window)
-  static constexpr std::uint64_t kSettle = 64;     // samples before the first angle
-  static constexpr double kOutlierRadius = 0.3;    // |radius - 1| beyond this: not a sinusoid's
+  T window_weight_{0};  // the samples' weights so far (1: a whole window)
+  static constexpr std::uint64_t kSettle = 64;  // samples before the first angle
+  static constexpr T kOutlierRadius = T(0.3);   // |radius - 1| beyond this: not a sinusoid's
 };
+using OpticalResolver = BasicOpticalResolver<double>;
 
 }  // namespace spinroll
