@@ -50,7 +50,7 @@ class UnwrappedAngle {
         return;
       }
       a -= turns * kTwoPi<T>;
-      std::int64_t k = static_cast<std::int64_t>(turns);
+      std::int64_t k = whole_turns(turns);
       if (a > kPi<T>) {
         a -= kTwoPi<T>;
         ++k;
@@ -62,6 +62,17 @@ class UnwrappedAngle {
       revolutions_ = std::clamp<std::int64_t>(revolutions_ + k, -kMaxRevolutions, kMaxRevolutions);
     }
     wrapped_ = a;
+  }
+
+  /// An integral `turns` (|turns| < 2^62) as an int64, by two exact int32 halves: the
+  /// same integer as a direct conversion, without the double arithmetic a 32-bit target's
+  /// float-to-int64 conversion runs on.
+  [[nodiscard]] static std::int64_t whole_turns(T turns) noexcept {
+    constexpr T kHalf = T(2147483648.0);      // 2^31: scaling by it is exact
+    const T hi = std::trunc(turns / kHalf);  // |hi| < 2^31
+    const T lo = turns - hi * kHalf;         // exact, |lo| < 2^31
+    return std::int64_t{static_cast<std::int32_t>(hi)} * std::int64_t{2147483648} +
+           std::int64_t{static_cast<std::int32_t>(lo)};
   }
 
   /// The revolutions counted at most (either way): 2^62.

@@ -161,8 +161,11 @@ class RollFilter {
       d.status = UpdateStatus::rejected_non_finite;
       return d;
     }
-    const Vec3 PHt = P_ * H.transpose();
-    const T HPHt = H.dot(PHt);
+    // A roll measurement, H = [1, 0, 0], reads P's first column (the products with H's
+    // zeros are exact zeros: the same numbers, fewer operations).
+    const bool roll_only = H(0) == T(1) && H(1) == T(0) && H(2) == T(0);
+    const Vec3 PHt = roll_only ? Vec3(P_.col(0)) : Vec3(P_ * H.transpose());
+    const T HPHt = roll_only ? P_(0, 0) : H.dot(PHt);
     const T S = HPHt + variance;
     d.innovation_variance = S;
     if (!(HPHt > T(0)) || !std::isfinite(S)) {
@@ -297,7 +300,12 @@ class RollFilter {
     const Mat3 IKH = Mat3::Identity() - K * H;
     return IKH * P_ * IKH.transpose() + (K * R) * K.transpose();
   }
-  void symmetrise() noexcept { P_ = T(0.5) * (P_ + P_.transpose()).eval(); }
+  /// P = (P + P^T) / 2: the diagonal stays, each pair off it takes its mean.
+  void symmetrise() noexcept {
+    for (int i = 0; i < 3; ++i) {
+      for (int j = i + 1; j < 3; ++j) P_(i, j) = P_(j, i) = T(0.5) * (P_(i, j) + P_(j, i));
+    }
+  }
 
   RollFilterSettings<T> settings_;
   UnwrappedAngle<T> roll_;
