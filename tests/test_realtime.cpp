@@ -1,0 +1,184 @@
+// The estimator's real-time part (realtime_estimator.hpp, the firmware's core) against the
+// desktop estimator: in double, with the desktop's long-run parts configured away (fixed
+// calibration, configured noise and delays, the resolver alone), the two run the same
+// arithmetic and agree exactly; in float the roll stays within a small fraction of a degree.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "estimation_helpers.hpp"
+#include "spinroll/estimation/realtime_estimator.hpp"
+#include "spinroll/estimation/roll_estimator.hpp"
+
+namespace spinroll {
+namespace {
+
+using io::Channel;
+
+/// Desktop settings whose every value is configured: nothing is measured or refined.
+EstimatorSettings configured_settings(double gyro_sigma, double mag_sigma, double light_sigma) {
+  EstimatorSettings s;
+  s.gyro.noise_sigma_rad_s = gyro_sigma;
+  s.gyro.delay_s = 0.0;
+  s.magnetometer.calibration = MagnetometerSettings::Calibration::fixed;
+  s.magnetometer.noise_sigma = mag_sigma;
+  s.magnetometer.delay_s = 0.0;
+  s.magnetometer.refine_every_s = 0.0;
+  s.optical.noise_sigma = light_sigma;
+  s.optical.mode = OpticalSourceSettings::Mode::resolver;
+  s.accelerometer.enabled = false;
+  return s;
+}
+
+Tuning configured_tuning(const EstimatorSettings& s, double dt_s) {
+  NoiseLevels none;
+  none.gyro_dt_s = dt_s;
+  return resolve_tuning(s, none);
+}
+
+/// The real-time settings that say what `s` and `t` say.
+template <typename T>
+RealtimeSettings<T> realtime_settings(const EstimatorSettings& s, const Tuning& t) {
+  RealtimeSettings<T> r;
+  r.filter.gyro_noise_psd = T(t.filter.gyro_noise_psd);
+  r.filter.scale_rw_psd = T(t.filter.scale_rw_psd);
+  r.filter.bias_rw_psd = T(t.filter.bias_rw_psd);
+  r.filter.initial_roll_sigma_rad = T(t.filter.initial_roll_sigma_rad);
+  r.filter.initial_scale_sigma = T(t.filter.initial_scale_sigma);
+  r.filter.initial_bias_sigma_rad_s = T(t.filter.initial_bias_sigma_rad_s);
+  r.initial_errors = {T(s.gyro.initial_scale_error), T(s.gyro.initial_bias_rad_s)};
+  r.gyro_sigma_rad_s = T(t.gyro_sigma_rad_s);
+  r.detect_saturation = s.gyro.detect_saturation;
+  r.gyro_range_rad_s = T(s.gyro.range_rad_s.value_or(0.0));
+  r.magnetometer = s.magnetometer.enabled;
+  r.mag.noise_sigma = T(t.mag_sigma);
+  r.mag.field_strength = T(t.mag_field_strength);
+  r.mag.disturbance_fraction = T(s.magnetometer.disturbance_fraction);
+  r.mag.min_field_fraction = T(s.magnetometer.min_field_fraction);
+  r.optical = s.optical.enabled;
+  r.resolver_forced = s.optical.mode == OpticalSourceSettings::Mode::resolver;
+  for (int i = 0; i < 2; ++i) {
+    r.light_sigma[i] = T(t.light_sigma[static_cast<std::size_t>(i)]);
+    r.light_sensor_angle_rad[i] =
+        T(s.geometry.light_sensor_angles_deg[static_cast<std::size_t>(i)] * kPi<double> / 180.0);
+  }
+  r.gate_sigma = T(s.gate.sigma);
+  r.reacquire_after_s = T(s.gate.reacquire_after_s);
+  return r;
+}
+
+template <typename T, typename Time>
+void feed(RealtimeEstimator<T, Time>& rt, const io::LogRow& row, Time t) {
+  if (row.has(Channel::gyro_x)) rt.gyro(t, T(row[Channel::gyro_x]));
+  if (row.has(Channel::mag_y) && row.has(Channel::mag_z))
+    (void)rt.magnetometer(t, T(row[Channel::mag_y]), T(row[Channel::mag_z]));
+  if (row.has(Channel::light_1) && row.has(Channel::light_2))
+    (void)rt.light(t, T(row[Channel::light_1]), T(row[Channel::light_2]));
+}
+
+struct Comparison {
+  std::size_t rows{0};
+  std::uint64_t saturated_rows{0};
+  double max_roll_diff_rad{0};
+};
+
+/// Runs both over `log`; in double every estimate must be equal.
+Comparison compare_double(const std::vector<io::LogRow>& log, const EstimatorSettings& s,
+                          double dt_s) {
+  const Tuning t = configured_tuning(s, dt_s);
+  RollEstimator desktop(s, t);
+  RealtimeEstimator<double, double> rt(realtime_settings<double>(s, t));
+  Comparison c;
+  EstimateRow out;
+  for (const auto& row : log) {
+    feed(rt, row, row.t_s);
+    if (!desktop.process(row, out)) continue;
+    const auto e = rt.estimate();
+    const auto sources = rt.take_sources();
+    ++c.rows;
+    if (sources & kRealtimeGyroSaturated) ++c.saturated_rows;
+    EXPECT_EQ(e.roll_rad, out.roll_rad) << "t " << row.t_s;
+    EXPECT_EQ(e.roll_sigma_rad, out.roll_sigma_rad) << "t " << row.t_s;
+    EXPECT_EQ(e.bias_rad_s, out.gyro_bias_rad_s) << "t " << row.t_s;
+    EXPECT_EQ(e.scale_error, out.gyro_scale_error) << "t " << row.t_s;
+    EXPECT_EQ(sources & 0x0b, out.sources & 0x0b) << "t " << row.t_s;
+    if (e.roll_rad != out.roll_rad) break;  // one report is enough
+  }
+  return c;
+}
+
+TEST(RealtimeEstimator, EqualsTheDesktopEstimatorOnTheMagnetometerScenario) {
+  auto sc = test::load_scenario("paper-fig3-magnetometer.toml");
+  sc.duration_s = 20.0;
+  const auto log = test::simulate(sc, 1);
+  const auto c = compare_double(log, configured_settings(std::sqrt(1e-3), 0.01, 0.01), 1e-3);
+  EXPECT_EQ(c.rows, 20001u);
+}
+
+TEST(RealtimeEstimator, EqualsTheDesktopEstimatorOnTheResolverScenario) {
+  auto sc = test::load_scenario("paper-fig4-optical.toml");
+  sc.duration_s = 20.0;
+  const auto log = test::simulate(sc, 2);
+  const auto c = compare_double(log, configured_settings(std::sqrt(1e-3), 0.01, 0.01), 1e-3);
+  EXPECT_EQ(c.rows, 20001u);
+}
+
+TEST(RealtimeEstimator, EqualsTheDesktopEstimatorThroughAGyroSaturation) {
+  auto sc = test::load_scenario("gyro-saturation.toml");
+  const auto log = test::simulate(sc, 5);
+  auto s = configured_settings(std::sqrt(5e-4), 0.01, 0.01);
+  s.optical.enabled = false;  // the desktop measures the magnetometer's delay against it
+  const auto c = compare_double(log, s, 5e-4);
+  EXPECT_GT(c.saturated_rows, 1000u);  // the hold was exercised
+}
+
+TEST(RealtimeEstimator, FloatStaysWithTheDoubleRun) {
+  auto sc = test::load_scenario("paper-fig3-magnetometer.toml");
+  sc.duration_s = 20.0;
+  const auto log = test::simulate(sc, 1);
+  const auto s = configured_settings(std::sqrt(1e-3), 0.01, 0.01);
+  const Tuning t = configured_tuning(s, 1e-3);
+  RealtimeEstimator<double, double> rd(realtime_settings<double>(s, t));
+  RealtimeEstimator<float, MicrosecondStamp> rf(realtime_settings<float>(s, t));
+  double max_diff = 0.0;
+  for (const auto& row : log) {
+    feed(rd, row, row.t_s);
+    feed(rf, row, MicrosecondStamp{static_cast<std::uint32_t>(std::lround(row.t_s * 1e6))});
+    if (!row.has(Channel::gyro_x) || row.t_s < 2.0) continue;
+    const double d = wrap_pi(static_cast<double>(rf.estimate().roll_rad) - rd.estimate().roll_rad);
+    max_diff = std::max(max_diff, std::fabs(d));
+  }
+  // Float's resolution of the roll is 2e-7 rad; the filter's own error is 6e-4 rad.
+  EXPECT_LT(max_diff, 1e-4);
+}
+
+TEST(MicrosecondStamp, ElapsedAcrossTheWrapAround) {
+  EXPECT_FLOAT_EQ(elapsed_s<float>(MicrosecondStamp{500}, MicrosecondStamp{0xFFFFFFFFu - 499}),
+                  1e-3f);
+  EXPECT_FLOAT_EQ(elapsed_s<float>(MicrosecondStamp{2000}, MicrosecondStamp{1000}), 1e-3f);
+}
+
+}  // namespace
+}  // namespace spinroll
+
+namespace spinroll {
+namespace {
+
+template <typename T>
+void expect_whole_turns_exact() {
+  // Integral values across the whole range: the two-half conversion is the direct one.
+  for (const double v : {0.0, 1.0, -1.0, 42.0, -12345.0, 2147483647.0, 2147483648.0, -2147483648.0,
+                         -2147483649.0, 6442450944.0, 1099511627776.0, -3.0e17, 4.0e18, -4.6e18}) {
+    const T t = std::round(static_cast<T>(v));
+    EXPECT_EQ(UnwrappedAngle<T>::whole_turns(t), static_cast<std::int64_t>(t)) << v;
+  }
+}
+
+TEST(UnwrappedAngle, WholeTurnsEqualTheDirectConversion) {
+  expect_whole_turns_exact<float>();
+  expect_whole_turns_exact<double>();
+}
+
+}  // namespace
+}  // namespace spinroll
