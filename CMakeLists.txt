@@ -17,6 +17,13 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 
+# The cross build for a Cortex-M4F (cmake --preset cortex-m4, cmake/arm-none-eabi.cmake):
+# the firmware alone (firmware/CMakeLists.txt).
+if(CMAKE_CROSSCOMPILING)
+  add_subdirectory(firmware)
+  return()
+endif()
+
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 
@@ -38,6 +45,7 @@ target_compile_options(spinroll_warnings INTERFACE
 
 add_subdirectory(src)
 add_subdirectory(apps/spinroll)
+add_subdirectory(firmware)
 
 if(SPINROLL_BUILD_TESTS)
   enable_testing()
