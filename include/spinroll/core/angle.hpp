@@ -68,7 +68,7 @@ class UnwrappedAngle {
   /// same integer as a direct conversion, without the double arithmetic a 32-bit target's
   /// float-to-int64 conversion runs on.
   [[nodiscard]] static std::int64_t whole_turns(T turns) noexcept {
-    constexpr T kHalf = T(2147483648.0);      // 2^31: scaling by it is exact
+    constexpr T kHalf = T(2147483648.0);     // 2^31: scaling by it is exact
     const T hi = std::trunc(turns / kHalf);  // |hi| < 2^31
     const T lo = turns - hi * kHalf;         // exact, |lo| < 2^31
     return std::int64_t{static_cast<std::int32_t>(hi)} * std::int64_t{2147483648} +

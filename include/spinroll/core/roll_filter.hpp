@@ -157,13 +157,14 @@ class RollFilter {
   UpdateDiagnostics<T> update(const Row3& H, T z, T variance, T gate_sigma) noexcept {
     UpdateDiagnostics<T> d;
     d.innovation = z;
-    if (!std::isfinite(z) || !std::isfinite(variance) || !(variance > T(0)) || !H.allFinite()) {
-      d.status = UpdateStatus::rejected_non_finite;
-      return d;
-    }
     // A roll measurement, H = [1, 0, 0], reads P's first column (the products with H's
     // zeros are exact zeros: the same numbers, fewer operations).
     const bool roll_only = H(0) == T(1) && H(1) == T(0) && H(2) == T(0);
+    if (!std::isfinite(z) || !std::isfinite(variance) || !(variance > T(0)) ||
+        (!roll_only && !H.allFinite())) {
+      d.status = UpdateStatus::rejected_non_finite;
+      return d;
+    }
     const Vec3 PHt = roll_only ? Vec3(P_.col(0)) : Vec3(P_ * H.transpose());
     const T HPHt = roll_only ? P_(0, 0) : H.dot(PHt);
     const T S = HPHt + variance;
@@ -185,8 +186,7 @@ class RollFilter {
       d.status = UpdateStatus::rejected_non_finite;
       return d;
     }
-    P_ = P_new;
-    symmetrise();
+    assign_symmetric(P_new);
     // Feedback (eqs. (20)-(23)), then the error state is zero again.
     roll_.add(-dx(kRoll));
     errors_.scale_error += dx(kScale);
@@ -300,10 +300,11 @@ class RollFilter {
     const Mat3 IKH = Mat3::Identity() - K * H;
     return IKH * P_ * IKH.transpose() + (K * R) * K.transpose();
   }
-  /// P = (P + P^T) / 2: the diagonal stays, each pair off it takes its mean.
-  void symmetrise() noexcept {
+  /// P = (A + A^T) / 2: A's diagonal, each pair off it by its mean.
+  void assign_symmetric(const Mat3& A) noexcept {
     for (int i = 0; i < 3; ++i) {
-      for (int j = i + 1; j < 3; ++j) P_(i, j) = P_(j, i) = T(0.5) * (P_(i, j) + P_(j, i));
+      P_(i, i) = A(i, i);
+      for (int j = i + 1; j < 3; ++j) P_(i, j) = P_(j, i) = T(0.5) * (A(i, j) + A(j, i));
     }
   }
 
