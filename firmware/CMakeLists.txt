@@ -14,10 +14,6 @@ target_include_directories(spinroll_fw PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/includ
                                        PRIVATE ${PROJECT_SOURCE_DIR}/include)
 target_compile_features(spinroll_fw PRIVATE cxx_std_20)
 target_compile_options(spinroll_fw PRIVATE ${SPINROLL_FW_FLAGS})
-# Fixed-size Eigen objects only (any heap use is an error at compile time), no I/O, and no
-# alignment beyond the scalar's: the M4 has no SIMD unit, and the state's layout is then the
-# same on the host.
-target_compile_definitions(spinroll_fw PRIVATE EIGEN_NO_MALLOC EIGEN_NO_IO EIGEN_MAX_STATIC_ALIGN_BYTES=0)
 
 # The replay loop (C: the API is used from C), the same on the target and on the host.
 add_library(spinroll_fw_replay STATIC replay/replay.c)
@@ -30,6 +26,10 @@ if(CMAKE_CROSSCOMPILING)
   # Eigen is header-only: the host's headers serve the target.
   find_path(SPINROLL_EIGEN_INCLUDE_DIR Eigen/Core PATH_SUFFIXES eigen3 PATHS /usr/include NO_CMAKE_FIND_ROOT_PATH REQUIRED)
   target_include_directories(spinroll_fw SYSTEM PRIVATE ${SPINROLL_EIGEN_INCLUDE_DIR})
+  # Fixed-size Eigen objects only (any heap use is an error at compile time), no I/O. (On
+  # the host the library keeps Eigen's defaults: it shares its templates with the desktop
+  # code it is linked with.)
+  target_compile_definitions(spinroll_fw PRIVATE EIGEN_NO_MALLOC EIGEN_NO_IO)
   # Per-function stack use (.su files beside the objects) and the call graph (.ci files),
   # for scripts/firmware-test's worst-case stack.
   target_compile_options(spinroll_fw PRIVATE -fstack-usage -fcallgraph-info=su -fno-math-errno)

@@ -90,13 +90,16 @@ enum {
   SPINROLL_FW_SKIPPED = 4
 };
 
-/* The state: opaque, of fixed size, owned by the caller (a static object, say). */
+/* The state: opaque, of fixed size, owned by the caller (a static object, say). Aligned for
+ * the fixed-size Eigen objects inside (16 bytes). */
 #define SPINROLL_FW_STATE_BYTES 768
+#ifdef __cplusplus
+#define SPINROLL_FW_ALIGNED alignas(16)
+#else
+#define SPINROLL_FW_ALIGNED _Alignas(16)
+#endif
 typedef struct spinroll_fw_t {
-  union {
-    double align;
-    unsigned char bytes[SPINROLL_FW_STATE_BYTES];
-  } state;
+  SPINROLL_FW_ALIGNED unsigned char bytes[SPINROLL_FW_STATE_BYTES];
 } spinroll_fw_t;
 
 /* The documented defaults (docs/formats.md section 4), for a board to change. */

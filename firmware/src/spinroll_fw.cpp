@@ -15,13 +15,13 @@ using spinroll::MicrosecondStamp;
 using Estimator = spinroll::RealtimeEstimator<float, MicrosecondStamp>;
 
 static_assert(sizeof(Estimator) <= SPINROLL_FW_STATE_BYTES, "SPINROLL_FW_STATE_BYTES is too small");
-static_assert(alignof(Estimator) <= alignof(double), "the state's alignment is too small");
+static_assert(alignof(Estimator) <= alignof(spinroll_fw_t), "the state's alignment is too small");
 // Only 4-byte members and no padding: a host writes the configuration for the target.
 static_assert(sizeof(spinroll_fw_config) == 37 * 4,
               "spinroll_fw_config has padding or other members");
 
 Estimator& estimator(spinroll_fw_t* fw) noexcept {
-  return *std::launder(reinterpret_cast<Estimator*>(fw->state.bytes));
+  return *std::launder(reinterpret_cast<Estimator*>(fw->bytes));
 }
 
 int status_code(spinroll::UpdateStatus s) noexcept {
@@ -140,7 +140,7 @@ int spinroll_fw_init(spinroll_fw_t* fw, const spinroll_fw_config* c) {
   s.gate_sigma = c->gate_sigma;
   s.reacquire_after_s = c->reacquire_after_s;
 
-  ::new (static_cast<void*>(fw->state.bytes)) Estimator(s);
+  ::new (static_cast<void*>(fw->bytes)) Estimator(s);
   return 0;
 }
 
