@@ -4,6 +4,8 @@
 
 /* Records read and estimates written per I/O call: small buffers (.bss), few traps. */
 #define REPLAY_BATCH 8
+/* Empty measurements for the measurement's own cost. */
+#define REPLAY_OVERHEAD_PAIRS 65536u
 
 static replay_header header; /* static: its configuration would double the stack */
 static replay_record in_buf[REPLAY_BATCH];
@@ -14,9 +16,7 @@ static uint32_t elapsed(const replay_io* io, uint32_t start, uint32_t end) {
   return d;
 }
 
-static void account(uint32_t d, uint32_t overhead, uint32_t* calls, uint64_t* ticks,
-                    uint32_t* max) {
-  d = d > overhead ? d - overhead : 0u;
+static void account(uint32_t d, uint32_t* calls, uint64_t* ticks, uint32_t* max) {
   ++*calls;
   *ticks += d;
   if (d > *max) *max = d;
@@ -31,9 +31,14 @@ int replay_run(const replay_io* io, spinroll_fw_t* fw, replay_timing* timing) {
     return -2;
   if (spinroll_fw_init(fw, &h->config) != 0) return -3;
   if (io->clock) {
-    const uint32_t a = io->clock();
-    const uint32_t b = io->clock();
-    timing->overhead = elapsed(io, a, b);
+    /* The measurement's own cost, as the calls see it: a clock() pair with nothing in
+     * between, many times (a call's ticks are resolved to one tick, their sums finer). */
+    for (uint32_t i = 0; i < REPLAY_OVERHEAD_PAIRS; ++i) {
+      const uint32_t a = io->clock();
+      const uint32_t b = io->clock();
+      timing->overhead_ticks += elapsed(io, a, b);
+    }
+    timing->overhead_pairs = REPLAY_OVERHEAD_PAIRS;
   }
   uint32_t left = h->records;
   uint32_t out_n = 0;
@@ -49,8 +54,7 @@ int replay_run(const replay_io* io, spinroll_fw_t* fw, replay_timing* timing) {
         spinroll_fw_gyro(fw, r->t_us, r->gyro_rad_s);
         if (io->clock) {
           b = io->clock();
-          account(elapsed(io, a, b), timing->overhead, &timing->gyro_calls, &timing->gyro_ticks,
-                  &timing->gyro_max);
+          account(elapsed(io, a, b), &timing->gyro_calls, &timing->gyro_ticks, &timing->gyro_max);
         }
       }
       if (r->mask & REPLAY_MAG) {
@@ -58,8 +62,7 @@ int replay_run(const replay_io* io, spinroll_fw_t* fw, replay_timing* timing) {
         (void)spinroll_fw_mag(fw, r->t_us, r->mag_y, r->mag_z);
         if (io->clock) {
           b = io->clock();
-          account(elapsed(io, a, b), timing->overhead, &timing->mag_calls, &timing->mag_ticks,
-                  &timing->mag_max);
+          account(elapsed(io, a, b), &timing->mag_calls, &timing->mag_ticks, &timing->mag_max);
         }
       }
       if (r->mask & REPLAY_LIGHT) {
@@ -67,7 +70,7 @@ int replay_run(const replay_io* io, spinroll_fw_t* fw, replay_timing* timing) {
         (void)spinroll_fw_light(fw, r->t_us, r->light_1, r->light_2);
         if (io->clock) {
           b = io->clock();
-          account(elapsed(io, a, b), timing->overhead, &timing->light_calls, &timing->light_ticks,
+          account(elapsed(io, a, b), &timing->light_calls, &timing->light_ticks,
                   &timing->light_max);
         }
       }

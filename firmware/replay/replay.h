@@ -40,7 +40,10 @@ typedef struct replay_timing {
   uint32_t gyro_calls, mag_calls, light_calls;
   uint64_t gyro_ticks, mag_ticks, light_ticks;
   uint32_t gyro_max, mag_max, light_max;
-  uint32_t overhead; /* of one clock() pair, subtracted from each */
+  /* The ticks of overhead_pairs empty measurements (two clock() calls in a row): the
+   * measurement's own share of every call's ticks. */
+  uint32_t overhead_pairs;
+  uint64_t overhead_ticks;
 } replay_timing;
 
 typedef struct replay_io {

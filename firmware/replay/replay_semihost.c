@@ -179,7 +179,8 @@ int main(void) {
   put_kv("light_calls", t.light_calls);
   put_kv("light_ticks", t.light_ticks);
   put_kv("light_max", t.light_max);
-  put_kv("clock_overhead", t.overhead);
+  put_kv("overhead_pairs", t.overhead_pairs);
+  put_kv("overhead_ticks", t.overhead_ticks);
   put_kv("calib_insns", 4u * 1000000u);
   put_kv("calib_ticks", calibration_ticks(1000000u));
   put_kv("stack_bytes", stack_used());
