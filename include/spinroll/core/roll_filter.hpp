@@ -274,9 +274,11 @@ class RollFilter {
     roll_.add(rate_mid * dt_s);
     // F P F^T + Q with F = I + row 0 [0, f1, f2] (eq. (9)): rows and columns 1, 2 of P
     // stay, row and column 0 become f P. Equal to the dense product (tested).
-    const Mat3 F = transition(rate_mid, dt_s);
-    const T f1 = F(kRoll, kScale);
-    const T f2 = F(kRoll, kBias);
+    // F's two entries off the identity, as transition() forms them (the whole F only for
+    // an observer).
+    const T c = T(1) / (T(1) + errors_.scale_error);
+    const T f1 = rate_mid * c * dt_s;
+    const T f2 = c * dt_s;
     const T p01 = P_(0, 1) + f1 * P_(1, 1) + f2 * P_(2, 1);
     const T p02 = P_(0, 2) + f1 * P_(1, 2) + f2 * P_(2, 2);
     const T p00 = P_(0, 0) + f1 * (P_(1, 0) + p01) + f2 * (P_(2, 0) + p02);
@@ -287,7 +289,7 @@ class RollFilter {
     P_(1, 1) += Q(1, 1);
     P_(2, 2) += Q(2, 2);
     P_(1, 2) = P_(2, 1) = P_(1, 2) + Q(1, 2);
-    if (observer_ != nullptr) observer_->transition(*this, F);
+    if (observer_ != nullptr) observer_->transition(*this, transition(rate_mid, dt_s));
   }
 
   /// (I - K H) P (I - K H)^T + K R K^T. For a roll measurement, H = [1, 0, 0], the same
