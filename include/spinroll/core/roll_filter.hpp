@@ -157,12 +157,16 @@ class RollFilter {
   UpdateDiagnostics<T> update(const Row3& H, T z, T variance, T gate_sigma) noexcept {
     UpdateDiagnostics<T> d;
     d.innovation = z;
-    if (!std::isfinite(z) || !std::isfinite(variance) || !(variance > T(0)) || !H.allFinite()) {
+    // A roll measurement, H = [1, 0, 0], reads P's first column (the products with H's
+    // zeros are exact zeros: the same numbers, fewer operations).
+    const bool roll_only = H(0) == T(1) && H(1) == T(0) && H(2) == T(0);
+    if (!std::isfinite(z) || !std::isfinite(variance) || !(variance > T(0)) ||
+        (!roll_only && !H.allFinite())) {
       d.status = UpdateStatus::rejected_non_finite;
       return d;
     }
-    const Vec3 PHt = P_ * H.transpose();
-    const T HPHt = H.dot(PHt);
+    const Vec3 PHt = roll_only ? Vec3(P_.col(0)) : Vec3(P_ * H.transpose());
+    const T HPHt = roll_only ? P_(0, 0) : H.dot(PHt);
     const T S = HPHt + variance;
     d.innovation_variance = S;
     if (!(HPHt > T(0)) || !std::isfinite(S)) {
@@ -182,8 +186,7 @@ class RollFilter {
       d.status = UpdateStatus::rejected_non_finite;
       return d;
     }
-    P_ = P_new;
-    symmetrise();
+    assign_symmetric(P_new);
     // Feedback (eqs. (20)-(23)), then the error state is zero again.
     roll_.add(-dx(kRoll));
     errors_.scale_error += dx(kScale);
@@ -271,9 +274,11 @@ class RollFilter {
     roll_.add(rate_mid * dt_s);
     // F P F^T + Q with F = I + row 0 [0, f1, f2] (eq. (9)): rows and columns 1, 2 of P
     // stay, row and column 0 become f P. Equal to the dense product (tested).
-    const Mat3 F = transition(rate_mid, dt_s);
-    const T f1 = F(kRoll, kScale);
-    const T f2 = F(kRoll, kBias);
+    // F's two entries off the identity, as transition() forms them (the whole F only for
+    // an observer).
+    const T c = T(1) / (T(1) + errors_.scale_error);
+    const T f1 = rate_mid * c * dt_s;
+    const T f2 = c * dt_s;
     const T p01 = P_(0, 1) + f1 * P_(1, 1) + f2 * P_(2, 1);
     const T p02 = P_(0, 2) + f1 * P_(1, 2) + f2 * P_(2, 2);
     const T p00 = P_(0, 0) + f1 * (P_(1, 0) + p01) + f2 * (P_(2, 0) + p02);
@@ -284,7 +289,7 @@ class RollFilter {
     P_(1, 1) += Q(1, 1);
     P_(2, 2) += Q(2, 2);
     P_(1, 2) = P_(2, 1) = P_(1, 2) + Q(1, 2);
-    if (observer_ != nullptr) observer_->transition(*this, F);
+    if (observer_ != nullptr) observer_->transition(*this, transition(rate_mid, dt_s));
   }
 
   /// (I - K H) P (I - K H)^T + K R K^T. For a roll measurement, H = [1, 0, 0], the same
@@ -297,7 +302,13 @@ class RollFilter {
     const Mat3 IKH = Mat3::Identity() - K * H;
     return IKH * P_ * IKH.transpose() + (K * R) * K.transpose();
   }
-  void symmetrise() noexcept { P_ = T(0.5) * (P_ + P_.transpose()).eval(); }
+  /// P = (A + A^T) / 2: A's diagonal, each pair off it by its mean.
+  void assign_symmetric(const Mat3& A) noexcept {
+    for (int i = 0; i < 3; ++i) {
+      P_(i, i) = A(i, i);
+      for (int j = i + 1; j < 3; ++j) P_(i, j) = P_(j, i) = T(0.5) * (A(i, j) + A(j, i));
+    }
+  }
 
   RollFilterSettings<T> settings_;
   UnwrappedAngle<T> roll_;
