@@ -464,10 +464,11 @@ void RollEstimator::handle_accelerometer(const io::LogRow& row, EstimateRow& out
         const double w_acc = std::copysign(std::sqrt(w2_acc), w_mean);
         const double w_filter = std::copysign(std::sqrt(w2_filter), w_mean);
         // The fitted constant's noise, and the gravity leaking in, as a rate: psi is off the
-        // true revolution by the rate's error (a stretch), which leaks g times the radians
-        // it is off into a0.
+        // true revolution by the rate's error, growing as (dw / w) psi over it, so the signal
+        // holds g (dw / w) psi sin psi beyond the fitted terms; 1, cos and sin being
+        // orthogonal over the revolution, a0 takes its mean, -g dw / w (docs/accelerometer.md).
         const double var_w = c * c * (w_mean * w_mean * P(1, 1) + 2.0 * w_mean * P(1, 2) + P(2, 2));
-        const double stretch_rad = kTwoPi<double> * std::sqrt(std::max(0.0, var_w)) / std::fabs(w_mean);
+        const double stretch_rad = std::sqrt(std::max(0.0, var_w)) / std::fabs(w_mean);
         const double sigma_a0 = std::hypot(tuning_.acc_sigma_m_s2 * std::sqrt(std::max(inv(0, 0), 0.0)),
                                            kStandardGravity * stretch_rad);
         const double sigma_w = sigma_a0 / (2.0 * std::fabs(w_acc) * r);

@@ -40,8 +40,8 @@ struct GyroSettings {
   /// Prior estimates and their 1-sigma uncertainties.
   double initial_bias_rad_s = 0.0;
   double initial_scale_error = 0.0;
-  double initial_bias_sigma_rad_s = 0.05;
-  double initial_scale_sigma = 0.1;
+  double initial_bias_sigma_rad_s = 0.35;  // 20 deg/s: consumer MEMS parts
+  double initial_scale_sigma = 0.2;        // 20 %
   /// The gyro's measurement range, rad/s: a sample within 0.1 % of it is saturated.
   std::optional<double> range_rad_s;
   /// Saturation is also recognised from the log: flat tops at the largest magnitude.
