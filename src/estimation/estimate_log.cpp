@@ -333,11 +333,7 @@ std::optional<io::Error> estimate_timed_rows(RowSource& source, const EstimatorS
 
 std::optional<io::Error> estimate_rows(RowSource& source, const EstimatorSettings& settings,
                                        EstimateSink& sink, EstimateSummary& summary) {
-  if (auto msg = settings.timing.validate()) {
-    io::Error e;
-    e.message = *msg;
-    return e;
-  }
+  if (auto e = check_timing(settings.timing)) return e;
   if (settings.timing.mode == timing::RestampMode::off)
     return estimate_timed_rows(source, settings, sink, summary);
   RestampedSource timed(source, settings.timing);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 #include "spinroll/io/number_format.hpp"
 
@@ -14,6 +15,14 @@ namespace {
 constexpr double kMinHorizonS = 0.5;
 
 }  // namespace
+
+std::optional<io::Error> check_timing(const timing::RestampSettings& settings) {
+  auto msg = settings.validate();
+  if (!msg) return std::nullopt;
+  io::Error e;
+  e.message = std::move(*msg);
+  return e;
+}
 
 RestampedSource::RestampedSource(RowSource& inner, const timing::RestampSettings& settings)
     : inner_(inner), settings_(settings) {

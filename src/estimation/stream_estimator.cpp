@@ -50,11 +50,7 @@ EstimateSummary StreamEstimator::summary() const {
 
 std::optional<io::Error> estimate_stream(RowSource& input, const EstimatorSettings& settings,
                                          EstimateSink& sink, EstimateSummary& summary) {
-  if (auto msg = settings.timing.validate()) {
-    io::Error e;
-    e.message = *msg;
-    return e;
-  }
+  if (auto e = check_timing(settings.timing)) return e;
   // A stream holds nothing back: its stamps are the instants unless `restamp = "on"` asks
   // for them to be rebuilt as the rows come (with the restamper's latency, docs/timing.md).
   std::optional<RestampedSource> timed;

@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <deque>
 #include <memory>
+#include <optional>
 #include <queue>
 #include <vector>
 
@@ -16,6 +17,9 @@
 #include "spinroll/timing/restamp.hpp"
 
 namespace spinroll {
+
+/// The restamper's settings as an input error, or nothing when they are valid.
+[[nodiscard]] std::optional<io::Error> check_timing(const timing::RestampSettings& settings);
 
 class RestampedSource final : public RowSource {
  public:
