@@ -49,9 +49,8 @@ bool RestampedSource::rewind() {
 
 void RestampedSource::split(const timing::RestampedRow& r) {
   newest_stamp_s_ = r.row.t_s;
-  const auto result = restamper_->result();
-  any_restamped_ = result.any_restamped();
-  horizon_s_ = std::max(kMinHorizonS, 4.0 * result.largest_correction_s());
+  any_restamped_ = restamper_->any_restamped();
+  if (any_restamped_) horizon_s_ = std::max(kMinHorizonS, 4.0 * restamper_->largest_correction_s());
   // One row per distinct instant; the truth columns stay with the gyro's sample (or the
   // row's first).
   std::array<double, timing::kSensorCount> instants{};

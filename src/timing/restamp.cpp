@@ -308,6 +308,17 @@ bool LogRestamper::pop(RestampedRow& out) {
   return true;
 }
 
+bool LogRestamper::any_restamped() const noexcept {
+  return std::any_of(streams_.begin(), streams_.end(),
+                     [](const StreamRestamper& s) { return s.report().restamped; });
+}
+
+double LogRestamper::largest_correction_s() const noexcept {
+  double worst = 0.0;
+  for (const auto& s : streams_) worst = std::max(worst, s.report().largest_correction_s);
+  return worst;
+}
+
 RestampResult LogRestamper::result() const {
   RestampResult r;
   for (std::size_t i = 0; i < kSensorCount; ++i) r.streams[i] = streams_[i].report();

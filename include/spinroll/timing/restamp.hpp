@@ -175,6 +175,9 @@ class LogRestamper {
   void finish();
   bool pop(RestampedRow& out);
   [[nodiscard]] RestampResult result() const;
+  /// result().any_restamped() and result().largest_correction_s(), without the copy.
+  [[nodiscard]] bool any_restamped() const noexcept;
+  [[nodiscard]] double largest_correction_s() const noexcept;
 
  private:
   std::array<StreamRestamper, kSensorCount> streams_;
