@@ -38,7 +38,14 @@ void RestampedSource::reset() {
   ended_ = false;
   failed_ = false;
   any_restamped_ = false;
+  passing_ = false;
   horizon_s_ = kMinHorizonS;
+  present_ = {};
+  for (std::size_t c = 0; c < io::kChannelCount; ++c) {
+    const auto ch = static_cast<io::Channel>(c);
+    if (const auto s = timing::sensor_of(ch); s && inner_.has_channel(ch))
+      present_[static_cast<std::size_t>(*s)] = true;
+  }
 }
 
 bool RestampedSource::rewind() {
@@ -106,6 +113,13 @@ bool RestampedSource::ready() const {
 
 io::ReadStatus RestampedSource::next(io::LogRow& row) {
   if (failed_) return io::ReadStatus::error;
+  // Once every stream was found regular and nothing is held, the rows go straight through
+  // (the restamper's reports stay as they were at that point).
+  if (passing_) {
+    const io::ReadStatus s = inner_.next(row);
+    if (s == io::ReadStatus::error) failed_ = true;
+    return s;
+  }
   timing::RestampedRow r;
   while (!ready()) {
     if (ended_) return io::ReadStatus::end;
@@ -129,6 +143,7 @@ io::ReadStatus RestampedSource::next(io::LogRow& row) {
   }
   row = queue_.top().row;
   queue_.pop();
+  if (queue_.empty() && !ended_ && restamper_->settled(present_)) passing_ = true;
   // In time order whatever came: an instant before one already given (a correction beyond
   // the horizon) is moved just after it.
   if (!(row.t_s > last_given_s_) && last_given_s_ > -1e300)

@@ -319,6 +319,15 @@ double LogRestamper::largest_correction_s() const noexcept {
   return worst;
 }
 
+bool LogRestamper::settled(const std::array<bool, kSensorCount>& present) const noexcept {
+  if (!rows_.empty()) return false;
+  for (std::size_t i = 0; i < kSensorCount; ++i) {
+    const StreamRestamper& s = streams_[i];
+    if (present[i] && (!s.decided() || s.report().restamped)) return false;
+  }
+  return true;
+}
+
 RestampResult LogRestamper::result() const {
   RestampResult r;
   for (std::size_t i = 0; i < kSensorCount; ++i) r.streams[i] = streams_[i].report();

@@ -6,6 +6,7 @@
 // none of whose streams is rebuilt.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <deque>
 #include <memory>
@@ -61,6 +62,8 @@ class RestampedSource final : public RowSource {
   std::uint64_t order_{0};
   double newest_stamp_s_{-1e300};  // the log's stamp of the latest row out of the restamper
   double last_given_s_{-1e300};
+  std::array<bool, timing::kSensorCount> present_{};  // the streams the input has columns for
+  bool passing_{false};  // every stream kept as stamped: rows pass straight through
   double horizon_s_{0.0};  // how far behind the newest stamp a row may go
   bool any_restamped_{false};
   bool ended_{false};

@@ -111,6 +111,8 @@ class StreamRestamper {
   /// The next sample's instant, in order; false while it has to wait for later arrivals.
   bool pop(double& sample_s);
   [[nodiscard]] const StreamReport& report() const noexcept { return report_; }
+  /// Whether the detection window has decided the stream's kind.
+  [[nodiscard]] bool decided() const noexcept { return decided_; }
 
  private:
   struct Point {
@@ -178,6 +180,9 @@ class LogRestamper {
   /// result().any_restamped() and result().largest_correction_s(), without the copy.
   [[nodiscard]] bool any_restamped() const noexcept;
   [[nodiscard]] double largest_correction_s() const noexcept;
+  /// Nothing held, and every stream in `present` decided and kept as stamped: from here on
+  /// rows would pass unchanged.
+  [[nodiscard]] bool settled(const std::array<bool, kSensorCount>& present) const noexcept;
 
  private:
   std::array<StreamRestamper, kSensorCount> streams_;
