@@ -63,7 +63,7 @@ class RestampedSource final : public RowSource {
   double newest_stamp_s_{-1e300};  // the log's stamp of the latest row out of the restamper
   double last_given_s_{-1e300};
   std::array<bool, timing::kSensorCount> present_{};  // the streams the input has columns for
-  bool passing_{false};  // every stream kept as stamped: rows pass straight through
+  bool passing_{false};    // every stream kept as stamped: rows pass straight through
   double horizon_s_{0.0};  // how far behind the newest stamp a row may go
   bool any_restamped_{false};
   bool ended_{false};
