@@ -69,26 +69,20 @@ void RestampedSource::split(const timing::RestampedRow& r) {
         instants.begin() + static_cast<std::ptrdiff_t>(n))
       instants[n++] = t;
   }
-  if (n <= 1) {
-    Pending p{r.row, order_++};
-    p.row.retimed = any_restamped_;
-    if (n == 1 && r.row.t_s != instants[0]) {
-      if (p.row.t_text_size == 0) {
-        char* end = io::format_shortest(p.row.t_text.data(), r.row.t_s);
-        p.row.t_text_size = static_cast<std::uint8_t>(end - p.row.t_text.data());
-      }
-      p.row.t_s = instants[0];
-    }
-    queue_.push(std::move(p));
-    return;
-  }
+  // A row moved off its stamp keeps the stamp's text: the row's identity in the estimate.
   io::LogRow base = r.row;
-  if (base.t_text_size == 0) {
+  base.retimed = any_restamped_;
+  const bool moved = n > 1 || (n == 1 && r.row.t_s != instants[0]);
+  if (moved && base.t_text_size == 0) {
     char* end = io::format_shortest(base.t_text.data(), r.row.t_s);
     base.t_text_size = static_cast<std::uint8_t>(end - base.t_text.data());
   }
+  if (n <= 1) {
+    if (n == 1) base.t_s = instants[0];
+    queue_.push(Pending{std::move(base), order_++});
+    return;
+  }
   base.mask = 0;
-  base.retimed = any_restamped_;
   const double truth_at =
       r.has(timing::Sensor::gyro) ? r.t_sample(timing::Sensor::gyro) : instants[0];
   for (std::size_t k = 0; k < n; ++k) {
