@@ -17,6 +17,18 @@
 namespace spinroll::io {
 namespace {
 
+/// `comment` as the log's leading comment lines, each line prefixed with "# ".
+void append_comment_lines(std::string& out, std::string_view comment) {
+  for (std::size_t pos = 0; pos < comment.size();) {
+    std::size_t nl = comment.find('\n', pos);
+    if (nl == std::string_view::npos) nl = comment.size();
+    out += "# ";
+    out += comment.substr(pos, nl - pos);
+    out += '\n';
+    pos = nl + 1;
+  }
+}
+
 constexpr std::array<std::string_view, 10> kTypeNames = {"u8",  "i8",  "u16", "i16", "u32",
                                                          "i32", "u64", "i64", "f32", "f64"};
 constexpr std::array<std::size_t, 10> kTypeSizes = {1, 1, 2, 2, 4, 4, 8, 8, 4, 8};
@@ -918,14 +930,7 @@ std::optional<Error> import_log(const ImportMap& map, const std::string& raw_pat
   AtomicFile file;  // removed again unless committed
   if (auto e = file.open(output_path)) return e;
   std::string& out = file.buffer();
-  for (std::size_t pos = 0; pos < comment.size();) {
-    std::size_t nl = comment.find('\n', pos);
-    if (nl == std::string_view::npos) nl = comment.size();
-    out += "# ";
-    out += comment.substr(pos, nl - pos);
-    out += '\n';
-    pos = nl + 1;
-  }
+  append_comment_lines(out, comment);
   const std::vector<Channel> channels = map.channels();
   append_log_header(out, channels);
   LogRow row;
@@ -1092,14 +1097,7 @@ std::optional<Error> import_merged_log(const MergedImportMap& maps,
   AtomicFile file;  // removed again unless committed
   if (auto e = file.open(output_path)) return e;
   std::string& out = file.buffer();
-  for (std::size_t pos = 0; pos < comment.size();) {
-    std::size_t nl = comment.find('\n', pos);
-    if (nl == std::string_view::npos) nl = comment.size();
-    out += "# ";
-    out += comment.substr(pos, nl - pos);
-    out += '\n';
-    pos = nl + 1;
-  }
+  append_comment_lines(out, comment);
   const std::vector<Channel> channels = maps.channels();
   append_log_header(out, channels);
   char number[kMaxNumberChars];
