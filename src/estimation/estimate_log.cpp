@@ -1,6 +1,7 @@
 #include "spinroll/estimation/estimate_log.hpp"
 
 #include "spinroll/core/angle.hpp"
+#include "spinroll/estimation/read_ahead_source.hpp"
 #include "spinroll/estimation/restamped_source.hpp"
 #include "spinroll/sources/gyro_saturation.hpp"
 
@@ -344,9 +345,11 @@ std::optional<io::Error> estimate_rows(RowSource& source, const EstimatorSetting
 
 std::optional<io::Error> estimate_log(const std::string& path, const EstimatorSettings& settings,
                                       EstimateSink& sink, EstimateSummary& summary) {
-  FileSource source(path, settings.limits);
-  if (auto e = source.open()) return e;
-  sink.begin(source.reader().unknown_columns());
+  FileSource file(path, settings.limits);
+  if (auto e = file.open()) return e;
+  sink.begin(file.reader().unknown_columns());
+  // The log is read and parsed on a thread of its own, ahead of the filter.
+  ReadAheadSource source(file);
   return estimate_rows(source, settings, sink, summary);
 }
 
