@@ -35,19 +35,6 @@ constexpr std::array<char, 200> kDigitPairs = [] {
   return t;
 }();
 
-// Writes the last `count` decimal digits of u (leading zeros included) so that they end
-// at `end`; returns their start.
-char* write_digits(std::uint64_t u, int count, char* end) noexcept {
-  char* p = end;
-  for (; count >= 2; count -= 2) {
-    p -= 2;
-    std::memcpy(p, &kDigitPairs[static_cast<std::size_t>(u % 100) * 2], 2);
-    u /= 100;
-  }
-  if (count == 1) *--p = static_cast<char>('0' + u % 10);
-  return p;
-}
-
 // Writes all decimal digits of u (one "0" for zero) so that they end at `end`.
 char* write_digits(std::uint64_t u, char* end) noexcept {
   char* p = end;
@@ -69,6 +56,33 @@ char* shortest(char* p, double v) noexcept {
   return std::to_chars(p, p + 32, v).ptr;
 }
 
+// Writes the `Count` (<= 8) last digits of u < 10^8, zeros in front, ending at `end`,
+// in 32-bit arithmetic.
+template <int Count>
+char* write_low_digits(std::uint32_t u, char* end) noexcept {
+  char* p = end;
+  if constexpr (Count >= 2) {
+    for (int c = Count; c >= 2; c -= 2) {
+      p -= 2;
+      std::memcpy(p, &kDigitPairs[static_cast<std::size_t>(u % 100) * 2], 2);
+      u /= 100;
+    }
+  }
+  if constexpr (Count % 2 == 1) *--p = static_cast<char>('0' + u % 10);
+  return p;
+}
+
+// The D digits of a fraction f < 10^D, ending at `end`.
+template <int D>
+char* write_fraction(std::uint64_t f, char* end) noexcept {
+  if constexpr (D <= 8) {
+    return write_low_digits<D>(static_cast<std::uint32_t>(f), end);
+  } else {
+    char* p = write_low_digits<8>(static_cast<std::uint32_t>(f % 100000000), end);
+    return write_fraction<D - 8>(f / 100000000, p);
+  }
+}
+
 // The value is rounded once, to an integer count of 10^-decimals (half away from
 // zero), and that integer is written with the point inserted, right to left. The number
 // of decimals is a template parameter so that the divisions are by constants.
@@ -76,8 +90,12 @@ template <int D>
 char* format_fixed_n(char* out, double v) noexcept {
   constexpr std::uint64_t unit = kPow10Int[D];
   const double scaled = v * kPow10[D];
-  if (!std::isfinite(scaled) || std::fabs(scaled) >= 9.0e18) return shortest(out, v);
-  const std::int64_t n = std::llround(scaled);
+  if (!(std::fabs(scaled) < 9.0e18)) return shortest(out, v);
+  // Rounded half away from zero (std::llround): the truncation and the remainder
+  // scaled - trunc(scaled) are both exact.
+  std::int64_t n = static_cast<std::int64_t>(scaled);
+  const double rest = scaled - static_cast<double>(n);
+  n += static_cast<std::int64_t>(rest >= 0.5) - static_cast<std::int64_t>(rest <= -0.5);
   if (n == 0) {
     *out = '0';
     return out + 1;
@@ -89,14 +107,15 @@ char* format_fixed_n(char* out, double v) noexcept {
   char* end = text + 40;
   char* p = end;
   if constexpr (D > 0) {
-    p = write_digits(u % unit, D, p);
+    p = write_fraction<D>(u % unit, p);
     u /= unit;
     // Drop trailing zeros of the fraction, and the point when nothing is left of it.
     while (end > p && end[-1] == '0') --end;
     if (end > p) *--p = '.';
   }
   p = write_digits(u, p);
-  if (n < 0) *--p = '-';
+  *(p - 1) = '-';
+  p -= n < 0 ? 1 : 0;
   // A fixed-size copy is a few register moves; the caller's room is kMaxNumberChars.
   static_assert(kMaxNumberChars >= 32);
   std::memcpy(out, p, 32);
