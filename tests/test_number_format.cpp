@@ -57,11 +57,10 @@ TEST(FixedFormat, MatchesTheRoundedIntegerReference) {
 
 TEST(FixedFormat, EdgeValues) {
   for (int d = 0; d <= 15; ++d) {
-    for (const double v : {0.0, -0.0, 0.5, -0.5, 0.49999999999999994, -0.49999999999999994, 1.5,
-                           2.5, -2.5, 1e-300, 9.2e18, -9.2e18, 123456789.123456789, 1e16,
-                           std::numeric_limits<double>::infinity(),
-                           -std::numeric_limits<double>::infinity(),
-                           std::numeric_limits<double>::quiet_NaN()})
+    for (const double v :
+         {0.0, -0.0, 0.5, -0.5, 0.49999999999999994, -0.49999999999999994, 1.5, 2.5, -2.5, 1e-300,
+          9.2e18, -9.2e18, 123456789.123456789, 1e16, std::numeric_limits<double>::infinity(),
+          -std::numeric_limits<double>::infinity(), std::numeric_limits<double>::quiet_NaN()})
       EXPECT_EQ(formatted(v, d), reference(v, d)) << "v = " << v << ", decimals " << d;
   }
   EXPECT_EQ(formatted(3.14159265358979, 9), "3.141592654");

@@ -53,7 +53,8 @@ std::vector<double> read_all(RowSource& source, io::ReadStatus& last) {
 
 TEST(ReadAhead, GivesEveryRowInOrderForAnyBatchSize) {
   const auto rows = numbered_rows(10007);
-  for (const std::size_t batch : {std::size_t{1}, std::size_t{7}, std::size_t{1024}, std::size_t{20000}}) {
+  for (const std::size_t batch :
+       {std::size_t{1}, std::size_t{7}, std::size_t{1024}, std::size_t{20000}}) {
     test::VectorSource inner(rows);
     ReadAheadSource source(inner, batch, 3);
     io::ReadStatus last{};

@@ -37,14 +37,19 @@ struct EstimateOptions {
   bool verbose{false};
   bool smooth{false};
   bool stream{false};
+  std::string format{"csv"};
+  [[nodiscard]] io::EstimateEncoding encoding() const noexcept {
+    return format == "binary" ? io::EstimateEncoding::binary : io::EstimateEncoding::csv;
+  }
 };
 
 /// Writes estimate rows in place to a descriptor (standard output, a FIFO, a terminal, a
 /// file): with `every_row`, each row as soon as it is made (a stream), else in chunks.
 class DirectSink final : public EstimateSink {
  public:
-  DirectSink(int fd, std::string log, bool diagnostics, bool every_row)
-      : fd_(fd), log_(std::move(log)), format_(diagnostics), every_row_(every_row) {}
+  DirectSink(int fd, std::string log, bool diagnostics, io::EstimateEncoding encoding,
+             bool every_row)
+      : fd_(fd), log_(std::move(log)), format_(diagnostics, encoding), every_row_(every_row) {}
   /// Writes the header at once (a stream's reader waits for it).
   bool header_now(bool t_sample) {
     format_.append_header(buffer_, t_sample);
@@ -92,8 +97,9 @@ class DirectSink final : public EstimateSink {
 /// estimator keeps reading while the previous rows are written.
 class FileSink final : public EstimateSink {
  public:
-  FileSink(io::AtomicFile& file, std::string log, bool diagnostics, bool show_progress)
-      : file_(file), log_(std::move(log)), diagnostics_(diagnostics),
+  FileSink(io::AtomicFile& file, std::string log, bool diagnostics,
+           io::EstimateEncoding encoding, bool show_progress)
+      : file_(file), log_(std::move(log)), diagnostics_(diagnostics), encoding_(encoding),
         show_progress_(show_progress), start_(Clock::now()), last_shown_(start_) {
     batch_.reserve(kBatch);
     writer_ = std::thread([this] { write_loop(); });
@@ -181,7 +187,7 @@ class FileSink final : public EstimateSink {
   }
 
   void write_loop() {
-    io::EstimateFormat format(diagnostics_);
+    io::EstimateFormat format(diagnostics_, encoding_);
     std::vector<EstimateRow> rows;
     for (;;) {
       {
@@ -205,6 +211,7 @@ class FileSink final : public EstimateSink {
   io::AtomicFile& file_;
   std::string log_;
   bool diagnostics_;
+  io::EstimateEncoding encoding_;
   bool show_progress_;
   Clock::time_point start_, last_shown_;
   bool shown_{false};
@@ -322,7 +329,7 @@ int run_direct(const EstimateOptions& o, const std::string& log,
   std::optional<io::Error> error;
   bool written = true;
   {
-    DirectSink sink(fd, o.log, o.diagnostics, o.stream);
+    DirectSink sink(fd, o.log, o.diagnostics, o.encoding(), o.stream);
     if (o.stream) (void)sink.header_now(settings.timing.mode == timing::RestampMode::on);
     error = o.stream ? estimate_log_stream(log, settings, sink, summary)
                      : estimate_log(log, settings, sink, summary);
@@ -365,7 +372,7 @@ int run(const EstimateOptions& o) {
   SmoothSummary smooth_summary;
   std::optional<io::Error> error;
   {
-    FileSink sink(file, o.log == "-" ? kStdinName : o.log, o.diagnostics,
+    FileSink sink(file, o.log == "-" ? kStdinName : o.log, o.diagnostics, o.encoding(),
                   ::isatty(STDERR_FILENO) == 1);
     if (o.smooth) {
       // The smoother's scratch file goes beside the output, on its file system.
@@ -428,6 +435,11 @@ void add_estimate(CLI::App& app, int& exit_code) {
       ->excludes(baseline)
       ->excludes(diagnostics);
   cmd->add_flag("-v,--verbose", opts->verbose, "Print the tuning and counts to stderr");
+  cmd->add_option("--format", opts->format,
+                  "The estimate's encoding: 'csv' (text, docs/formats.md section 3) or "
+                  "'binary' (fixed little-endian records, section 3.5)")
+      ->check(CLI::IsMember({"csv", "binary"}))
+      ->capture_default_str();
   cmd->add_flag(
       "--stream", opts->stream,
       "Write every row as soon as its gyro row is read (nothing held back: the configured or "

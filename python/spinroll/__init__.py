@@ -27,7 +27,7 @@ from . import _spinroll
 from .errors import FileError, InvalidDataError, SpinrollError
 
 __all__ = [
-    "read_log", "write_log", "estimate", "estimate_summary", "simulate", "calibrate",
+    "read_log", "write_log", "read_estimate", "estimate", "estimate_summary", "simulate", "calibrate",
     "evaluate", "Estimator", "SpinrollError", "InvalidDataError", "FileError",
     "LOG_COLUMNS", "ESTIMATE_COLUMNS",
 ]
@@ -130,6 +130,60 @@ def read_log(path, as_dataframe=False):
     log has, NaN where a row has no sample of that column. A DataFrame with
     ``as_dataframe=True`` (pandas)."""
     return _as_dataframe(_spinroll.read_log(os.fspath(path)), as_dataframe)
+
+
+#: The first bytes of a binary estimate (``spinroll estimate --format binary``).
+BINARY_ESTIMATE_MAGIC = b"SPINEST1"
+_BINARY_TYPES = {1: "<f8", 2: "u1"}
+
+
+def _read_binary_estimate(path):
+    import struct
+
+    with open(path, "rb") as f:
+        fixed = f.read(20)
+        if len(fixed) < 20 or fixed[:8] != BINARY_ESTIMATE_MAGIC:
+            raise InvalidDataError("%s: binary estimate header: not a binary estimate" % path, file=str(path))
+        header_size, count, record_size = struct.unpack("<III", fixed[8:20])
+        rest = f.read(header_size - 20)
+    if len(rest) != header_size - 20:
+        raise InvalidDataError("%s: binary estimate header: the file ends within it" % path, file=str(path))
+    names, formats, pos = [], [], 0
+    for _ in range(count):
+        code, length = rest[pos], rest[pos + 1]
+        if code not in _BINARY_TYPES:
+            raise InvalidDataError("%s: binary estimate header: unknown type code %d" % (path, code), file=str(path))
+        names.append(rest[pos + 2:pos + 2 + length].decode("ascii"))
+        formats.append(_BINARY_TYPES[code])
+        pos += 2 + length
+    dtype = np.dtype({"names": names, "formats": formats})
+    if dtype.itemsize != record_size:
+        raise InvalidDataError("%s: binary estimate header: record size %d, the columns make %d"
+                               % (path, record_size, dtype.itemsize), file=str(path))
+    body = os.path.getsize(path) - header_size
+    if body % record_size:
+        raise InvalidDataError("%s: the file ends within record %d" % (path, body // record_size + 1),
+                               file=str(path))
+    records = np.fromfile(path, dtype=dtype, offset=header_size)
+    return {n: np.ascontiguousarray(records[n]) for n in names}
+
+
+def read_estimate(path, as_dataframe=False):
+    """Reads an estimate file, CSV or binary (``spinroll estimate --format binary``), into a
+    dict of numpy arrays by column name (NaN for an empty cell; ``sources`` as integers).
+    A DataFrame with ``as_dataframe=True`` (pandas)."""
+    path = os.fspath(path)
+    with open(path, "rb") as f:
+        binary = f.read(len(BINARY_ESTIMATE_MAGIC)) == BINARY_ESTIMATE_MAGIC
+    if binary:
+        d = _read_binary_estimate(path)
+    else:
+        table = np.genfromtxt(path, delimiter=",", names=True, comments="#", dtype=float,
+                              deletechars="", ndmin=1)
+        d = {n: np.ascontiguousarray(table[n]) for n in table.dtype.names}
+        if "sources" in d:
+            d["sources"] = d["sources"].astype(np.uint8)
+    return _as_dataframe(d, as_dataframe)
 
 
 def write_log(path, log):

@@ -317,3 +317,29 @@ def test_smoothed_estimate_equals_the_cli(paper, tmp_path):
     assert_same_estimate(spinroll.estimate(spinroll.read_log(str(log)), smooth=True), ref)
     with pytest.raises(ValueError):
         spinroll.estimate(str(log), smooth=True, stream=True)
+
+
+def test_read_estimate_reads_csv_and_binary_alike(paper, tmp_path):
+    log, est = paper
+    binary = tmp_path / "est.bin"
+    cli("estimate", log, "-o", binary, "--format", "binary")
+    a, b = spinroll.read_estimate(est), spinroll.read_estimate(binary)
+    assert list(a) == list(b) == list(spinroll.ESTIMATE_COLUMNS)
+    ref = read_csv(est)
+    for name in a:
+        assert len(a[name]) == len(b[name]) == len(ref[name])
+        np.testing.assert_array_equal(a[name], ref[name].astype(a[name].dtype))
+        # The CSV's rounding (at most 6 decimals, in `rate`) is all that differs.
+        np.testing.assert_allclose(b[name], a[name], rtol=0, atol=5.1e-7, err_msg=name)
+    assert b["sources"].dtype == np.uint8
+    np.testing.assert_array_equal(b["t"], a["t"])
+
+
+def test_read_estimate_of_a_cut_binary_file_raises(paper, tmp_path):
+    log, _ = paper
+    binary = tmp_path / "est.bin"
+    cli("estimate", log, "-o", binary, "--format", "binary")
+    data = binary.read_bytes()
+    binary.write_bytes(data[:-3])
+    with pytest.raises(spinroll.InvalidDataError, match="ends within record"):
+        spinroll.read_estimate(binary)

@@ -5,12 +5,15 @@
 namespace spinroll {
 
 ReadAheadSource::ReadAheadSource(RowSource& inner, std::size_t batch_rows, std::size_t batches)
-    : inner_(inner), batch_rows_(batch_rows > 0 ? batch_rows : 1),
+    : inner_(inner),
+      batch_rows_(batch_rows > 0 ? batch_rows : 1),
       max_batches_(batches > 0 ? batches : 1) {
   start();
 }
 
-ReadAheadSource::~ReadAheadSource() { stop(); }
+ReadAheadSource::~ReadAheadSource() {
+  stop();
+}
 
 void ReadAheadSource::start() {
   stopping_ = false;

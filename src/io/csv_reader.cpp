@@ -233,18 +233,31 @@ bool CsvReader::fail(std::size_t column, std::string message, Error::Kind kind) 
   return false;
 }
 
-std::optional<Error> CsvReader::open(const std::string& path) {
+std::optional<Error> open_input(const std::string& path, int& fd) {
   // "-" is standard input (a copy of its descriptor: closing it leaves stdin open).
-  path_ = path == "-" ? std::string("<stdin>") : path;
-  fd_ = path == "-" ? ::fcntl(STDIN_FILENO, F_DUPFD_CLOEXEC, 0)
-                    : ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd_ < 0) {
-    Error e;
-    e.kind = Error::Kind::io;
-    e.file = path;
-    e.message = std::string("cannot open: ") + std::strerror(errno);
-    return e;
-  }
+  fd = path == "-" ? ::fcntl(STDIN_FILENO, F_DUPFD_CLOEXEC, 0)
+                   : ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd >= 0) return std::nullopt;
+  Error e;
+  e.kind = Error::Kind::io;
+  e.file = path;
+  e.message = std::string("cannot open: ") + std::strerror(errno);
+  return e;
+}
+
+std::string input_name(const std::string& path) {
+  return path == "-" ? std::string("<stdin>") : path;
+}
+
+std::optional<Error> CsvReader::open(const std::string& path) {
+  int fd = -1;
+  if (auto e = open_input(path, fd)) return e;
+  return open(fd, input_name(path), {});
+}
+
+std::optional<Error> CsvReader::open(int fd, std::string display_name, std::string_view already_read) {
+  path_ = std::move(display_name);
+  fd_ = fd;
   // A file smaller than a read chunk gets a buffer of its size (at least 4 KiB): opening
   // many small files stays cheap. The buffer grows when a line fills it.
   std::size_t chunk = kChunk;
@@ -252,8 +265,12 @@ std::optional<Error> CsvReader::open(const std::string& path) {
   if (::fstat(fd_, &st) == 0 && S_ISREG(st.st_mode) && st.st_size >= 0 &&
       static_cast<std::uint64_t>(st.st_size) < kChunk)
     chunk = std::max<std::size_t>(4096, static_cast<std::size_t>(st.st_size) + 1);
+  chunk = std::max(chunk, already_read.size());
   buffer_.resize(chunk + kPadding);
   data_ = buffer_.data();
+  std::memcpy(buffer_.data(), already_read.data(), already_read.size());
+  end_ = already_read.size();
+  bytes_total_ = already_read.size();
 
   std::string_view line;
   for (;;) {

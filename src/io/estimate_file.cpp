@@ -3,6 +3,7 @@
 #include <charconv>
 #include <cstring>
 
+#include "spinroll/io/binary_estimate.hpp"
 #include "spinroll/io/number_format.hpp"
 
 namespace spinroll::io {
@@ -30,8 +31,7 @@ void append_estimate_header(std::string& out, bool diagnostics, bool t_sample) {
   out += '\n';
 }
 
-void append_estimate_row(std::string& out, const EstimateRow& r, bool diagnostics,
-                         bool t_sample) {
+void append_estimate_row(std::string& out, const EstimateRow& r, bool diagnostics, bool t_sample) {
   // Formatted into a local buffer (12 numbers at most) and appended in one piece.
   char buf[16 * kMaxNumberChars];
   char* p = buf;
@@ -71,26 +71,35 @@ void append_estimate_row(std::string& out, const EstimateRow& r, bool diagnostic
   out.append(buf, p);
 }
 
+void EstimateFormat::header(std::string& out) {
+  if (encoding_ == EstimateEncoding::binary)
+    append_binary_estimate_header(out, diagnostics_, t_sample_);
+  else
+    append_estimate_header(out, diagnostics_, t_sample_);
+  header_ = true;
+}
+
 void EstimateFormat::append_row(std::string& out, const EstimateRow& row) {
   if (!header_) {
     t_sample_ = row.retimed;
-    append_estimate_header(out, diagnostics_, t_sample_);
-    header_ = true;
+    header(out);
   }
-  append_estimate_row(out, row, diagnostics_, t_sample_);
+  if (encoding_ == EstimateEncoding::binary)
+    append_binary_estimate_row(out, row, diagnostics_, t_sample_);
+  else
+    append_estimate_row(out, row, diagnostics_, t_sample_);
 }
 
 void EstimateFormat::append_header(std::string& out, bool t_sample) {
   if (header_) return;
   t_sample_ = t_sample;
-  append_estimate_header(out, diagnostics_, t_sample_);
-  header_ = true;
+  header(out);
 }
 
 void EstimateFormat::append_end(std::string& out) {
   if (header_) return;
-  append_estimate_header(out, diagnostics_, false);
-  header_ = true;
+  t_sample_ = false;
+  header(out);
 }
 
 }  // namespace spinroll::io

@@ -29,6 +29,9 @@ class CsvReader {
   /// Opens `path` ("-": standard input, named "<stdin>" in messages) and reads up to and
   /// including the header line.
   [[nodiscard]] std::optional<Error> open(const std::string& path);
+  /// Takes over the open descriptor `fd` (closed by the reader), named `name` in
+  /// messages, whose first bytes `already_read` were read from it already.
+  [[nodiscard]] std::optional<Error> open(int fd, std::string name, std::string_view already_read);
 
   [[nodiscard]] const std::vector<std::string>& header() const noexcept { return header_; }
   [[nodiscard]] std::optional<std::size_t> find(std::string_view name) const noexcept;
@@ -87,6 +90,11 @@ class CsvReader {
   std::vector<std::string_view> texts_;
   Error error_;
 };
+
+/// Opens `path` for reading ("-": a copy of standard input's descriptor) into `fd`.
+[[nodiscard]] std::optional<Error> open_input(const std::string& path, int& fd);
+/// The name of `path` in messages ("<stdin>" for "-").
+[[nodiscard]] std::string input_name(const std::string& path);
 
 /// Parses one cell as a decimal number per docs/formats.md section 2 (optional sign, digits,
 /// optional fraction and exponent, spaces or tabs around). Returns nothing for an empty

@@ -59,11 +59,16 @@ void append_estimate_header(std::string& out, bool diagnostics = false, bool t_s
 void append_estimate_row(std::string& out, const EstimateRow& row, bool diagnostics = false,
                          bool t_sample = false);
 
+/// How an estimate file is written: text (section 3) or binary records (section 3.5).
+enum class EstimateEncoding : std::uint8_t { csv, binary };
+
 /// Writes an estimate file's header and rows, the columns decided by its first row: the
 /// `t_sample` column when that row's instant was rebuilt from arrival stamps.
 class EstimateFormat {
  public:
-  explicit EstimateFormat(bool diagnostics = false) noexcept : diagnostics_(diagnostics) {}
+  explicit EstimateFormat(bool diagnostics = false,
+                          EstimateEncoding encoding = EstimateEncoding::csv) noexcept
+      : diagnostics_(diagnostics), encoding_(encoding) {}
   /// The header now, with the `t_sample` column or without (a stream's reader wants it
   /// before the first row).
   void append_header(std::string& out, bool t_sample);
@@ -74,7 +79,10 @@ class EstimateFormat {
   [[nodiscard]] bool t_sample() const noexcept { return t_sample_; }
 
  private:
+  void header(std::string& out);
+
   bool diagnostics_;
+  EstimateEncoding encoding_;
   bool header_{false};
   bool t_sample_{false};
 };

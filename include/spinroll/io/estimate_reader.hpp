@@ -1,11 +1,13 @@
-// Reads estimate files (docs/formats.md section 3) row by row, in constant memory, checking
-// that the time stamps increase. Used by evaluation and plotting.
+// Reads estimate files (docs/formats.md section 3, CSV or binary) row by row, in constant memory,
+// checking that the time stamps increase. Used by evaluation and plotting.
 #pragma once
 
 #include <cstddef>
+#include <memory>
 #include <optional>
 #include <string>
 
+#include "spinroll/io/binary_estimate.hpp"
 #include "spinroll/io/csv_reader.hpp"
 #include "spinroll/io/error.hpp"
 
@@ -35,7 +37,14 @@ class EstimateReader {
   [[nodiscard]] bool has_gyro_errors() const noexcept { return bias_ && scale_; }
 
  private:
+  [[nodiscard]] std::optional<std::size_t> column(const char* name, bool selected);
+  [[nodiscard]] bool present(std::size_t column) const noexcept;
+  [[nodiscard]] double value(std::size_t column) const noexcept;
+  [[nodiscard]] Error error_at(std::size_t column, const std::string& message) const;
+
   CsvReader csv_;
+  /// The binary estimate's reader, when the file is one (else the CSV reader's).
+  std::unique_ptr<BinaryEstimateReader> binary_;
   Options options_;
   std::optional<std::size_t> t_, roll_, sigma_, bias_, scale_;
   bool roll_is_unwrapped_{false};
