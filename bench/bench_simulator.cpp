@@ -1,7 +1,9 @@
 // Rows per second of the two streaming engines on the paper scenario
 // (scenarios/paper-fig3-magnetometer.toml, 60 s at 1 kHz): the simulator (alone, and
 // with the log-row formatting of `spinroll simulate`) and RollEstimator::process over
-// the scenario's rows held in memory (no file, no parsing, no formatting).
+// the scenario's rows held in memory (no file, no parsing, no formatting); and the
+// simulator on the bench scenario (scenarios/bench-7000-10000dps.toml: 10 kHz, every
+// sensor, the encoder's edges).
 #include <benchmark/benchmark.h>
 
 #include <cstdint>
@@ -22,14 +24,25 @@ namespace {
 using spinroll::sim::Scenario;
 using spinroll::sim::Simulator;
 
+Scenario load(const std::string& name) {
+  Scenario sc;
+  const std::string path = SPINROLL_SOURCE_DIR "/scenarios/" + name;
+  if (auto e = spinroll::io::load_scenario(path, sc)) {
+    std::cerr << "bench_simulator: " << e->to_string() << '\n';
+    std::exit(1);
+  }
+  return sc;
+}
+
 const Scenario& paper_scenario() {
+  static const Scenario s = load("paper-fig3-magnetometer.toml");
+  return s;
+}
+
+const Scenario& bench_scenario() {
   static const Scenario s = [] {
-    Scenario sc;
-    const std::string path = SPINROLL_SOURCE_DIR "/scenarios/paper-fig3-magnetometer.toml";
-    if (auto e = spinroll::io::load_scenario(path, sc)) {
-      std::cerr << "bench_simulator: " << e->to_string() << '\n';
-      std::exit(1);
-    }
+    Scenario sc = load("bench-7000-10000dps.toml");
+    sc.duration_s = 10.0;  // 100,000 rows a pass
     return sc;
   }();
   return s;
@@ -49,6 +62,21 @@ void BM_SimulatorRows(benchmark::State& state) {
   state.SetItemsProcessed(rows);
 }
 BENCHMARK(BM_SimulatorRows)->Unit(benchmark::kMillisecond);
+
+void BM_SimulatorBenchScenario(benchmark::State& state) {
+  const Scenario& s = bench_scenario();
+  std::int64_t rows = 0;
+  for (auto _ : state) {
+    Simulator sim(s, s.seed);
+    spinroll::io::LogRow row;
+    while (sim.next(row)) {
+      benchmark::DoNotOptimize(row);
+      ++rows;
+    }
+  }
+  state.SetItemsProcessed(rows);
+}
+BENCHMARK(BM_SimulatorBenchScenario)->Unit(benchmark::kMillisecond);
 
 void BM_SimulatorRowsFormatted(benchmark::State& state) {
   const Scenario& s = paper_scenario();
