@@ -7,15 +7,12 @@
 
 #include <chrono>
 #include <cmath>
-#include <condition_variable>
 #include <cstdio>
-#include <deque>
 #include <filesystem>
 #include <iostream>
-#include <mutex>
 #include <optional>
-#include <thread>
 
+#include "batch_writer.hpp"
 #include "common.hpp"
 #include "files.hpp"
 #include "spinroll/estimation/estimate_log.hpp"
@@ -93,18 +90,22 @@ class DirectSink final : public EstimateSink {
 };
 
 /// Writes estimate rows to the atomic output file. Formatting and writing run on a
-/// thread of their own, fed with batches of rows through a short bounded queue, so the
-/// estimator keeps reading while the previous rows are written.
+/// thread of their own (BatchWriter), so the estimator keeps reading while the previous
+/// rows are written.
 class FileSink final : public EstimateSink {
  public:
   FileSink(io::AtomicFile& file, std::string log, bool diagnostics,
            io::EstimateEncoding encoding, bool show_progress)
-      : file_(file), log_(std::move(log)), diagnostics_(diagnostics), encoding_(encoding),
-        show_progress_(show_progress), start_(Clock::now()), last_shown_(start_) {
-    batch_.reserve(kBatch);
-    writer_ = std::thread([this] { write_loop(); });
-  }
-  ~FileSink() override { finish(); }
+      : log_(std::move(log)), format_(diagnostics, encoding), show_progress_(show_progress),
+        start_(Clock::now()), last_shown_(start_),
+        writer_(
+            [this, &file](const std::vector<EstimateRow>& rows) {
+              for (const EstimateRow& r : rows) {
+                format_.append_row(file.buffer(), r);
+                file.written();
+              }
+            },
+            [this, &file] { format_.append_end(file.buffer()); }) {}
 
   void begin(const std::vector<std::string>& unknown) override {
     if (unknown.empty()) return;
@@ -119,8 +120,7 @@ class FileSink final : public EstimateSink {
           std::isfinite(r.gyro_bias_rad_s) && std::isfinite(r.gyro_scale_error) &&
           r.roll_sigma_rad >= 0.0 && std::isfinite(r.roll_sigma_rad)))
       first_invalid_ = r.t_s;
-    batch_.push_back(r);
-    if (batch_.size() == kBatch) hand_over();
+    writer_.push(r);
   }
   /// On a terminal, a run that takes over a second shows how far it is, four times a second.
   void progress(std::uint64_t rows, double fraction) override {
@@ -151,78 +151,17 @@ class FileSink final : public EstimateSink {
     return first_invalid_;
   }
   /// Writes what is left and stops the writer thread.
-  void finish() {
-    if (!writer_.joinable()) return;
-    hand_over();
-    {
-      std::lock_guard lock(mutex_);
-      done_ = true;
-    }
-    ready_.notify_one();
-    writer_.join();
-  }
+  void finish() { writer_.finish(); }
 
  private:
-  // A batch is a few hundred kilobytes: big enough that handing it over (waking the
-  // writer) is rare, small enough to stay in the cache between the two threads.
-  static constexpr std::size_t kBatch = 2048;
-  static constexpr std::size_t kQueued = 8;
-
-  void hand_over() {
-    if (batch_.empty()) return;
-    std::unique_lock lock(mutex_);
-    space_.wait(lock, [this] { return queue_.size() < kQueued; });
-    queue_.push_back(std::move(batch_));
-    // Reuse a batch the writer is done with: its memory is allocated and warm.
-    if (!spare_.empty()) {
-      batch_ = std::move(spare_.back());
-      spare_.pop_back();
-    } else {
-      batch_ = {};
-    }
-    lock.unlock();
-    ready_.notify_one();
-    batch_.clear();
-    batch_.reserve(kBatch);
-  }
-
-  void write_loop() {
-    io::EstimateFormat format(diagnostics_, encoding_);
-    std::vector<EstimateRow> rows;
-    for (;;) {
-      {
-        std::unique_lock lock(mutex_);
-        if (rows.capacity() > 0) spare_.push_back(std::move(rows));
-        ready_.wait(lock, [this] { return !queue_.empty() || done_; });
-        if (queue_.empty()) break;
-        rows = std::move(queue_.front());
-        queue_.pop_front();
-      }
-      space_.notify_one();
-      for (const EstimateRow& r : rows) {
-        format.append_row(file_.buffer(), r);
-        file_.written();
-      }
-    }
-    format.append_end(file_.buffer());
-  }
-
   using Clock = std::chrono::steady_clock;
-  io::AtomicFile& file_;
   std::string log_;
-  bool diagnostics_;
-  io::EstimateEncoding encoding_;
+  io::EstimateFormat format_;  // the writer thread's
   bool show_progress_;
   Clock::time_point start_, last_shown_;
   bool shown_{false};
-  std::vector<EstimateRow> batch_;
-  std::deque<std::vector<EstimateRow>> queue_;
-  std::vector<std::vector<EstimateRow>> spare_;  // batches written, to be filled again
-  std::mutex mutex_;
-  std::condition_variable ready_, space_;
-  bool done_{false};
   std::optional<double> first_invalid_;
-  std::thread writer_;
+  BatchWriter<EstimateRow> writer_;  // last: its thread stops before the rest goes
 };
 
 void print_summary(const EstimateSummary& s) {

@@ -3,6 +3,7 @@
 #include <cstdlib>
 #include <filesystem>
 
+#include "batch_writer.hpp"
 #include "common.hpp"
 #include "files.hpp"
 #include "spinroll/io/atomic_file.hpp"
@@ -53,28 +54,34 @@ int run(const SimulateOptions& o) {
 
   io::AtomicFile file;
   if (auto e = file.open(o.output)) return report(*e);
-  std::string buffer;
-  buffer += "# spinroll simulate " + (o.scenario == "-" ? std::string(kStdinName) : o.scenario) +
-            " seed " + std::to_string(seed) + "\n";
-  io::append_log_header(buffer, columns);
-  io::LogRow row;
-  while (simulator.next(row)) {
-    // The scenario's limits keep every value finite; should one not be, nothing is written.
-    bool finite = std::isfinite(row.t_s);
-    for (const io::Channel c : columns) finite = finite && (!row.has(c) || std::isfinite(row[c]));
-    if (!finite) {
-      print_error(display_name(o.scenario) +
-                  ": the simulation produced a value that is not finite at t = " +
-                  std::to_string(row.t_s) + " s; no log written");
-      return kFailure;
-    }
-    io::append_log_row(buffer, row, columns);
-    if (buffer.size() >= (std::size_t{1} << 16)) {
-      file.write(buffer);
-      buffer.clear();
+  file.write("# spinroll simulate " +
+             (o.scenario == "-" ? std::string(kStdinName) : o.scenario) + " seed " +
+             std::to_string(seed) + "\n");
+  io::append_log_header(file.buffer(), columns);
+  {
+    // The rows are formatted and written on a thread of their own while the next are made.
+    BatchWriter<io::LogRow> writer([&file, &columns](const std::vector<io::LogRow>& rows) {
+      for (const io::LogRow& r : rows) {
+        io::append_log_row(file.buffer(), r, columns);
+        file.written();
+      }
+    });
+    io::LogRow row;
+    while (simulator.next(row)) {
+      // The scenario's limits keep every value finite; should one not be, nothing is written.
+      bool finite = std::isfinite(row.t_s);
+      for (const io::Channel c : columns) finite = finite && (!row.has(c) || std::isfinite(row[c]));
+      if (!finite) {
+        writer.finish();
+        file.discard();
+        print_error(display_name(o.scenario) +
+                    ": the simulation produced a value that is not finite at t = " +
+                    std::to_string(row.t_s) + " s; no log written");
+        return kFailure;
+      }
+      writer.push(row);
     }
   }
-  file.write(buffer);
   if (auto e = file.commit()) return report(*e);
   return kOk;
 }

@@ -5,9 +5,7 @@
 namespace spinroll {
 
 ReadAheadSource::ReadAheadSource(RowSource& inner, std::size_t batch_rows, std::size_t batches)
-    : inner_(inner),
-      batch_rows_(batch_rows > 0 ? batch_rows : 1),
-      max_batches_(batches > 0 ? batches : 1) {
+    : inner_(inner), batch_rows_(batch_rows > 0 ? batch_rows : 1), queue_(batches) {
   start();
 }
 
@@ -16,8 +14,7 @@ ReadAheadSource::~ReadAheadSource() {
 }
 
 void ReadAheadSource::start() {
-  stopping_ = false;
-  full_.clear();
+  queue_.reset();
   current_ = Batch{};
   next_row_ = 0;
   bytes_ = 0;
@@ -26,24 +23,13 @@ void ReadAheadSource::start() {
 
 void ReadAheadSource::stop() {
   if (!reader_.joinable()) return;
-  {
-    std::lock_guard lock(mutex_);
-    stopping_ = true;
-  }
-  emptied_.notify_one();
+  queue_.cancel();
   reader_.join();
 }
 
 void ReadAheadSource::read_loop() {
   for (;;) {
-    Batch b;
-    {
-      std::lock_guard lock(mutex_);
-      if (!spare_.empty()) {
-        b = std::move(spare_.back());
-        spare_.pop_back();
-      }
-    }
+    Batch b = queue_.take_spare();
     b.rows.resize(batch_rows_);
     b.end = io::ReadStatus::row;
     std::size_t n = 0;
@@ -58,33 +44,21 @@ void ReadAheadSource::read_loop() {
     b.rows.resize(n);
     b.bytes = inner_.bytes_read();
     const bool last = b.end != io::ReadStatus::row;
-    {
-      std::unique_lock lock(mutex_);
-      if (b.end == io::ReadStatus::error) inner_error_ = inner_.error();
-      emptied_.wait(lock, [this] { return stopping_ || full_.size() < max_batches_; });
-      if (stopping_) return;
-      full_.push_back(std::move(b));
-    }
-    filled_.notify_one();
-    if (last) return;
+    // Set before the batch is queued: the queue's lock orders it before the consumer's read.
+    if (b.end == io::ReadStatus::error) inner_error_ = inner_.error();
+    if (!queue_.push(std::move(b)) || last) return;
   }
 }
 
 io::ReadStatus ReadAheadSource::next(io::LogRow& row) {
   while (next_row_ == current_.rows.size()) {
-    if (current_.end != io::ReadStatus::row) {
-      // The end or the error stays what every later call returns.
-      return current_.end;
-    }
-    {
-      std::unique_lock lock(mutex_);
-      filled_.wait(lock, [this] { return !full_.empty(); });
-      if (current_.rows.capacity() > 0) spare_.push_back(std::move(current_));
-      current_ = std::move(full_.front());
-      full_.pop_front();
-      if (current_.end == io::ReadStatus::error) error_ = inner_error_;
-    }
-    emptied_.notify_one();
+    // The end or the error stays what every later call returns.
+    if (current_.end != io::ReadStatus::row) return current_.end;
+    std::optional<Batch> b = queue_.pop();
+    if (!b) return io::ReadStatus::end;  // not reached: the last batch says how it ended
+    if (current_.rows.capacity() > 0) queue_.give_back(std::move(current_));
+    current_ = std::move(*b);
+    if (current_.end == io::ReadStatus::error) error_ = inner_error_;
     next_row_ = 0;
     bytes_ = current_.bytes;
   }

@@ -4,15 +4,13 @@
 // source's, exactly; memory is bounded (a few batches of rows).
 #pragma once
 
-#include <condition_variable>
 #include <cstddef>
 #include <cstdint>
-#include <deque>
-#include <mutex>
 #include <thread>
 #include <vector>
 
 #include "spinroll/estimation/estimate_log.hpp"
+#include "spinroll/io/batch_queue.hpp"
 
 namespace spinroll {
 
@@ -53,14 +51,8 @@ class ReadAheadSource final : public RowSource {
 
   RowSource& inner_;
   std::size_t batch_rows_;
-  std::size_t max_batches_;
-
-  // Shared with the reading thread, under mutex_.
-  std::mutex mutex_;
-  std::condition_variable filled_, emptied_;
-  std::deque<Batch> full_;
-  std::vector<Batch> spare_;
-  bool stopping_{false};
+  io::BatchQueue<Batch> queue_;
+  /// The inner source's error, set by the reading thread before it queues its last batch.
   io::Error inner_error_;
 
   // The consumer's.
