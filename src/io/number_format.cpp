@@ -84,7 +84,8 @@ char* write_fraction(std::uint64_t f, char* end) noexcept {
 }
 
 // The value is rounded once, to an integer count of 10^-decimals (half away from
-// zero), and that integer is written with the point inserted, right to left. The number
+// zero), and that integer is written with the point inserted, in place (no copy: a copy
+// of bytes just stored in small pieces waits for them). The number
 // of decimals is a template parameter so that the divisions are by constants.
 template <int D>
 char* format_fixed_n(char* out, double v) noexcept {
@@ -100,26 +101,25 @@ char* format_fixed_n(char* out, double v) noexcept {
     *out = '0';
     return out + 1;
   }
-  std::uint64_t u = n < 0 ? 0 - static_cast<std::uint64_t>(n) : static_cast<std::uint64_t>(n);
-  // Right-aligned at text + 40 (sign, 19 digits and the point fit in front); the 32
-  // bytes copied out below stay inside the array.
-  char text[72];
-  char* end = text + 40;
-  char* p = end;
-  if constexpr (D > 0) {
-    p = write_fraction<D>(u % unit, p);
-    u /= unit;
-    // Drop trailing zeros of the fraction, and the point when nothing is left of it.
-    while (end > p && end[-1] == '0') --end;
-    if (end > p) *--p = '.';
+  const std::uint64_t u = n < 0 ? 0 - static_cast<std::uint64_t>(n) : static_cast<std::uint64_t>(n);
+  // Written in place, left to right in position: the sign, the integer part's digits
+  // (counted first), the point and the fraction, whose trailing zeros are then dropped.
+  *out = '-';
+  char* p = out + (n < 0 ? 1 : 0);
+  const std::uint64_t whole = u / unit;
+  int digits = 1;
+  for (std::uint64_t w = whole; w >= 10; w /= 10) ++digits;
+  char* const point = p + digits;
+  write_digits(whole, point);
+  if constexpr (D == 0) {
+    return point;
+  } else {
+    char* end = point + 1 + D;
+    write_fraction<D>(u % unit, end);
+    *point = '.';  // stops the trimming
+    while (end[-1] == '0') --end;
+    return end == point + 1 ? point : end;
   }
-  p = write_digits(u, p);
-  *(p - 1) = '-';
-  p -= n < 0 ? 1 : 0;
-  // A fixed-size copy is a few register moves; the caller's room is kMaxNumberChars.
-  static_assert(kMaxNumberChars >= 32);
-  std::memcpy(out, p, 32);
-  return out + (end - p);
 }
 
 template <std::size_t... D>
