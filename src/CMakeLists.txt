@@ -40,6 +40,7 @@ target_link_libraries(spinroll_sim PUBLIC spinroll_io spinroll_sim_model)
 target_link_libraries(spinroll_sim PRIVATE GeographicLib::GeographicLib)
 
 spinroll_library(spinroll_eval eval/evaluate.cpp eval/plot_data.cpp eval/calibration_data.cpp eval/consistency_data.cpp
+  eval/allan.cpp
   eval/report.cpp)
 target_link_libraries(spinroll_eval PUBLIC spinroll_io spinroll_estimation)
 
