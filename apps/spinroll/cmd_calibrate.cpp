@@ -6,6 +6,7 @@
 
 #include "common.hpp"
 #include "files.hpp"
+#include "json.hpp"
 #include "spinroll/eval/calibration_data.hpp"
 #include "spinroll/io/atomic_file.hpp"
 
@@ -16,12 +17,36 @@ struct CalibrateOptions {
   std::string log;
   std::string output;
   std::size_t max_samples{200000};
+  bool json{false};
 };
 
 std::string number(double v) {
   char buf[40];
   std::snprintf(buf, sizeof buf, "%.10g", v);
   return buf;
+}
+
+void print_text(const eval::MagnetometerCalibrationResult& r) {
+  const auto& p = r.picture;
+  const auto& a = p.adequacy;
+  std::printf("samples              %zu (%zu fitted)\n", r.samples, p.samples);
+  if (p.calibration) {
+    const auto& c = *p.calibration;
+    std::printf("hard-iron offset     [%s, %s]\n", number(c.offset[0]).c_str(),
+                number(c.offset[1]).c_str());
+    std::printf("soft-iron map        [[%s, %s], [%s, %s]]\n", number(c.soft_iron[0]).c_str(),
+                number(c.soft_iron[1]).c_str(), number(c.soft_iron[2]).c_str(),
+                number(c.soft_iron[3]).c_str());
+    std::printf("ellipse              semi-axes %s / %s, axis ratio %.4f, tilt %.2f deg\n",
+                number(c.semi_major).c_str(), number(c.semi_minor).c_str(), c.axis_ratio(),
+                c.tilt_deg);
+    std::printf("field strength       %s (log units)\n", number(c.field_strength()).c_str());
+  }
+  std::printf("calibrated radius    rms %.5f of 1 (white noise explains %.5f)\n", a.radius_rms,
+              a.noise_radius_rms);
+  std::printf("coverage             %.0f %% of 36 sectors\n", 100.0 * a.coverage);
+  std::printf("verdict              %s (score %.2f): %s\n", to_string(a.verdict), a.score,
+              a.reason.c_str());
 }
 
 int run(const CalibrateOptions& given) {
@@ -32,20 +57,16 @@ int run(const CalibrateOptions& given) {
   if (auto e = eval::magnetometer_calibration(o.log, o.max_samples, r)) return report(*e);
   const auto& p = r.picture;
   const auto& a = p.adequacy;
-  std::printf("samples              %zu (%zu fitted)\n", r.samples, p.samples);
-  if (p.calibration) {
-    const auto& c = *p.calibration;
-    std::printf("hard-iron offset     [%s, %s]\n", number(c.offset[0]).c_str(), number(c.offset[1]).c_str());
-    std::printf("soft-iron map        [[%s, %s], [%s, %s]]\n", number(c.soft_iron[0]).c_str(),
-                number(c.soft_iron[1]).c_str(), number(c.soft_iron[2]).c_str(), number(c.soft_iron[3]).c_str());
-    std::printf("ellipse              semi-axes %s / %s, axis ratio %.4f, tilt %.2f deg\n",
-                number(c.semi_major).c_str(), number(c.semi_minor).c_str(), c.axis_ratio(), c.tilt_deg);
-    std::printf("field strength       %s (log units)\n", number(c.field_strength()).c_str());
+  if (o.json) {
+    JsonObject j;
+    j.string("log", display_name(o.log)).count("samples", r.samples);
+    add_calibration(j, p);
+    // On stderr when the calibration itself goes to standard output.
+    std::fprintf(o.output == "-" ? stderr : stdout, "%s\n", j.str().c_str());
+  } else {
+    print_text(r);
   }
-  std::printf("calibrated radius    rms %.5f of 1 (white noise explains %.5f)\n", a.radius_rms,
-              a.noise_radius_rms);
-  std::printf("coverage             %.0f %% of 36 sectors\n", 100.0 * a.coverage);
-  std::printf("verdict              %s (score %.2f): %s\n", to_string(a.verdict), a.score, a.reason.c_str());
+  std::fflush(stdout);
 
   if (o.output.empty()) return kOk;
   if (!p.calibration) {
@@ -74,10 +95,14 @@ void add_calibrate(CLI::App& app, int& exit_code) {
   auto o = std::make_shared<CalibrateOptions>();
   CLI::App* cmd = app.add_subcommand("calibrate", "Fit the 2-D magnetometer calibration of a log");
   cmd->add_option("LOG", o->log, "Sensor log with mag_y, mag_z (CSV)")->required();
-  cmd->add_option("-o,--output", o->output, "Calibration to write (TOML, an estimator configuration)");
-  cmd->add_option("--max-samples", o->max_samples, "Samples fitted at most, taken evenly over the log")
+  cmd->add_option("-o,--output", o->output,
+                  "Calibration to write (TOML, an estimator configuration)");
+  cmd->add_option("--max-samples", o->max_samples,
+                  "Samples fitted at most, taken evenly over the log")
       ->check(CLI::Range(std::size_t{16}, std::size_t{100000000}))
       ->capture_default_str();
+  cmd->add_flag("--json", o->json,
+                "Print the result as one JSON object on stdout (docs/formats.md section 5.5)");
   cmd->callback([o, &exit_code] { exit_code = run(*o); });
 }
 

@@ -314,7 +314,7 @@ int run_campaign(const CampaignOptions& o) {
       code = report(*e);
   }
   if (code == kOk && !share.empty()) {
-    const bool show = root && ::isatty(STDERR_FILENO) == 1;
+    const bool show = root && show_progress();
     ProgressLine line(world.active()
                           ? "spinroll campaign, rank 0 of " + std::to_string(world.size()) + ": "
                           : "spinroll campaign: ");

@@ -18,6 +18,7 @@
 
 #include "common.hpp"
 #include "files.hpp"
+#include "json.hpp"
 #include "spinroll/estimation/estimate_log.hpp"
 #include "spinroll/estimation/smoother.hpp"
 #include "spinroll/estimation/stream_estimator.hpp"
@@ -35,6 +36,7 @@ struct EstimateOptions {
   std::string baseline;
   bool diagnostics{false};
   bool verbose{false};
+  bool json{false};
   bool smooth{false};
   bool stream{false};
 };
@@ -93,8 +95,12 @@ class DirectSink final : public EstimateSink {
 class FileSink final : public EstimateSink {
  public:
   FileSink(io::AtomicFile& file, std::string log, bool diagnostics, bool show_progress)
-      : file_(file), log_(std::move(log)), diagnostics_(diagnostics),
-        show_progress_(show_progress), start_(Clock::now()), last_shown_(start_) {
+      : file_(file),
+        log_(std::move(log)),
+        diagnostics_(diagnostics),
+        show_progress_(show_progress),
+        start_(Clock::now()),
+        last_shown_(start_) {
     batch_.reserve(kBatch);
     writer_ = std::thread([this] { write_loop(); });
   }
@@ -120,12 +126,15 @@ class FileSink final : public EstimateSink {
   void progress(std::uint64_t rows, double fraction) override {
     if (!show_progress_) return;
     const auto now = Clock::now();
-    if (now - start_ < std::chrono::seconds(1) || now - last_shown_ < std::chrono::milliseconds(250)) return;
+    if (now - start_ < std::chrono::seconds(1) ||
+        now - last_shown_ < std::chrono::milliseconds(250))
+      return;
     last_shown_ = now;
     const double s = std::chrono::duration<double>(now - start_).count();
     const double pct = fraction >= 0.0 ? 100.0 * fraction : 0.0;
-    std::fprintf(stderr, "\rspinroll: estimate: %3.0f %%, %.2f M rows read in %.1f s (%.2f M rows/s)  ", pct,
-                 1e-6 * static_cast<double>(rows), s, 1e-6 * static_cast<double>(rows) / s);
+    std::fprintf(stderr,
+                 "\rspinroll: estimate: %3.0f %%, %.2f M rows read in %.1f s (%.2f M rows/s)  ",
+                 pct, 1e-6 * static_cast<double>(rows), s, 1e-6 * static_cast<double>(rows) / s);
     std::fflush(stderr);
     shown_ = true;
   }
@@ -233,15 +242,20 @@ void print_summary(const EstimateSummary& s) {
                t.gyro_sigma_rad_s, to_string(t.gyro_sigma_source), t.gyro_dt_s, t.mag_sigma,
                to_string(t.mag_sigma_source), t.mag_field_strength, t.light_sigma[0],
                t.light_sigma[1], to_string(t.light_sigma_source), u(c.gyro_rows), u(c.mag_samples),
-               u(c.mag_accepted), u(c.mag_rejected), u(c.mag_weak), u(c.mag_disturbed), u(c.reacquisitions), u(c.mag_recalibrations),
-               u(c.optical_events), u(c.resolver_updates), u(c.optical_accepted),
-               u(c.optical_rejected), s.final_errors.bias_rad_s, s.final_errors.scale_error,
-               s.final_roll_sigma_rad);
+               u(c.mag_accepted), u(c.mag_rejected), u(c.mag_weak), u(c.mag_disturbed),
+               u(c.reacquisitions), u(c.mag_recalibrations), u(c.optical_events),
+               u(c.resolver_updates), u(c.optical_accepted), u(c.optical_rejected),
+               s.final_errors.bias_rad_s, s.final_errors.scale_error, s.final_roll_sigma_rad);
   if (c.acc_samples > 0)
-    std::fprintf(stderr, "spinroll: accelerometers: %llu samples, %llu gravity rolls used, %llu rejected, %llu clipped, %llu rate updates\n",
-                 u(c.acc_samples), u(c.acc_accepted), u(c.acc_rejected), u(c.acc_saturated), u(c.acc_rate_updates));
+    std::fprintf(stderr,
+                 "spinroll: accelerometers: %llu samples, %llu gravity rolls used, %llu rejected, "
+                 "%llu clipped, %llu rate updates\n",
+                 u(c.acc_samples), u(c.acc_accepted), u(c.acc_rejected), u(c.acc_saturated),
+                 u(c.acc_rate_updates));
   if (c.saturations > 0)
-    std::fprintf(stderr, "spinroll: gyro saturated: %llu rows in %llu episodes (the rate carried by the other sources)\n",
+    std::fprintf(stderr,
+                 "spinroll: gyro saturated: %llu rows in %llu episodes (the rate carried by the "
+                 "other sources)\n",
                  u(c.gyro_saturated), u(c.saturations));
 }
 
@@ -254,8 +268,7 @@ void print_timing(const EstimateSummary& s) {
                  "spinroll: %s stamps: %s (%.0f %% of steps short, %.1f %% long); %s; nominal "
                  "rate %.6g Hz (%s); largest correction %.4g ms\n",
                  std::string(timing::sensor_name(static_cast<timing::Sensor>(i))).c_str(),
-                 r.bursty ? "bursty" : "regular", 100.0 * r.short_fraction,
-                 100.0 * r.long_fraction,
+                 r.bursty ? "bursty" : "regular", 100.0 * r.short_fraction, 100.0 * r.long_fraction,
                  r.restamped ? "instants rebuilt" : "kept as sample instants", r.nominal_rate_hz,
                  r.rate_given ? "configured" : "measured", 1e3 * r.largest_correction_s);
   }
@@ -269,38 +282,133 @@ void print_calibration(const EstimateSummary& s) {
                1e3 * s.tuning.acc_delay_s, to_string(s.tuning.acc_delay_source));
   const auto& p = s.tuning.mag_picture;
   if (!p) return;
-  std::fprintf(stderr, "spinroll: magnetometer delay %.4g ms (%s%s)\n", 1e3 * s.tuning.mag_delay_s,
-               to_string(s.tuning.mag_delay_source),
-               s.tuning.mag_delay_sigma_s
-                   ? (", fit +- " + std::to_string(1e3 * *s.tuning.mag_delay_sigma_s) + " ms").c_str()
-                   : "");
+  std::fprintf(
+      stderr, "spinroll: magnetometer delay %.4g ms (%s%s)\n", 1e3 * s.tuning.mag_delay_s,
+      to_string(s.tuning.mag_delay_source),
+      s.tuning.mag_delay_sigma_s
+          ? (", fit +- " + std::to_string(1e3 * *s.tuning.mag_delay_sigma_s) + " ms").c_str()
+          : "");
   if (s.tuning.mag_roll_noise_rad > 0.0)
-    std::fprintf(stderr,
-                 "spinroll: magnetometer roll noise against the gyro %.4g rad over 2 s windows "
-                 "(the samples' noise %.4g rad)%s\n",
-                 s.tuning.mag_roll_noise_rad,
-                 s.tuning.mag_field_strength > 0.0 ? s.tuning.mag_sigma / s.tuning.mag_field_strength
-                                                   : 0.0,
-                 s.tuning.mag_variance_scale > 1.0 ? ": weighted by it" : "");
+    std::fprintf(
+        stderr,
+        "spinroll: magnetometer roll noise against the gyro %.4g rad over 2 s windows "
+        "(the samples' noise %.4g rad)%s\n",
+        s.tuning.mag_roll_noise_rad,
+        s.tuning.mag_field_strength > 0.0 ? s.tuning.mag_sigma / s.tuning.mag_field_strength : 0.0,
+        s.tuning.mag_variance_scale > 1.0 ? ": weighted by it" : "");
   const auto& a = p->adequacy;
   if (p->calibration) {
     const auto& c = *p->calibration;
     std::fprintf(stderr,
-                 "spinroll: magnetometer calibration: offset [%.4g, %.4g], soft iron [%.4g %.4g; %.4g %.4g], "
+                 "spinroll: magnetometer calibration: offset [%.4g, %.4g], soft iron [%.4g %.4g; "
+                 "%.4g %.4g], "
                  "axes %.4g/%.4g (ratio %.3f, tilt %.1f deg)\n",
-                 c.offset[0], c.offset[1], c.soft_iron[0], c.soft_iron[1], c.soft_iron[2], c.soft_iron[3],
-                 c.semi_major, c.semi_minor, c.axis_ratio(), c.tilt_deg);
+                 c.offset[0], c.offset[1], c.soft_iron[0], c.soft_iron[1], c.soft_iron[2],
+                 c.soft_iron[3], c.semi_major, c.semi_minor, c.axis_ratio(), c.tilt_deg);
   }
   std::fprintf(stderr,
-               "spinroll: magnetometer %s (score %.2f): %s; radius rms %.4f (noise %.4f), coverage %.0f %%%s\n",
+               "spinroll: magnetometer %s (score %.2f): %s; radius rms %.4f (noise %.4f), coverage "
+               "%.0f %%%s\n",
                to_string(a.verdict), a.score, a.reason.c_str(), a.radius_rms, a.noise_radius_rms,
                100.0 * a.coverage, s.tuning.mag_variance_scale > 1.0 ? ", down-weighted" : "");
 }
 
-int finish(const EstimateOptions& o, const EstimateSummary& summary) {
-  if (o.verbose) {
+/// The summary -v prints, as one JSON object (docs/formats.md section 5.4).
+JsonObject summary_json(const EstimateOptions& o, const EstimateSummary& s,
+                        const SmoothSummary* smoothed) {
+  const auto& t = s.tuning;
+  const auto& c = s.counts;
+  JsonObject j;
+  j.string("log", o.log == "-" ? kStdinName : o.log);
+  j.number("gyro_sigma_rad_s", t.gyro_sigma_rad_s)
+      .string("gyro_sigma_source", to_string(t.gyro_sigma_source))
+      .number("gyro_dt_s", t.gyro_dt_s);
+  j.number("gyro_delay_s", t.gyro_delay_s)
+      .string("gyro_delay_source", to_string(t.gyro_delay_source))
+      .boolean("gyro_delay_refined", t.gyro_delay_refined);
+  j.number("mag_sigma", t.mag_sigma)
+      .string("mag_sigma_source", to_string(t.mag_sigma_source))
+      .number("mag_field_strength", t.mag_field_strength);
+  j.number("mag_delay_s", t.mag_delay_s)
+      .string("mag_delay_source", to_string(t.mag_delay_source))
+      .number("mag_delay_sigma_s", t.mag_delay_sigma_s);
+  j.number("mag_roll_noise_rad", t.mag_roll_noise_rad)
+      .number("mag_variance_scale", t.mag_variance_scale);
+  if (t.mag_picture) {
+    JsonObject cal;
+    add_calibration(cal, *t.mag_picture);
+    j.object("mag_calibration", cal);
+  }
+  j.numbers("light_sigma", {t.light_sigma[0], t.light_sigma[1]})
+      .string("light_sigma_source", to_string(t.light_sigma_source));
+  j.number("acc_sigma_m_s2", t.acc_sigma_m_s2)
+      .string("acc_sigma_source", to_string(t.acc_sigma_source))
+      .number("acc_delay_s", t.acc_delay_s)
+      .string("acc_delay_source", to_string(t.acc_delay_source));
+  JsonObject n;
+  n.count("rows", c.rows).count("gyro_rows", c.gyro_rows);
+  n.count("mag_samples", c.mag_samples).count("mag_accepted", c.mag_accepted);
+  n.count("mag_rejected", c.mag_rejected).count("mag_weak", c.mag_weak);
+  n.count("mag_disturbed", c.mag_disturbed).count("mag_reacquisitions", c.reacquisitions);
+  n.count("mag_recalibrations", c.mag_recalibrations);
+  n.count("optical_events", c.optical_events).count("resolver_updates", c.resolver_updates);
+  n.count("optical_accepted", c.optical_accepted).count("optical_rejected", c.optical_rejected);
+  n.count("acc_samples", c.acc_samples).count("acc_accepted", c.acc_accepted);
+  n.count("acc_rejected", c.acc_rejected).count("acc_saturated", c.acc_saturated);
+  n.count("acc_rate_updates", c.acc_rate_updates);
+  n.count("gyro_saturated", c.gyro_saturated).count("gyro_saturations", c.saturations);
+  j.object("counts", n);
+  j.number("final_gyro_bias", s.final_errors.bias_rad_s)
+      .number("final_gyro_scale_error", s.final_errors.scale_error)
+      .number("final_roll_sigma", s.final_roll_sigma_rad);
+  if (s.restamp) {
+    std::vector<JsonObject> streams;
+    for (std::size_t i = 0; i < timing::kSensorCount; ++i) {
+      const timing::StreamReport& r = s.restamp->streams[i];
+      if (r.samples == 0) continue;
+      JsonObject st;
+      st.string("sensor", timing::sensor_name(static_cast<timing::Sensor>(i)))
+          .count("samples", r.samples)
+          .boolean("bursty", r.bursty)
+          .number("short_fraction", r.short_fraction)
+          .number("long_fraction", r.long_fraction)
+          .boolean("restamped", r.restamped)
+          .number("nominal_rate_hz", r.nominal_rate_hz)
+          .boolean("rate_given", r.rate_given)
+          .number("largest_correction_s", r.largest_correction_s);
+      streams.push_back(st);
+    }
+    j.objects("timing", streams);
+  }
+  if (smoothed) {
+    JsonObject sm;
+    sm.count("steps", smoothed->steps).count("breaks", smoothed->breaks);
+    sm.count("singular", smoothed->singular).count("scratch_bytes", smoothed->scratch_bytes);
+    j.object("smoothed", sm);
+  }
+  return j;
+}
+
+/// -v: the summary as text on stderr; --json: as one JSON object on stdout, or on stderr
+/// when the estimate goes to standard output.
+int finish(const EstimateOptions& o, const EstimateSummary& summary,
+           const SmoothSummary* smoothed = nullptr) {
+  if (o.json) {
+    const std::string text = summary_json(o, summary, smoothed).str() + "\n";
+    std::FILE* to = o.output == "-" ? stderr : stdout;
+    std::fputs(text.c_str(), to);
+    std::fflush(to);
+  } else if (o.verbose) {
     print_summary(summary);
     print_calibration(summary);
+    if (smoothed)
+      std::fprintf(stderr,
+                   "spinroll: smoothed: %llu filter steps, %llu breaks (restarts), %llu singular; "
+                   "scratch file %.1f MB\n",
+                   static_cast<unsigned long long>(smoothed->steps),
+                   static_cast<unsigned long long>(smoothed->breaks),
+                   static_cast<unsigned long long>(smoothed->singular),
+                   1e-6 * static_cast<double>(smoothed->scratch_bytes));
   }
   return kOk;
 }
@@ -352,8 +460,9 @@ int run(const EstimateOptions& o) {
   const std::string& log = o.log;
   if (o.stream || o.output == "-") {
     if (o.smooth) {
-      print_error("--smooth writes a file: it needs the whole log first and a scratch file beside "
-                  "its output (not --stream, not -o -)");
+      print_error(
+          "--smooth writes a file: it needs the whole log first and a scratch file beside "
+          "its output (not --stream, not -o -)");
       return kUsage;
     }
     return run_direct(o, log, settings);
@@ -365,8 +474,7 @@ int run(const EstimateOptions& o) {
   SmoothSummary smooth_summary;
   std::optional<io::Error> error;
   {
-    FileSink sink(file, o.log == "-" ? kStdinName : o.log, o.diagnostics,
-                  ::isatty(STDERR_FILENO) == 1);
+    FileSink sink(file, o.log == "-" ? kStdinName : o.log, o.diagnostics, show_progress());
     if (o.smooth) {
       // The smoother's scratch file goes beside the output, on its file system.
       SmoothOptions options;
@@ -393,16 +501,7 @@ int run(const EstimateOptions& o) {
     return report(*error);
   }
   if (auto e = file.commit()) return report(*e);
-  const int status = finish(o, summary);
-  if (o.verbose && o.smooth)
-    std::fprintf(stderr,
-                 "spinroll: smoothed: %llu filter steps, %llu breaks (restarts), %llu singular; "
-                 "scratch file %.1f MB\n",
-                 static_cast<unsigned long long>(smooth_summary.steps),
-                 static_cast<unsigned long long>(smooth_summary.breaks),
-                 static_cast<unsigned long long>(smooth_summary.singular),
-                 1e-6 * static_cast<double>(smooth_summary.scratch_bytes));
-  return status;
+  return finish(o, summary, o.smooth ? &smooth_summary : nullptr);
 }
 
 }  // namespace
@@ -410,7 +509,8 @@ int run(const EstimateOptions& o) {
 void add_estimate(CLI::App& app, int& exit_code) {
   auto opts = std::make_shared<EstimateOptions>();
   CLI::App* cmd = app.add_subcommand("estimate", "Estimate the roll from a sensor log");
-  cmd->add_option("LOG", opts->log, "Sensor log (CSV, docs/formats.md section 2); - for standard input")
+  cmd->add_option("LOG", opts->log,
+                  "Sensor log (CSV, docs/formats.md section 2); - for standard input")
       ->required();
   cmd->add_option("-o,--output", opts->output, "Estimate to write (CSV); - for standard output")
       ->required();
@@ -428,6 +528,9 @@ void add_estimate(CLI::App& app, int& exit_code) {
       ->excludes(baseline)
       ->excludes(diagnostics);
   cmd->add_flag("-v,--verbose", opts->verbose, "Print the tuning and counts to stderr");
+  cmd->add_flag("--json", opts->json,
+                "Print that summary as one JSON object: on stdout, or on stderr with -o - "
+                "(docs/formats.md section 5.4)");
   cmd->add_flag(
       "--stream", opts->stream,
       "Write every row as soon as its gyro row is read (nothing held back: the configured or "

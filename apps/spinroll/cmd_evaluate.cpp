@@ -4,9 +4,9 @@
 #include <string>
 #include <vector>
 
-#include "spinroll/io/number_format.hpp"
 #include "common.hpp"
 #include "files.hpp"
+#include "json.hpp"
 #include "spinroll/eval/evaluate.hpp"
 
 namespace spinroll::cli {
@@ -20,38 +20,17 @@ struct EvaluateOptions {
   eval::EvaluationOptions eval;
 };
 
- std::string plot_number(double v) {
+std::string plot_number(double v) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%g", v);
   return buf;
 }
 
 void print_json(const eval::Evaluation& r, const std::string* estimate) {
-  if (estimate) std::printf("{\"estimate\": %s, ", io::json_quoted(*estimate).c_str());
-  else std::printf("{");
-  std::printf("\"reference\": \"%s\", \"settle_s\": %.17g, \"samples\": %zu, ", r.reference.c_str(),
-              r.settle_s, r.samples);
-  std::printf("\"offset_deg\": %.17g, \"rms_deg\": %.17g, \"max_deg\": %.17g, ", r.offset_deg,
-              r.rms_deg, r.max_deg);
-  std::printf("\"raw_rms_deg\": %.17g, \"raw_max_deg\": %.17g", r.raw_rms_deg, r.raw_max_deg);
-  if (r.shorter_than_settle) std::printf(", \"shorter_than_settle\": true");
-  const auto opt = [](const char* key, const std::optional<double>& v) {
-    if (v) std::printf(", \"%s\": %.17g", key, *v);
-  };
-  opt("gyro_bias_error", r.gyro_bias_error);
-  opt("gyro_scale_error_error", r.gyro_scale_error_error);
-  opt("final_gyro_bias", r.final_gyro_bias);
-  opt("final_gyro_scale_error", r.final_gyro_scale_error);
-  opt("roll_nees_mean", r.roll_nees_mean);
-  opt("edge_uncertainty_deg", r.edge_uncertainty_deg);
-  if (r.reference == "encoder") {
-    std::printf(", \"encoder_anomalies\": %zu, \"encoder_missed\": %zu, \"encoder_doubled\": %zu, "
-                "\"encoder_unscored\": %zu, \"encoder_lost_rows\": %zu",
-                r.encoder_anomalies, r.encoder_missed, r.encoder_doubled, r.encoder_unscored,
-                r.encoder_lost_rows);
-    opt("edge_jitter_s", r.edge_jitter_s);
-  }
-  std::printf("}\n");
+  JsonObject o;
+  if (estimate) o.string("estimate", *estimate);
+  add_evaluation(o, r);
+  std::printf("%s\n", o.str().c_str());
 }
 
 /// One line per estimate, for comparing sources on the same log.
@@ -65,7 +44,8 @@ void print_table(const std::vector<std::string>& labels, const std::vector<eval:
     const auto& r = rs[i];
     char bias[32] = "-", scale[32] = "-";
     if (r.gyro_bias_error) std::snprintf(bias, sizeof bias, "%+.2e", *r.gyro_bias_error);
-    if (r.gyro_scale_error_error) std::snprintf(scale, sizeof scale, "%+.2e", *r.gyro_scale_error_error);
+    if (r.gyro_scale_error_error)
+      std::snprintf(scale, sizeof scale, "%+.2e", *r.gyro_scale_error_error);
     std::printf("%-*s  %12.4f  %12.4f  %12.4f  %14s  %14s\n", iw, labels[i].c_str(), r.rms_deg,
                 r.max_deg, r.offset_deg, bias, scale);
   }
@@ -89,17 +69,38 @@ void print_text(const eval::Evaluation& r) {
       std::printf("edge uncertainty     %.4f deg (sampled edges: half the interval between rows)\n",
                   *r.edge_uncertainty_deg);
     if (r.edge_jitter_s) std::printf("edge-time jitter     %.3g s\n", *r.edge_jitter_s);
-    std::printf("encoder anomalies    %zu missed and %zu doubled counts (corrected), %zu edge rows lost, "
-                "%zu changes of several counts not scored\n",
-                r.encoder_missed, r.encoder_doubled, r.encoder_lost_rows, r.encoder_unscored);
+    std::printf(
+        "encoder anomalies    %zu missed and %zu doubled counts (corrected), %zu edge rows lost, "
+        "%zu changes of several counts not scored\n",
+        r.encoder_missed, r.encoder_doubled, r.encoder_lost_rows, r.encoder_unscored);
   }
 }
 
 }  // namespace
 
+void add_evaluation(JsonObject& o, const eval::Evaluation& r) {
+  o.string("reference", r.reference).number("settle_s", r.settle_s).count("samples", r.samples);
+  o.number("offset_deg", r.offset_deg).number("rms_deg", r.rms_deg).number("max_deg", r.max_deg);
+  o.number("raw_rms_deg", r.raw_rms_deg).number("raw_max_deg", r.raw_max_deg);
+  if (r.shorter_than_settle) o.boolean("shorter_than_settle", true);
+  o.number("gyro_bias_error", r.gyro_bias_error);
+  o.number("gyro_scale_error_error", r.gyro_scale_error_error);
+  o.number("final_gyro_bias", r.final_gyro_bias);
+  o.number("final_gyro_scale_error", r.final_gyro_scale_error);
+  o.number("roll_nees_mean", r.roll_nees_mean);
+  o.number("edge_uncertainty_deg", r.edge_uncertainty_deg);
+  if (r.reference == "encoder") {
+    o.count("encoder_anomalies", r.encoder_anomalies).count("encoder_missed", r.encoder_missed);
+    o.count("encoder_doubled", r.encoder_doubled).count("encoder_unscored", r.encoder_unscored);
+    o.count("encoder_lost_rows", r.encoder_lost_rows);
+    o.number("edge_jitter_s", r.edge_jitter_s);
+  }
+}
+
 void add_evaluate(CLI::App& app, int& exit_code) {
   auto o = std::make_shared<EvaluateOptions>();
-  CLI::App* cmd = app.add_subcommand("evaluate", "Score an estimate against the truth or the encoder");
+  CLI::App* cmd =
+      app.add_subcommand("evaluate", "Score an estimate against the truth or the encoder");
   cmd->add_option("ESTIMATE", o->estimates,
                   "Estimate (CSV) written by spinroll estimate; several give a comparison table")
       ->required();
@@ -112,7 +113,8 @@ void add_evaluate(CLI::App& app, int& exit_code) {
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   cmd->add_option("--reference", o->eval.reference,
-                  "What to score against: auto (roll_true when the log has it, else the encoder), truth, encoder")
+                  "What to score against: auto (roll_true when the log has it, else the encoder), "
+                  "truth, encoder")
       ->check(CLI::IsMember({"auto", "truth", "encoder"}))
       ->capture_default_str();
   cmd->add_option("--counts-per-rev", o->eval.encoder_counts_per_rev,

@@ -15,7 +15,15 @@ enum Exit : int { kOk = 0, kFailure = 1, kUsage = 2, kInvalidData = 3 };
 int report(const io::Error& error);
 /// Prints "spinroll: <message>" to stderr.
 void print_error(const std::string& message);
+/// Prints "spinroll: warning: <message>" to stderr, unless quiet.
 void print_warning(const std::string& message);
+
+/// -q, --quiet (any subcommand): no warnings, progress or notes on stderr; errors are
+/// still printed and the exit status is the same.
+void set_quiet(bool quiet) noexcept;
+[[nodiscard]] bool quiet() noexcept;
+/// Whether a progress line may be shown: stderr is a terminal and not quiet.
+[[nodiscard]] bool show_progress() noexcept;
 
 /// The WMM2025 coefficients shipped with spinroll: $SPINROLL_DATA_DIR, the installed
 /// share folder next to the command, or the source tree it was built from.

@@ -1,4 +1,6 @@
 // spinroll: roll angle of fast-rotating objects. The command line (docs/formats.md section 5).
+#include <unistd.h>
+
 #include <CLI/CLI.hpp>
 #include <exception>
 #include <iostream>
@@ -15,9 +17,25 @@ int report(const io::Error& error) {
   std::cerr << "spinroll: " << shown.to_string() << '\n';
   return error.kind == io::Error::Kind::data ? kInvalidData : kFailure;
 }
-void print_error(const std::string& message) { std::cerr << "spinroll: " << message << '\n'; }
+void print_error(const std::string& message) {
+  std::cerr << "spinroll: " << message << '\n';
+}
 void print_warning(const std::string& message) {
-  std::cerr << "spinroll: warning: " << message << '\n';
+  if (!quiet()) std::cerr << "spinroll: warning: " << message << '\n';
+}
+
+namespace {
+bool quiet_ = false;
+}  // namespace
+
+void set_quiet(bool quiet) noexcept {
+  quiet_ = quiet;
+}
+bool quiet() noexcept {
+  return quiet_;
+}
+bool show_progress() noexcept {
+  return !quiet_ && ::isatty(STDERR_FILENO) == 1;
 }
 
 }  // namespace spinroll::cli
@@ -30,6 +48,12 @@ int main(int argc, char** argv) {
       "magnetometer, light sensors and accelerometers (error-state Kalman filter)."};
   app.set_version_flag("--version", std::string("spinroll ") + SPINROLL_VERSION);
   app.require_subcommand(1);
+  // -q before or after the subcommand: the subcommands, made after this, inherit the
+  // fall-through to the application's options.
+  app.add_flag_callback(
+      "-q,--quiet", [] { set_quiet(true); },
+      "No warnings, progress or notes on stderr (errors are still printed)");
+  app.fallthrough();
   int exit_code = kOk;
   add_simulate(app, exit_code);
   add_estimate(app, exit_code);
@@ -41,8 +65,12 @@ int main(int argc, char** argv) {
   add_campaign(app, exit_code);
   // A first argument that is no option and no subcommand: named as an unknown subcommand
   // (CLI11 would only say that it was not expected).
-  if (argc > 1 && argv[1][0] != '-') {
-    const std::string first = argv[1];
+  int first_arg = 1;
+  while (first_arg < argc &&
+         (std::string(argv[first_arg]) == "-q" || std::string(argv[first_arg]) == "--quiet"))
+    ++first_arg;
+  if (first_arg < argc && argv[first_arg][0] != '-') {
+    const std::string first = argv[first_arg];
     std::string known;
     bool found = false;
     for (const CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; })) {
