@@ -4,10 +4,12 @@
 // spinroll plot calibration LOG.csv -o FIG.png [--title T] [--max-points N]
 // spinroll plot complex EST.csv --truth LOG.csv -o FIG.png [--baseline MAG.csv] [--title T]
 //                       [--settle S] [--zoom T0:T1] [--counts-per-rev N]
+// spinroll plot allan LOG.csv -o FIG.png [--title T]
 // The seed paper's figures, drawn by gnuplot: Fig. 2 (a log's signals), Fig. 3 (an
 // estimate against the truth), Fig. 6 (the magnetometer calibration picture) and Fig. 7
-// (the magnetometer alone and the complex sensor against the reference). The eval library
-// reads, decimates and calibrates; this file turns the data into panels of curves, and
+// (the magnetometer alone and the complex sensor against the reference), and the gyro's
+// Allan deviation (plot_allan.cpp). FIG's extension (.png, .svg, .pdf) picks the format. The eval
+// library reads, decimates and calibrates; this file turns the data into panels of curves, and
 // gnuplot.cpp writes them with a gnuplot script to a temporary directory, runs gnuplot,
 // and moves the PNG into place only when gnuplot has finished it.
 #include <algorithm>
@@ -23,6 +25,7 @@
 #include "common.hpp"
 #include "files.hpp"
 #include "gnuplot.hpp"
+#include "plot_allan.hpp"
 #include "spinroll/core/angle.hpp"
 #include "spinroll/eval/calibration_data.hpp"
 #include "spinroll/eval/plot_data.hpp"
@@ -135,7 +138,8 @@ int draw_signals(const eval::SignalsFigure& data, const eval::PlotOptions& optio
 namespace {
 
 int run_signals(const SignalsOptions& given) {
-  if (const int status = check_files({given.log}, {given.output}); status != kOk) return status;
+  if (const int status = check_figure_files({given.log}, given.output); status != kOk)
+    return status;
   SignalsOptions o = given;  // read more than once: standard input is copied once
   if (const int status = copy_stdin({&o.log}); status != kOk) return status;
   eval::PlotOptions options;
@@ -265,7 +269,8 @@ int draw_estimate(const eval::EstimateFigure& data, const eval::PlotOptions& opt
 namespace {
 
 int run_estimate(const EstimatePlotOptions& given) {
-  if (const int status = check_files({given.estimate, given.truth, given.baseline}, {given.output});
+  if (const int status =
+          check_figure_files({given.estimate, given.truth, given.baseline}, given.output);
       status != kOk)
     return status;
   EstimatePlotOptions o = given;  // read more than once: standard input is copied once
@@ -599,7 +604,8 @@ int draw_calibration(const eval::MagnetometerCalibrationResult& data, const std:
 namespace {
 
 int run_calibration(const CalibrationPlotOptions& given) {
-  if (const int status = check_files({given.log}, {given.output}); status != kOk) return status;
+  if (const int status = check_figure_files({given.log}, given.output); status != kOk)
+    return status;
   CalibrationPlotOptions o = given;  // read more than once: standard input is copied once
   if (const int status = copy_stdin({&o.log}); status != kOk) return status;
   eval::MagnetometerCalibrationResult data;
@@ -692,7 +698,8 @@ int draw_complex(const eval::ComplexFigure& data, const eval::PlotOptions& optio
   // Error axes fitted to the settled errors of both estimates (everything when none).
   using Score = std::optional<eval::ReferenceScore> eval::ComplexCurves::*;
   using ErrorCurve = Series eval::ComplexCurves::*;
-  const auto error_panel = [&](const std::string& heading, Score score, ErrorCurve error, const std::string& name) {
+  const auto error_panel = [&](const std::string& heading, Score score, ErrorCurve error,
+                               const std::string& name) {
     Panel p = panel(heading, "roll error (deg)", data.run);
     double extent = 0;
     Extent all;
@@ -733,7 +740,8 @@ int draw_complex(const eval::ComplexFigure& data, const eval::PlotOptions& optio
 namespace {
 
 int run_complex(const ComplexPlotOptions& given) {
-  if (const int status = check_files({given.estimate, given.baseline, given.truth}, {given.output});
+  if (const int status =
+          check_figure_files({given.estimate, given.baseline, given.truth}, given.output);
       status != kOk)
     return status;
   ComplexPlotOptions o = given;  // read more than once: standard input is copied once
@@ -760,6 +768,31 @@ int run_complex(const ComplexPlotOptions& given) {
   return draw_complex(data, options, title, o.output);
 }
 
+// ---------------------------------------------------------------------------------------
+// The gyro's Allan deviation
+
+struct AllanPlotOptions {
+  std::string log;
+  std::string output;
+  std::string title;
+};
+
+int run_allan(const AllanPlotOptions& o) {
+  if (const int status = check_figure_files({o.log}, o.output); status != kOk) return status;
+  std::optional<eval::GyroAllan> data;
+  if (auto e = eval::log_gyro_allan(o.log, {}, data)) return report(*e);
+  if (!data) {
+    print_error(display_name(o.log) +
+                ": no steady part of the gyro long enough for an Allan deviation (at least " +
+                std::to_string(eval::GyroAllanOptions{}.min_samples) +
+                " samples without a trend in the rate)");
+    return kInvalidData;
+  }
+  const std::string title =
+      o.title.empty() ? "Gyro Allan deviation of " + basename(display_name(o.log)) : o.title;
+  return draw_allan(*data, title, o.output);
+}
+
 }  // namespace
 
 }  // namespace spinroll::cli::plot
@@ -768,15 +801,15 @@ namespace spinroll::cli {
 
 void add_plot(CLI::App& app, int& exit_code) {
   using namespace plot;
-  CLI::App* plot =
-      app.add_subcommand("plot", "Draw the seed paper's figures as PNG images (needs gnuplot)");
+  CLI::App* plot = app.add_subcommand(
+      "plot", "Draw the seed paper's figures as PNG, SVG or PDF (needs gnuplot)");
   plot->require_subcommand(1);
 
   auto s = std::make_shared<SignalsOptions>();
   CLI::App* signals = plot->add_subcommand(
       "signals", "Fig. 2: a log's angular rate over the run and its sensors over a zoom window");
   signals->add_option("LOG", s->log, "Sensor log (CSV, docs/formats.md section 2)")->required();
-  signals->add_option("-o,--output", s->output, "Figure to write (PNG)")->required();
+  signals->add_option("-o,--output", s->output, kFigureOutputHelp)->required();
   signals->add_option("--title", s->title, "Figure title (default: from the file name)");
   signals
       ->add_option("--zoom", s->zoom,
@@ -792,7 +825,7 @@ void add_plot(CLI::App& app, int& exit_code) {
       ->required();
   estimate->add_option("--truth", e->truth, "The sensor log the estimate was made from")
       ->required();
-  estimate->add_option("-o,--output", e->output, "Figure to write (PNG)")->required();
+  estimate->add_option("-o,--output", e->output, kFigureOutputHelp)->required();
   estimate->add_option("--baseline", e->baseline,
                        "A second estimate whose roll error is drawn for comparison, e.g. "
                        "spinroll estimate --baseline magnetometer");
@@ -818,7 +851,7 @@ void add_plot(CLI::App& app, int& exit_code) {
       "Fig. 6: the magnetometer calibration picture, raw samples with the fitted ellipse and "
       "the calibrated samples with the unit circle");
   calibration->add_option("LOG", c->log, "Sensor log (CSV) with mag_y and mag_z")->required();
-  calibration->add_option("-o,--output", c->output, "Figure to write (PNG)")->required();
+  calibration->add_option("-o,--output", c->output, kFigureOutputHelp)->required();
   calibration->add_option("--title", c->title, "Figure title (default: from the file name)");
   calibration
       ->add_option("--max-points", c->max_points,
@@ -838,7 +871,7 @@ void add_plot(CLI::App& app, int& exit_code) {
       ->required();
   complex->add_option("--truth", x->truth, "The sensor log: roll_true when simulated, encoder")
       ->required();
-  complex->add_option("-o,--output", x->output, "Figure to write (PNG)")->required();
+  complex->add_option("-o,--output", x->output, kFigureOutputHelp)->required();
   complex->add_option(
       "--baseline", x->baseline,
       "The magnetometer-alone estimate (spinroll estimate --baseline magnetometer)");
@@ -862,6 +895,17 @@ void add_plot(CLI::App& app, int& exit_code) {
       ->check(CLI::Range(1, 1000000000))
       ->capture_default_str();
   complex->callback([x, &exit_code] { exit_code = run_complex(*x); });
+
+  auto a = std::make_shared<AllanPlotOptions>();
+  CLI::App* allan = plot->add_subcommand(
+      "allan",
+      "The gyro's overlapping Allan deviation from the log's still or steady part, with the "
+      "angle random walk (-1/2 slope at tau = 1 s) and the bias instability (the minimum)");
+  allan->add_option("LOG", a->log, "Sensor log (CSV) with gyro_x; - for standard input")
+      ->required();
+  allan->add_option("-o,--output", a->output, kFigureOutputHelp)->required();
+  allan->add_option("--title", a->title, "Figure title (default: from the file name)");
+  allan->callback([a, &exit_code] { exit_code = run_allan(*a); });
 }
 
 }  // namespace spinroll::cli

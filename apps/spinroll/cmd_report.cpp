@@ -24,7 +24,10 @@
 #include "common.hpp"
 #include "files.hpp"
 #include "gnuplot.hpp"
+#include "json.hpp"
+#include "plot_allan.hpp"
 #include "plot_consistency.hpp"
+#include "spinroll/eval/allan.hpp"
 #include "spinroll/eval/calibration_data.hpp"
 #include "spinroll/eval/consistency_data.hpp"
 #include "spinroll/eval/plot_data.hpp"
@@ -46,6 +49,7 @@ struct ReportCommandOptions {
   std::string zoom;
   double settle_s{10.0};
   bool smooth{false};
+  bool json{false};
 };
 
 /// An argument as a POSIX shell reads it back: quoted when it holds anything but
@@ -241,6 +245,24 @@ int make_figures(const eval::LogReport& log, const std::string& stem,
         });
     if (status != kOk) return status;
   }
+  {  // the gyro's Allan deviation, from the log's steady part
+    if (auto e = eval::log_gyro_allan(log.log_path, {}, section.allan)) return report(*e);
+    if (!section.allan) {
+      print_warning(log.log_path +
+                    ": no steady part of the gyro long enough for an Allan deviation");
+      return kOk;
+    }
+    const eval::GyroAllan& data = *section.allan;
+    const int status =
+        figures.add(stem + "-allan.png",
+                    "The gyro's overlapping Allan deviation from " + eval::part_text(data) +
+                        ", with the angle random walk's −½ slope (read at τ = 1 s) and the bias "
+                        "instability at the minimum.",
+                    "Allan deviation of the gyro of " + label, [&](const std::string& path) {
+                      return plot::draw_allan(data, "Gyro Allan deviation · " + label, path);
+                    });
+    if (status != kOk) return status;
+  }
   return kOk;
 }
 
@@ -268,6 +290,63 @@ std::optional<std::string> commit(plot::TempDir& staging, const fs::path& out,
 }
 
 int run_report(const ReportCommandOptions& o, const ReportCommandOptions& as_given);
+
+/// The page's metrics and summary as one JSON object (docs/formats.md section 5.6).
+std::string report_json(const std::string& page, const ReportCommandOptions& o,
+                        const ReportCommandOptions& as_given,
+                        const std::vector<eval::LogSection>& sections) {
+  JsonObject j;
+  j.string("report", page).number("settle_s", o.settle_s);
+  std::vector<JsonObject> logs;
+  for (std::size_t i = 0; i < sections.size(); ++i) {
+    const eval::LogReport& log = *sections[i].log;
+    JsonObject l;
+    l.string("log", as_given.logs[i] == "-" ? kStdinName : as_given.logs[i]);
+    l.string("label", log.label);
+    l.boolean("has_truth", log.has_truth).boolean("has_encoder", log.has_encoder);
+    l.boolean("has_magnetometer", log.has_magnetometer);
+    std::vector<JsonObject> sources;
+    for (const eval::SourceScores& s : log.sources) {
+      JsonObject src;
+      src.string("source", eval::file_stem(s.source));
+      if (s.truth) {
+        JsonObject e;
+        add_evaluation(e, *s.truth);
+        src.object("truth", e);
+      }
+      if (s.encoder) {
+        JsonObject e;
+        add_evaluation(e, *s.encoder);
+        src.object("encoder", e);
+      }
+      sources.push_back(src);
+    }
+    l.objects("sources", sources);
+    l.number("final_gyro_bias", log.summary.final_errors.bias_rad_s);
+    l.number("final_gyro_scale_error", log.summary.final_errors.scale_error);
+    l.number("final_roll_sigma", log.summary.final_roll_sigma_rad);
+    if (sections[i].calibration) {
+      JsonObject c;
+      add_calibration(c, sections[i].calibration->picture);
+      l.object("mag_calibration", c);
+    }
+    if (const auto& a = sections[i].allan) {
+      JsonObject al;
+      al.number("begin_s", a->begin_s).number("end_s", a->end_s);
+      al.boolean("whole_log", a->whole_log).count("samples", a->samples);
+      al.number("rate_hz", a->rate_hz);
+      al.number("arw_rad_sqrt_s", a->noise.arw_rad_sqrt_s);
+      al.number("bias_instability_rad_s", a->noise.bias_instability_rad_s);
+      al.number("min_tau_s", a->noise.min_tau_s).boolean("min_at_end", a->noise.min_at_end);
+      l.object("allan", al);
+    } else {
+      l.null("allan");
+    }
+    logs.push_back(l);
+  }
+  j.objects("logs", logs);
+  return j.str();
+}
 
 int run(const ReportCommandOptions& o) {
   if (!o.labels.empty() && o.labels.size() != o.logs.size()) {
@@ -358,14 +437,17 @@ int run_report(const ReportCommandOptions& o, const ReportCommandOptions& as_giv
   auto last_shown = start;
   bool shown = false;
   std::size_t current_log = 0;
-  if (::isatty(STDERR_FILENO) == 1)
+  if (show_progress())
     report_options.progress = [&](const char* estimator, double fraction) {
       const auto now = Clock::now();
-      if (now - start < std::chrono::seconds(1) || now - last_shown < std::chrono::milliseconds(250)) return;
+      if (now - start < std::chrono::seconds(1) ||
+          now - last_shown < std::chrono::milliseconds(250))
+        return;
       last_shown = now;
       shown = true;
-      std::fprintf(stderr, "\rspinroll: report: log %zu of %zu, %s %3.0f %%, %.1f s    ", current_log + 1,
-                   o.logs.size(), estimator, fraction >= 0.0 ? 100.0 * fraction : 0.0,
+      std::fprintf(stderr, "\rspinroll: report: log %zu of %zu, %s %3.0f %%, %.1f s    ",
+                   current_log + 1, o.logs.size(), estimator,
+                   fraction >= 0.0 ? 100.0 * fraction : 0.0,
                    std::chrono::duration<double>(now - start).count());
       std::fflush(stderr);
     };
@@ -431,7 +513,10 @@ int run_report(const ReportCommandOptions& o, const ReportCommandOptions& as_giv
     return kFailure;
   }
   made.keep();
-  std::printf("%s\n", (out / "report.html").string().c_str());
+  if (o.json)
+    std::printf("%s\n", report_json((out / "report.html").string(), o, as_given, sections).c_str());
+  else
+    std::printf("%s\n", (out / "report.html").string().c_str());
   return kOk;
 }
 
@@ -464,6 +549,9 @@ void add_report(CLI::App& app, int& exit_code) {
                   "Zoom window T0:T1 in seconds for every log's figures (default: 3 "
                   "revolutions at the median rate, from the settling time)")
       ->check(plot::zoom_validator());
+  cmd->add_flag("--json", o->json,
+                "Print the report's metrics and summary as one JSON object on stdout instead "
+                "of the page's path (docs/formats.md section 5.6)");
   cmd->callback([o, &exit_code] { exit_code = run(*o); });
 }
 

@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <charconv>
 #include <cstdio>
@@ -162,21 +163,74 @@ int key_rows(const Panel& p) {
 
 }  // namespace
 
-/// The start of every script: the PNG terminal of `width` x `height` pixels, the data
-/// file function d(name) and the common look.
+const char* to_string(FigureFormat f) noexcept {
+  switch (f) {
+    case FigureFormat::svg:
+      return "svg";
+    case FigureFormat::pdf:
+      return "pdf";
+    case FigureFormat::png:
+      break;
+  }
+  return "png";
+}
+
+std::optional<FigureFormat> figure_format(const std::string& output) {
+  if (output == "-") return FigureFormat::png;
+  std::string ext = std::filesystem::path(output).extension().string();
+  if (ext.empty()) return FigureFormat::png;
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (ext == ".png") return FigureFormat::png;
+  if (ext == ".svg") return FigureFormat::svg;
+  if (ext == ".pdf") return FigureFormat::pdf;
+  return std::nullopt;
+}
+
+namespace {
+
+std::string unknown_format_message(const std::string& output) {
+  return output + ": unknown figure format '" + std::filesystem::path(output).extension().string() +
+         "': the output's extension names it, one of .png, .svg, .pdf";
+}
+
+}  // namespace
+
+int check_figure_files(const std::vector<std::string>& inputs, const std::string& output) {
+  if (const int status = check_files(inputs, {output}); status != kOk) return status;
+  if (figure_format(output)) return kOk;
+  print_error(unknown_format_message(output));
+  return kUsage;
+}
+
+/// The start of every script: the terminal of the format ARG2 names, `width` x `height`
+/// pixels, the data file function d(name) and the common look.
 std::string script_preamble(int width_px, int height_px) {
   std::string s;
   const auto line = [&s](const std::string& text) {
     s += text;
     s += '\n';
   };
-  line("# spinroll plot: written for gnuplot 5");
+  line("# spinroll plot: written for gnuplot 5; ARG1 the data directory, ARG2 png, svg or pdf");
   line("set encoding utf8");
   const std::string size = std::to_string(width_px) + "," + std::to_string(height_px);
-  line("if (strstrt(GPVAL_TERMINALS, 'pngcairo') > 0) {");
-  line("  set terminal pngcairo size " + size + " font 'DejaVu Sans,12' noenhanced linewidth 1");
+  // The PDF page at 72 pixels an inch: the same proportions of text to figure as the PNG.
+  const std::string inches = number(width_px / 72.0) + "in," + number(height_px / 72.0) + "in";
+  // Nested blocks: gnuplot 5 takes no "else if" chain across lines.
+  line("if (ARG2 eq 'svg') {");
+  line("  set terminal svg size " + size +
+       " fixed font 'DejaVu Sans,12' noenhanced linewidth 1 background rgb 'white'");
   line("} else {");
-  line("  set terminal png size " + size + " truecolor font 'DejaVu Sans,11' noenhanced");
+  line("  if (ARG2 eq 'pdf') {");
+  line("    set terminal pdfcairo size " + inches +
+       " font 'DejaVu Sans,12' noenhanced linewidth 1");
+  line("  } else {");
+  line("    if (strstrt(GPVAL_TERMINALS, 'pngcairo') > 0) {");
+  line("      set terminal pngcairo size " + size +
+       " font 'DejaVu Sans,12' noenhanced linewidth 1");
+  line("    } else {");
+  line("      set terminal png size " + size + " truecolor font 'DejaVu Sans,11' noenhanced");
+  line("    }");
+  line("  }");
   line("}");
   line("d(name) = ARG1.'/'.name");
   line("set style line 100 lc rgb '#d9d9d9' lw 1 dt solid");
@@ -334,10 +388,28 @@ std::optional<std::string> DataFiles::add_xy(const std::string& stem,
 
 namespace {
 
-/// The figure's output, all or nothing (io::AtomicFile): gnuplot writes the PNG to the
+/// Whether `head`, a file's first bytes, starts as a file of the format does: PNG's
+/// signature, SVG's XML declaration or <svg element, PDF's header.
+bool starts_as(FigureFormat format, std::string_view head) {
+  switch (format) {
+    case FigureFormat::svg: {
+      const std::size_t at = head.find_first_not_of(" \t\r\n");
+      if (at == std::string_view::npos) return false;
+      head.remove_prefix(at);
+      return head.substr(0, 5) == "<?xml" || head.substr(0, 4) == "<svg";
+    }
+    case FigureFormat::pdf:
+      return head.substr(0, 5) == "%PDF-";
+    case FigureFormat::png:
+      break;
+  }
+  return head.substr(0, 8) == std::string_view("\x89PNG\r\n\x1a\n", 8);
+}
+
+/// The figure's output, all or nothing (io::AtomicFile): gnuplot writes the figure to the
 /// output's temporary file, or, for an output written in place (standard output, a FIFO,
 /// a device), to a file in the figure's temporary directory that is copied out once it
-/// holds a PNG image.
+/// holds an image of the format.
 class TempOutput {
  public:
   TempOutput() = default;
@@ -347,23 +419,27 @@ class TempOutput {
   TempOutput(const TempOutput&) = delete;
   TempOutput& operator=(const TempOutput&) = delete;
 
-  std::optional<std::string> open(const std::string& path, const TempDir& dir) {
+  std::optional<std::string> open(const std::string& path, FigureFormat format,
+                                  const TempDir& dir) {
+    format_ = format;
     if (auto e = out_.open(path)) return e->to_string();
     if (!out_.in_place()) return std::nullopt;
-    const std::string staging = dir.file("figure.png");
+    const std::string staging = dir.file(std::string("figure.") + to_string(format));
     staging_fd_ = ::open(staging.c_str(), O_RDWR | O_CREAT | O_TRUNC | O_CLOEXEC, 0600);
     if (staging_fd_ < 0) return "cannot write " + staging + ": " + std::strerror(errno);
     return std::nullopt;
   }
   [[nodiscard]] int fd() const noexcept { return staging_fd_ >= 0 ? staging_fd_ : out_.fd(); }
 
-  /// Checks that the file holds a PNG image and moves (or copies) it into place.
+  /// Checks that the file holds an image of the format and moves (or copies) it into place.
   std::optional<std::string> commit() {
-    unsigned char magic[8] = {};
-    const ssize_t n = ::pread(fd(), magic, sizeof magic, 0);
-    static constexpr unsigned char kPng[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
-    if (n != static_cast<ssize_t>(sizeof magic) || std::memcmp(magic, kPng, sizeof kPng) != 0)
-      return "gnuplot finished but wrote no PNG image";
+    char head[64] = {};
+    const ssize_t n = ::pread(fd(), head, sizeof head, 0);
+    if (n <= 0 || !starts_as(format_, std::string_view(head, static_cast<std::size_t>(n)))) {
+      std::string name = to_string(format_);
+      for (char& c : name) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+      return "gnuplot finished but wrote no " + name + " image";
+    }
     if (staging_fd_ >= 0) {
       char buf[65536];
       for (off_t at = 0;;) {
@@ -381,6 +457,7 @@ class TempOutput {
 
  private:
   io::AtomicFile out_;
+  FigureFormat format_{FigureFormat::png};
   int staging_fd_{-1};
 };
 
@@ -410,15 +487,20 @@ void print_lines(const std::string& text, Print&& print) {
 
 }  // namespace
 
-/// Runs gnuplot on a script and writes the PNG to `output`, all or nothing.
+/// Runs gnuplot on a script and writes the figure to `output`, all or nothing.
 int render_script(const std::string& script_text, const TempDir& dir, const std::string& output) {
+  const std::optional<FigureFormat> format = figure_format(output);
+  if (!format) {
+    print_error(unknown_format_message(output));
+    return kUsage;
+  }
   const std::string script = dir.file("figure.gp");
   if (auto e = write_file(script, script_text)) {
     print_error(*e);
     return kFailure;
   }
   TempOutput out;
-  if (auto e = out.open(output, dir)) {
+  if (auto e = out.open(output, *format, dir)) {
     print_error(*e);
     return kFailure;
   }
@@ -435,8 +517,8 @@ int render_script(const std::string& script_text, const TempDir& dir, const std:
   posix_spawn_file_actions_addopen(&actions, 0, "/dev/null", O_RDONLY, 0);
   posix_spawn_file_actions_adddup2(&actions, out.fd(), 1);
   posix_spawn_file_actions_adddup2(&actions, messages_fd, 2);
-  // gnuplot -d (no user start-up file) -c SCRIPT ARG1
-  std::vector<std::string> args = {"gnuplot", "-d", "-c", script, dir.path()};
+  // gnuplot -d (no user start-up file) -c SCRIPT ARG1 ARG2
+  std::vector<std::string> args = {"gnuplot", "-d", "-c", script, dir.path(), to_string(*format)};
   std::vector<char*> argv;
   for (std::string& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
@@ -491,7 +573,7 @@ int render_script(const std::string& script_text, const TempDir& dir, const std:
   return kOk;
 }
 
-/// Runs gnuplot on the figure's script and writes the PNG to `output`, all or nothing.
+/// Runs gnuplot on the figure's script and writes the figure to `output`, all or nothing.
 int render(const Figure& figure, const TempDir& dir, const std::string& output) {
   return render_script(gnuplot_script(figure), dir, output);
 }

@@ -110,8 +110,29 @@ struct Figure {
 [[nodiscard]] std::string gp_lines(std::initializer_list<std::string> lines);
 [[nodiscard]] std::string line_style(const char* colour, double width_px, const char* extra = "");
 
-/// The start of every script: the PNG terminal (pngcairo, else png) of `width` x `height`
-/// pixels, the data file function d(name) and the common look.
+// ---------------------------------------------------------------------------------------
+// The figure's file format, from the output's extension
+
+enum class FigureFormat { png, svg, pdf };
+/// The help text of a figure's -o option.
+inline constexpr const char* kFigureOutputHelp =
+    "Figure to write: .png, .svg or .pdf (the extension picks the format); - for PNG on "
+    "standard output";
+[[nodiscard]] const char* to_string(FigureFormat f) noexcept;
+/// The format of a figure written to `output`: its extension, `.png`, `.svg` or `.pdf`
+/// (any case); PNG for standard output (`-`) and a name without an extension (a device,
+/// a FIFO). Nothing for another extension.
+[[nodiscard]] std::optional<FigureFormat> figure_format(const std::string& output);
+/// check_files() for a figure's inputs and output, and the output's extension: an
+/// extension other than .png, .svg and .pdf is a usage error. Prints the error and
+/// returns kUsage, or returns kOk.
+[[nodiscard]] int check_figure_files(const std::vector<std::string>& inputs,
+                                     const std::string& output);
+
+/// The start of every script: the terminal of the format gnuplot's ARG2 names ('png':
+/// pngcairo, else png; 'svg': svg; 'pdf': pdfcairo) of `width` x `height` pixels (a PDF
+/// page of that size at 72 pixels an inch), the data file function d(name) and the
+/// common look.
 [[nodiscard]] std::string script_preamble(int width_px, int height_px);
 /// The script of a figure of stacked time panels; ARG1 is the data directory (passed on
 /// gnuplot's command line, so that no path needs quoting), the PNG goes to standard output.
@@ -169,9 +190,10 @@ class DataFiles {
   std::optional<std::string> error_;
 };
 
-/// Runs gnuplot on a script and writes the PNG to `output`, all or nothing (a temporary
-/// file beside it, renamed when gnuplot has finished). Prints what went wrong and returns
-/// the exit status (docs/formats.md section 5).
+/// Runs gnuplot on a script and writes the figure to `output` in the format of its
+/// extension (figure_format()), all or nothing (a temporary file beside it, renamed when
+/// gnuplot has finished and the file starts as that format does). Prints what went wrong
+/// and returns the exit status (docs/formats.md section 5).
 int render_script(const std::string& script_text, const TempDir& dir, const std::string& output);
 /// render_script() of the figure's script.
 int render(const Figure& figure, const TempDir& dir, const std::string& output);

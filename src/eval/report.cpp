@@ -341,6 +341,24 @@ void calibration_section(Html& h, const LogSection& section) {
         .raw("</p>\n");
 }
 
+void allan_section(Html& h, const LogSection& section) {
+  h.raw("<h3>Gyro noise: Allan deviation</h3>\n<p class=\"note\">");
+  if (!section.allan) {
+    h.text(
+         "The gyro has no steady part long enough for an Allan deviation: its rate has a "
+         "trend in every stretch of the log (a spin that changes all the time).")
+        .raw("</p>\n");
+    return;
+  }
+  const GyroAllan& a = *section.allan;
+  h.text("The overlapping Allan deviation of gyro_x over " + part_text(a) +
+         ", its mean rate removed. The spin's own change of rate is no sensor noise, so only "
+         "a part without a trend in the rate is used. " +
+         arw_text(a.noise) + " (the −½ slope at τ = 1 s); " + bias_instability_text(a.noise) +
+         " (the minimum over 0.664).")
+      .raw("</p>\n");
+}
+
 void settings_section(Html& h, const LogReport& log, std::size_t index) {
   const std::vector<SettingLine> lines = effective_settings(log.settings, log.summary.tuning);
   h.raw("<h3>Configuration</h3>\n<p class=\"note\">")
@@ -397,7 +415,8 @@ void run_section(Html& h, const LogReport& log) {
                                   general(t.mag_field_strength));
     row("gyro delay", general(1e3 * t.gyro_delay_s) + " ms (" + to_string(t.gyro_delay_source) +
                           (t.gyro_delay_refined ? ", against the light sensors' roll" : "") + ")");
-    row("accelerometer delay", general(1e3 * t.acc_delay_s) + " ms (" + to_string(t.acc_delay_source) + ")");
+    row("accelerometer delay",
+        general(1e3 * t.acc_delay_s) + " ms (" + to_string(t.acc_delay_source) + ")");
     row("magnetometer delay",
         general(1e3 * t.mag_delay_s) + " ms (" + to_string(t.mag_delay_source) +
             (t.mag_delay_refined ? ", against the light sensors' roll" : "") + ")");
@@ -579,7 +598,8 @@ std::vector<SettingLine> effective_settings(const EstimatorSettings& s, const Tu
         {section, key, v ? toml_float(*v) : std::string(), v ? "configured" : "default"});
   };
 
-  add("gyro", "output", toml_quoted(s.gyro.output == GyroSettings::Output::interval_mean ? "interval_mean" : "rate"),
+  add("gyro", "output",
+      toml_quoted(s.gyro.output == GyroSettings::Output::interval_mean ? "interval_mean" : "rate"),
       toml_quoted("rate"));
   derived("gyro", "delay_s", s.gyro.delay_s, measured_float(t.gyro_delay_s), t.gyro_delay_source);
   derived("gyro", "noise_sigma_rad_s", s.gyro.noise_sigma_rad_s, measured_float(t.gyro_sigma_rad_s),
@@ -650,7 +670,8 @@ std::vector<SettingLine> effective_settings(const EstimatorSettings& s, const Tu
       toml_float(d.geometry.accelerometer_radius_m));
   derived("accelerometer", "noise_sigma_m_s2", s.accelerometer.noise_sigma_m_s2,
           measured_float(t.acc_sigma_m_s2), t.acc_sigma_source);
-  derived("accelerometer", "delay_s", s.accelerometer.delay_s, measured_float(t.acc_delay_s), t.acc_delay_source);
+  derived("accelerometer", "delay_s", s.accelerometer.delay_s, measured_float(t.acc_delay_s),
+          t.acc_delay_source);
   optional("accelerometer", "range_m_s2", s.accelerometer.range_m_s2);
 
   add("gate", "sigma", toml_float(s.gate.sigma), toml_float(d.gate.sigma));
@@ -666,7 +687,8 @@ std::vector<SettingLine> effective_settings(const EstimatorSettings& s, const Tu
   add("encoder", "counts_per_rev", std::to_string(s.geometry.encoder_counts_per_rev),
       std::to_string(d.geometry.encoder_counts_per_rev));
 
-  add("timing", "restamp", toml_quoted(std::string(timing::restamp_mode_name(s.timing.mode)).c_str()),
+  add("timing", "restamp",
+      toml_quoted(std::string(timing::restamp_mode_name(s.timing.mode)).c_str()),
       toml_quoted(std::string(timing::restamp_mode_name(d.timing.mode)).c_str()));
   add("timing", "lookahead_s", toml_float(s.timing.lookahead_s), toml_float(d.timing.lookahead_s));
   add("timing", "lookahead_reads", std::to_string(s.timing.lookahead_bursts),
@@ -917,6 +939,7 @@ std::string report_html(const ReportPage& page) {
     h.raw("<h3>Figures</h3>\n");
     for (const ReportFigure& f : section.figures) figure(h, f);
     calibration_section(h, section);
+    allan_section(h, section);
     settings_section(h, log, index);
     run_section(h, log);
     h.raw("</section>\n");

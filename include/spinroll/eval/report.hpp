@@ -17,6 +17,7 @@
 
 #include "spinroll/estimation/estimate_log.hpp"
 #include "spinroll/estimation/settings.hpp"
+#include "spinroll/eval/allan.hpp"
 #include "spinroll/eval/calibration_data.hpp"
 #include "spinroll/eval/evaluate.hpp"
 #include "spinroll/io/error.hpp"
@@ -121,6 +122,9 @@ struct LogSection {
   /// The whole-log magnetometer calibration (calibration_data.hpp), when the log has a
   /// magnetometer.
   std::optional<MagnetometerCalibrationResult> calibration;
+  /// The gyro's Allan deviation from the log's steady part (allan.hpp); empty when the
+  /// gyro has no steady part long enough.
+  std::optional<GyroAllan> allan;
   std::vector<ReportFigure> figures;
 };
 
