@@ -185,6 +185,10 @@ TEST(CliFigureFormat, TheExtensionPicksPngSvgOrPdf) {
       EXPECT_NE(data.find("<svg"), std::string::npos) << name;
     }
   }
+  // Standard output gets PNG.
+  const RunResult out = run_spinroll({"plot", "allan", log, "-o", "-", "-q"});
+  ASSERT_EQ(out.status, 0) << out.err;
+  EXPECT_EQ(out.out.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8));
   // The other figures too.
   const RunResult r = run_spinroll({"plot", "signals", log, "-o", dir.file("signals.pdf"), "-q"});
   ASSERT_EQ(r.status, 0) << r;

@@ -213,12 +213,14 @@ std::string script_preamble(int width_px, int height_px) {
   line("# spinroll plot: written for gnuplot 5; ARG1 the data directory, ARG2 png, svg or pdf");
   line("set encoding utf8");
   const std::string size = std::to_string(width_px) + "," + std::to_string(height_px);
-  // The PDF page at 72 pixels an inch: the same proportions of text to figure as the PNG.
-  const std::string inches = number(width_px / 72.0) + "in," + number(height_px / 72.0) + "in";
+  // pngcairo sets a point at 96/72 pixels: the PDF page at 96 pixels an inch and the SVG's
+  // text and lines scaled by 96/72 keep the PNG's proportions of text to figure.
+  const std::string inches = number(width_px / 96.0) + "in," + number(height_px / 96.0) + "in";
   // Nested blocks: gnuplot 5 takes no "else if" chain across lines.
   line("if (ARG2 eq 'svg') {");
   line("  set terminal svg size " + size +
-       " fixed font 'DejaVu Sans,12' noenhanced linewidth 1 background rgb 'white'");
+       " fixed font 'DejaVu Sans,12' fontscale 1.333 noenhanced linewidth 1.333 background "
+       "rgb 'white'");
   line("} else {");
   line("  if (ARG2 eq 'pdf') {");
   line("    set terminal pdfcairo size " + inches +

@@ -68,7 +68,7 @@ int draw_allan(const eval::GyroAllan& data, const std::string& title, const std:
   // written in the top right corner, clear of the curve that falls from the top left.
   line("set object 1 circle at " + number(n.min_tau_s) + "," + number(n.min_adev_rad_s) +
        " size screen 0.006 fc rgb '" + kSecond + "' fs solid front");
-  line("set label 1 " + gp_string(eval::bias_instability_text(n) + " (the minimum over 0.664)") +
+  line("set label 1 " + gp_string(eval::bias_instability_text(n)) +
        " at graph 0.98, graph 0.95 right font ',11' textcolor rgb '" + kSecond + "' front");
   if (tau_lo <= 1.0 && tau_hi >= 1.0)
     line("set object 2 circle at 1," + number(n.arw_rad_sqrt_s) + " size screen 0.006 fc rgb '" +

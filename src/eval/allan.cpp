@@ -198,7 +198,7 @@ std::string bias_instability_text(const AllanNoise& n) {
   return std::string("bias instability ") + (n.min_at_end ? "at most " : "") +
          g(n.bias_instability_rad_s * kDeg * 3600.0, 3) + " °/h (" +
          g(n.bias_instability_rad_s, 3) + " rad/s) at τ = " + g(n.min_tau_s, 3) + " s" +
-         (n.min_at_end ? ", the curve's end: too short to show the floor" : "");
+         (n.min_at_end ? ", the curve's end" : "");
 }
 
 std::optional<io::Error> log_gyro_allan(const std::string& log_path,

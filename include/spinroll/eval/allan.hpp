@@ -85,8 +85,8 @@ struct GyroAllanOptions {
 [[nodiscard]] std::string part_text(const GyroAllan& a);
 /// "ARW 0.0123 deg/sqrt(h) (3.58e-05 rad/sqrt(s))", in UTF-8 symbols.
 [[nodiscard]] std::string arw_text(const AllanNoise& n);
-/// "bias instability 4.2 deg/h (2.04e-05 rad/s) at tau = 12 s" ("at most ..." when the
-/// minimum is the curve's last point), in UTF-8 symbols.
+/// "bias instability 4.2 deg/h (2.04e-05 rad/s) at tau = 12 s" ("at most ..., the curve's
+/// end" when the minimum is the curve's last point), in UTF-8 symbols.
 [[nodiscard]] std::string bias_instability_text(const AllanNoise& n);
 
 /// Reads the gyro_x samples of the log at `log_path` (docs/formats.md section 2) and runs
