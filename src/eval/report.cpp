@@ -345,8 +345,11 @@ void allan_section(Html& h, const LogSection& section) {
   h.raw("<h3>Gyro noise: Allan deviation</h3>\n<p class=\"note\">");
   if (!section.allan) {
     h.text(
-         "The gyro has no steady part long enough for an Allan deviation: its rate has a "
-         "trend in every stretch of the log (a spin that changes all the time).")
+         "The gyro has no steady part long enough for an Allan deviation: no stretch of the "
+         "log of " +
+         std::to_string(GyroAllanOptions{}.min_samples) +
+         " samples or more is without a trend in its rate (a spin that changes all the "
+         "time).")
         .raw("</p>\n");
     return;
   }
