@@ -48,8 +48,8 @@ const Scenario& bench_scenario() {
   return s;
 }
 
-void BM_SimulatorRows(benchmark::State& state) {
-  const Scenario& s = paper_scenario();
+/// The simulator's rows of `scenario`, a whole run each iteration.
+void simulate_rows(benchmark::State& state, const Scenario& s) {
   std::int64_t rows = 0;
   for (auto _ : state) {
     Simulator sim(s, s.seed);
@@ -61,21 +61,11 @@ void BM_SimulatorRows(benchmark::State& state) {
   }
   state.SetItemsProcessed(rows);
 }
+
+void BM_SimulatorRows(benchmark::State& state) { simulate_rows(state, paper_scenario()); }
 BENCHMARK(BM_SimulatorRows)->Unit(benchmark::kMillisecond);
 
-void BM_SimulatorBenchScenario(benchmark::State& state) {
-  const Scenario& s = bench_scenario();
-  std::int64_t rows = 0;
-  for (auto _ : state) {
-    Simulator sim(s, s.seed);
-    spinroll::io::LogRow row;
-    while (sim.next(row)) {
-      benchmark::DoNotOptimize(row);
-      ++rows;
-    }
-  }
-  state.SetItemsProcessed(rows);
-}
+void BM_SimulatorBenchScenario(benchmark::State& state) { simulate_rows(state, bench_scenario()); }
 BENCHMARK(BM_SimulatorBenchScenario)->Unit(benchmark::kMillisecond);
 
 void BM_SimulatorRowsFormatted(benchmark::State& state) {
