@@ -201,6 +201,27 @@ std::optional<std::string> Scenario::validate() const {
     return "gyro.bias_correlation_s must be in [1e-6, 1e12] s";
   if (!all_within(gyro.misalignment_rad, -1.0, 1.0))
     return "gyro.misalignment_rad must be within +-1 rad";
+  if (!all_within(gyro.g_sensitivity_rad_s_per_m_s2, -1.0, 1.0))
+    return "gyro.g_sensitivity_rad_s_per_m_s2 must be within +-1 rad/s per m/s^2";
+  if (!all_within(gyro.position_m, -100.0, 100.0)) return "gyro.position_m must be within +-100 m";
+  if (!within(gyro.bias_temperature_rad_s_per_k, -100.0, 100.0) ||
+      !within(gyro.scale_error_temperature_per_k, -0.1, 0.1))
+    return "gyro.bias_temperature_rad_s_per_k must be within +-100 rad/s/K and "
+           "gyro.scale_error_temperature_per_k within +-0.1 per K";
+  const auto plausible = [](double c) { return within(c, -273.15, 1000.0); };
+  if (!plausible(gyro.reference_temperature_degc) || !plausible(temperature.start_degc) ||
+      !plausible(temperature.end_degc.value_or(temperature.start_degc)))
+    return "gyro.reference_temperature_degc, temperature.start_degc and temperature.end_degc "
+           "must be in [-273.15, 1000] degC";
+  for (const double t :
+       {temperature.start_degc, temperature.end_degc.value_or(temperature.start_degc)}) {
+    const double k = gyro.scale_error +
+                     gyro.scale_error_temperature_per_k * (t - gyro.reference_temperature_degc);
+    if (!within(k, -0.99, 10.0))
+      return "gyro.scale_error_temperature_per_k takes the scale-factor error out of [-0.99, 10] "
+             "at " +
+             number(t) + " degC (temperature.start_degc, temperature.end_degc)";
+  }
   if (!all_within(accelerometer.position_m, -100.0, 100.0))
     return "accelerometer.position_m must be within +-100 m";
   if (!all_within(accelerometer.bias_m_s2, -1e6, 1e6) ||

@@ -107,6 +107,7 @@ Simulator::Simulator(const Scenario& scenario, std::uint64_t seed, const Referen
 
   const bool interval_mean = s_.gyro.output == GyroModel::Output::interval_mean;
   gyro_chain_.configure(s_.gyro.chain, interval_mean ? 1.0 / s_.gyro.chain.rate_hz : 0.0);
+  gyro_g_chain_.configure(s_.gyro.chain, interval_mean ? 1.0 / s_.gyro.chain.rate_hz : 0.0);
   acc_chain_.configure(s_.accelerometer.chain);
   mag_chain_.configure(s_.magnetometer.chain);
   light_chain_.configure(s_.light.chain);
@@ -230,6 +231,16 @@ void Simulator::sense(const TruthSample& x, double h) {
   if (s_.gyro.chain.enabled) {
     const auto& m = s_.gyro.misalignment_rad;
     gyro_chain_.push(x.t_s, Eigen::Matrix<double, 1, 1>(w.x() + m[0] * w.y() + m[1] * w.z()), h);
+    const auto& gs = s_.gyro.g_sensitivity_rad_s_per_m_s2;
+    if (gs != std::array<double, 3>{0.0, 0.0, 0.0}) {
+      // The specific force at the gyro, as the accelerometer's below.
+      const auto& p = s_.gyro.position_m;
+      const Eigen::Vector3d r(p[0], p[1], p[2]);
+      Eigen::Vector3d f = x.rate_dot_rad_s2.cross(r) + w.cross(w.cross(r));
+      if (s_.gravity) f -= R.transpose() * fields_.gravity_m_s2;
+      gyro_g_chain_.push(
+          x.t_s, Eigen::Matrix<double, 1, 1>(gs[0] * f.x() + gs[1] * f.y() + gs[2] * f.z()), h);
+    }
   }
   if (s_.accelerometer.chain.enabled) {
     const auto& p = s_.accelerometer.position_m;
@@ -347,8 +358,20 @@ void Simulator::sample_gyro(io::LogRow& row, double t, double dt_g, bool first) 
   }
   const double signal =
       g.output == GyroModel::Output::interval_mean ? gyro_chain_.mean(t)(0) : gyro_chain_.at(t)(0);
-  const double bias = gyro_bias_ + gyro_rrw_ + gyro_gm_;
-  double v = (1.0 + gyro_scale_) * signal + bias + g.noise_sigma_rad_s * gyro_noise_.gaussian();
+  double bias = gyro_bias_ + gyro_rrw_ + gyro_gm_;
+  double scale = gyro_scale_;
+  if (g.has_environment_terms()) {
+    // Temperature coefficients against the reference temperature, and the g-sensitive
+    // error of the specific force the gyro saw (through its own chain).
+    const double dT = s_.temperature.at(t, s_.duration_s) - g.reference_temperature_degc;
+    const double g_error = g.output == GyroModel::Output::interval_mean ? gyro_g_chain_.mean(t)(0)
+                                                                        : gyro_g_chain_.at(t)(0);
+    gyro_env_bias_ = g.bias_temperature_rad_s_per_k * dT + g_error;
+    gyro_env_scale_ = g.scale_error_temperature_per_k * dT;
+    bias += gyro_env_bias_;
+    scale += gyro_env_scale_;
+  }
+  double v = (1.0 + scale) * signal + bias + g.noise_sigma_rad_s * gyro_noise_.gaussian();
   if (g.digital_lowpass_hz > 0.0) {
     // y_n = y_{n-1} + a (x_n - y_{n-1}), started in its steady state.
     const double a = 1.0 - std::exp(-2.0 * std::numbers::pi * g.digital_lowpass_hz * dt_g);
@@ -393,8 +416,13 @@ void Simulator::sample_truth(io::LogRow& row, double t) {
   if (!s_.write_truth) return;
   row.set(Channel::roll_true, roll_unwrapped_);
   row.set(Channel::rate_true, body_.rate_rad_s.x());
-  row.set(Channel::gyro_bias_true, gyro_bias_ + gyro_rrw_ + gyro_gm_);
-  row.set(Channel::gyro_scale_error_true, gyro_scale_);
+  if (s_.gyro.has_environment_terms()) {
+    row.set(Channel::gyro_bias_true, gyro_bias_ + gyro_rrw_ + gyro_gm_ + gyro_env_bias_);
+    row.set(Channel::gyro_scale_error_true, gyro_scale_ + gyro_env_scale_);
+  } else {
+    row.set(Channel::gyro_bias_true, gyro_bias_ + gyro_rrw_ + gyro_gm_);
+    row.set(Channel::gyro_scale_error_true, gyro_scale_);
+  }
   if (s_.writes_sample_time()) row.set(Channel::t_true, s_.host.clock(t));
 }
 

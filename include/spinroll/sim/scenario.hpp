@@ -75,8 +75,8 @@ struct SensorChain {
   double phase_s{0.0};
   double latency_s{0.0};    ///< the sample reports the signal this long before its time stamp
   double lowpass_hz{0.0};   ///< first-order anti-alias filter corner, 0: none
-  double range{kInf};       ///< saturation at +-range (sensor units)
-  double lsb{0.0};          ///< quantisation step, 0: none
+  double range{kInf};       ///< saturation at +-range (sensor units: rad/s, m/s^2, ...)
+  double lsb{0.0};          ///< quantisation step (sensor units), 0: none
 };
 
 struct GyroModel {
@@ -95,10 +95,41 @@ struct GyroModel {
   double scale_error{-0.05};         ///< scale-factor error k
   double scale_sigma{0.0};           ///< parameter perturbation of k
   double noise_sigma_rad_s{0.0316227766016838};  ///< per-sample white noise (angle random walk)
-  double rate_random_walk{0.0};      ///< bias random walk, rad/s/sqrt(s)
+  double rate_random_walk{0.0};  ///< bias random walk, rad/s/sqrt(s) (key bias_rw_rad_s_sqrt_s)
   double bias_instability_rad_s{0.0};  ///< first-order Gauss-Markov bias, 1-sigma
   double bias_correlation_s{100.0};  ///< ... and its correlation time
   std::array<double, 2> misalignment_rad{0.0, 0.0};  ///< sensitivity to w_y, w_z
+  /// g-sensitivity (MATLAB gyroparams "AccelerationBias"): the rate error per specific force
+  /// [f_x, f_y, f_z] at the gyro, body axes, added to the bias: rad/s per m/s^2.
+  std::array<double, 3> g_sensitivity_rad_s_per_m_s2{0.0, 0.0, 0.0};
+  /// Where the gyro sits in body axes (its specific force: gravity, centripetal, tangential).
+  std::array<double, 3> position_m{0.0, 0.0, 0.0};
+  /// Temperature coefficients ("TemperatureBias", "TemperatureScaleFactor"): with the
+  /// scenario's temperature T, b + bias_temperature (T - T_ref) and k + scale_temperature
+  /// (T - T_ref); bias_rad_s and scale_error hold at the reference temperature T_ref.
+  double bias_temperature_rad_s_per_k{0.0};
+  double scale_error_temperature_per_k{0.0};
+  double reference_temperature_degc{25.0};
+
+  /// Whether the bias depends on the specific force or the temperature.
+  [[nodiscard]] bool has_environment_terms() const noexcept {
+    return g_sensitivity_rad_s_per_m_s2 != std::array<double, 3>{0.0, 0.0, 0.0} ||
+           bias_temperature_rad_s_per_k != 0.0 || scale_error_temperature_per_k != 0.0;
+  }
+};
+
+/// The temperature of the sensors over the run: `start_degc` at t = 0, changing linearly
+/// to `end_degc` at the end of the run (the same: constant), held outside.
+struct Temperature {
+  double start_degc{25.0};
+  std::optional<double> end_degc;
+
+  [[nodiscard]] double at(double t_s, double duration_s) const noexcept {
+    const double end = end_degc.value_or(start_degc);
+    if (!(duration_s > 0.0) || end == start_degc) return start_degc;
+    const double u = t_s <= 0.0 ? 0.0 : t_s >= duration_s ? 1.0 : t_s / duration_s;
+    return start_degc + (end - start_degc) * u;
+  }
 };
 
 struct AccelerometerModel {
@@ -202,6 +233,7 @@ struct Scenario {
   LightModel light;
   EncoderModel encoder;
   HostModel host;
+  Temperature temperature;
   bool gravity{true};      ///< accelerometers see gravity (WGS84 normal gravity at the site)
   bool write_truth{true};
   /// Write the truth column `t_true` (the instant each row's samples were taken, on the

@@ -103,7 +103,11 @@ class Simulator {
 
   // sensors
   double gyro_bias_{0}, gyro_scale_{0}, gyro_rrw_{0}, gyro_gm_{0};
+  // The g-sensitivity's and the temperature's part of the bias and the scale-factor error
+  // at the last gyro sample (GyroModel::has_environment_terms()).
+  double gyro_env_bias_{0}, gyro_env_scale_{0};
   AnalogueChain<1> gyro_chain_;
+  AnalogueChain<1> gyro_g_chain_;  // the g-sensitive rate error, through the gyro's chain
   AnalogueChain<2> acc_chain_;
   AnalogueChain<3> mag_chain_;
   AnalogueChain<2> light_chain_;
