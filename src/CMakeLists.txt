@@ -18,7 +18,7 @@ endfunction()
 
 spinroll_library(spinroll_io
   io/error.cpp io/temporary_files.cpp io/csv_reader.cpp io/sensor_log.cpp io/number_format.cpp io/atomic_file.cpp
-  io/estimate_file.cpp io/estimate_reader.cpp io/log_writer.cpp io/toml_reader.cpp io/estimator_config.cpp
+  io/estimate_file.cpp io/estimate_reader.cpp io/log_writer.cpp io/toml_reader.cpp io/units.cpp io/estimator_config.cpp
   io/scenario_file.cpp io/import.cpp)
 target_link_libraries(spinroll_io PRIVATE FastFloat::fast_float tomlplusplus::tomlplusplus
                                            spinroll_estimation_settings spinroll_sim_model)

@@ -6,6 +6,7 @@
 #include <charconv>
 #include <cmath>
 #include <map>
+#include <numbers>
 #include <regex>
 #include <string>
 #include <vector>
@@ -96,6 +97,22 @@ TEST(CampaignFile, AGridValueOutOfRangeIsReportedWhereItIsWritten) {
   EXPECT_EQ(e->line, 5u);
   EXPECT_EQ(e->kind, io::Error::Kind::data);
   EXPECT_NE(e->message.find("gyro.scale_error"), std::string::npos) << e->message;
+}
+
+TEST(CampaignFile, AGridValueReplacesTheScenariosUnderEitherName) {
+  // The scenario writes the gyro's range under its first name; the grid under its name with
+  // the unit, once with a datasheet unit.
+  TempDir dir;
+  write_file(dir.file("s.toml"), "[simulation]\nduration_s = 1.0\n[gyro]\nrange = 30.0\n");
+  write_file(dir.file("c.toml"),
+             "[campaign]\nscenario = \"s.toml\"\nsettle_s = 0.5\n[grid]\n"
+             "gyro.range_rad_s = [10.0, \"1000 deg/s\"]\n");
+  campaign::Campaign c;
+  const auto e = campaign::load_campaign(dir.file("c.toml"), wmm_file(), c);
+  ASSERT_FALSE(e) << e->to_string();
+  ASSERT_EQ(c.points.size(), 2u);
+  EXPECT_EQ(c.points[0].scenario.gyro.chain.range, 10.0);
+  EXPECT_NEAR(c.points[1].scenario.gyro.chain.range, 1000.0 * std::numbers::pi / 180.0, 1e-12);
 }
 
 TEST(CampaignFile, UnknownKeysAndBadSeedsAreErrors) {

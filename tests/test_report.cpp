@@ -148,8 +148,8 @@ TEST(ReportSettings, MarksOriginsAndGivesAConfigurationThatLoadsBack) {
       if (l.section == section && l.key == key) return l.origin + " " + l.value;
     return std::string("missing");
   };
-  EXPECT_EQ(origin("gyro", "scale_rw"), "configured 3e-06");
-  EXPECT_EQ(origin("gyro", "bias_rw_rad_s"), "default 1e-05");
+  EXPECT_EQ(origin("gyro", "scale_rw_per_sqrt_s"), "configured 3e-06");
+  EXPECT_EQ(origin("gyro", "bias_rw_rad_s_sqrt_s"), "default 1e-05");
   EXPECT_EQ(origin("gyro", "noise_sigma_rad_s"), "measured 0.0316");
   EXPECT_EQ(origin("magnetometer", "noise_sigma"), "configured 0.02");
   EXPECT_EQ(origin("optical", "noise_sigma").rfind("fallback ", 0), 0u);
@@ -160,7 +160,7 @@ TEST(ReportSettings, MarksOriginsAndGivesAConfigurationThatLoadsBack) {
   // The TOML: configured and default keys are keys, what was measured is a comment.
   const std::string toml = eval::settings_toml(lines);
   EXPECT_NE(toml.find("\n# noise_sigma_rad_s = 0.0316  # measured\n"), std::string::npos) << toml;
-  EXPECT_NE(toml.find("\nscale_rw = 3e-06  # configured\n"), std::string::npos) << toml;
+  EXPECT_NE(toml.find("\nscale_rw_per_sqrt_s = 3e-06  # configured\n"), std::string::npos) << toml;
   TempDir dir;
   write_file(dir.file("effective.toml"), toml);
   EstimatorSettings back;

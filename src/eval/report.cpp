@@ -584,8 +584,9 @@ std::vector<SettingLine> effective_settings(const EstimatorSettings& s, const Tu
   derived("gyro", "delay_s", s.gyro.delay_s, measured_float(t.gyro_delay_s), t.gyro_delay_source);
   derived("gyro", "noise_sigma_rad_s", s.gyro.noise_sigma_rad_s, measured_float(t.gyro_sigma_rad_s),
           t.gyro_sigma_source);
-  add("gyro", "scale_rw", toml_float(s.gyro.scale_rw), toml_float(d.gyro.scale_rw));
-  add("gyro", "bias_rw_rad_s", toml_float(s.gyro.bias_rw_rad_s), toml_float(d.gyro.bias_rw_rad_s));
+  add("gyro", "scale_rw_per_sqrt_s", toml_float(s.gyro.scale_rw), toml_float(d.gyro.scale_rw));
+  add("gyro", "bias_rw_rad_s_sqrt_s", toml_float(s.gyro.bias_rw_rad_s),
+      toml_float(d.gyro.bias_rw_rad_s));
   add("gyro", "initial_bias_rad_s", toml_float(s.gyro.initial_bias_rad_s),
       toml_float(d.gyro.initial_bias_rad_s));
   add("gyro", "initial_scale_error", toml_float(s.gyro.initial_scale_error),
@@ -597,7 +598,7 @@ std::vector<SettingLine> effective_settings(const EstimatorSettings& s, const Tu
   optional("gyro", "range_rad_s", s.gyro.range_rad_s);
   add("gyro", "detect_saturation", toml_bool(s.gyro.detect_saturation),
       toml_bool(d.gyro.detect_saturation));
-  optional("gyro", "saturated_rate_rw", s.gyro.saturated_rate_rw);
+  optional("gyro", "saturated_rate_rw_rad_s_sqrt_s", s.gyro.saturated_rate_rw);
 
   const MagnetometerSettings& m = s.magnetometer;
   add("magnetometer", "enabled", toml_bool(m.enabled), toml_bool(d.magnetometer.enabled));

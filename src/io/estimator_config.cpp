@@ -3,10 +3,27 @@
 #include "io/toml_reader.hpp"
 
 namespace spinroll::io {
+namespace {
+
+using In = detail::TomlReader::In;
+
+// Other names of configuration keys (docs/formats.md section 6): the names the
+// configuration used first, and the scenario's names of the same quantities.
+constexpr detail::TomlReader::Alias kAliases[] = {
+    {"gyro", "bias_rw_rad_s", "bias_rw_rad_s_sqrt_s"},
+    {"gyro", "rate_random_walk", "bias_rw_rad_s_sqrt_s"},
+    {"gyro", "scale_rw", "scale_rw_per_sqrt_s"},
+    {"gyro", "saturated_rate_rw", "saturated_rate_rw_rad_s_sqrt_s"},
+    {"gyro", "range", "range_rad_s"},
+    {"accelerometer", "range", "range_m_s2"},
+};
+
+}  // namespace
 
 std::optional<Error> load_estimator_config(const std::string& path, EstimatorSettings& s) {
   detail::TomlReader r(path);
   if (!r.ok()) return r.error();
+  r.aliases(kAliases);
   r.sections({"estimator", "gyro", "magnetometer", "gate", "warmup", "accelerometer", "optical",
               "encoder", "limits", "timing"});
 
@@ -20,16 +37,18 @@ std::optional<Error> load_estimator_config(const std::string& path, EstimatorSet
   r.get("gyro", "output", output, {"rate", "interval_mean"});
   s.gyro.output = output == "interval_mean" ? GyroSettings::Output::interval_mean : GyroSettings::Output::rate;
   r.get("gyro", "delay_s", s.gyro.delay_s, -kMaxDelayS, kMaxDelayS);
-  r.get("gyro", "noise_sigma_rad_s", s.gyro.noise_sigma_rad_s, 0.0, 1e4, true);
-  r.get("gyro", "scale_rw", s.gyro.scale_rw, 0.0, 10.0);
-  r.get("gyro", "bias_rw_rad_s", s.gyro.bias_rw_rad_s, 0.0, 1e4);
-  r.get("gyro", "initial_bias_rad_s", s.gyro.initial_bias_rad_s, -1e4, 1e4);
-  r.get("gyro", "initial_scale_error", s.gyro.initial_scale_error, -0.9, 10.0);
-  r.get("gyro", "initial_bias_sigma_rad_s", s.gyro.initial_bias_sigma_rad_s, 0.0, 1e4, true);
-  r.get("gyro", "initial_scale_sigma", s.gyro.initial_scale_sigma, 0.0, 10.0, true);
-  r.get("gyro", "range_rad_s", s.gyro.range_rad_s, 0.0, 1e8, true);
+  r.get("gyro", "noise_sigma_rad_s", s.gyro.noise_sigma_rad_s, In{"rad/s"}, 0.0, 1e4, true);
+  r.get("gyro", "scale_rw_per_sqrt_s", s.gyro.scale_rw, In{"1/sqrt(s)"}, 0.0, 10.0);
+  r.get("gyro", "bias_rw_rad_s_sqrt_s", s.gyro.bias_rw_rad_s, In{"rad/s/sqrt(s)"}, 0.0, 1e4);
+  r.get("gyro", "initial_bias_rad_s", s.gyro.initial_bias_rad_s, In{"rad/s"}, -1e4, 1e4);
+  r.get("gyro", "initial_scale_error", s.gyro.initial_scale_error, In{"1"}, -0.9, 10.0);
+  r.get("gyro", "initial_bias_sigma_rad_s", s.gyro.initial_bias_sigma_rad_s, In{"rad/s"}, 0.0, 1e4,
+        true);
+  r.get("gyro", "initial_scale_sigma", s.gyro.initial_scale_sigma, In{"1"}, 0.0, 10.0, true);
+  r.get("gyro", "range_rad_s", s.gyro.range_rad_s, In{"rad/s"}, 0.0, 1e8, true);
   r.get("gyro", "detect_saturation", s.gyro.detect_saturation);
-  r.get("gyro", "saturated_rate_rw", s.gyro.saturated_rate_rw, 0.0, 1e8, true);
+  r.get("gyro", "saturated_rate_rw_rad_s_sqrt_s", s.gyro.saturated_rate_rw, In{"rad/s/sqrt(s)"},
+        0.0, 1e8, true);
 
   r.get("magnetometer", "enabled", s.magnetometer.enabled);
   r.get("magnetometer", "noise_sigma", s.magnetometer.noise_sigma, 0.0, 1e15, true);
@@ -57,8 +76,9 @@ std::optional<Error> load_estimator_config(const std::string& path, EstimatorSet
 
   r.get("accelerometer", "radius_m", s.geometry.accelerometer_radius_m, 0.0, 1e3);
   r.get("accelerometer", "enabled", s.accelerometer.enabled);
-  r.get("accelerometer", "noise_sigma_m_s2", s.accelerometer.noise_sigma_m_s2, 0.0, 1e12, true);
-  r.get("accelerometer", "range_m_s2", s.accelerometer.range_m_s2, 0.0, 1e12, true);
+  r.get("accelerometer", "noise_sigma_m_s2", s.accelerometer.noise_sigma_m_s2, In{"m/s^2"}, 0.0,
+        1e12, true);
+  r.get("accelerometer", "range_m_s2", s.accelerometer.range_m_s2, In{"m/s^2"}, 0.0, 1e12, true);
   r.get("accelerometer", "delay_s", s.accelerometer.delay_s, -1.0, 1.0, true);
   r.get("optical", "sensor_angles_deg", s.geometry.light_sensor_angles_deg);
   r.get("optical", "enabled", s.optical.enabled);
@@ -69,7 +89,7 @@ std::optional<Error> load_estimator_config(const std::string& path, EstimatorSet
                                                 : OpticalSourceSettings::Mode::automatic;
   r.get("optical", "noise_sigma", s.optical.noise_sigma, 0.0, 1e15, true);
   r.get("optical", "delay_s", s.optical.delay_s, -1.0, 1.0);
-  r.get("optical", "max_offset_rad", s.optical.max_offset_rad, 0.0, 3.0, true);
+  r.get("optical", "max_offset_rad", s.optical.max_offset_rad, In{"rad"}, 0.0, 3.0, true);
   std::vector<double> sensors;
   r.get("optical", "sensors", sensors);
   if (r.ok() && r.has("optical", "sensors")) {
@@ -88,8 +108,8 @@ std::optional<Error> load_estimator_config(const std::string& path, EstimatorSet
   // Plausibility limits of the log's values (docs/limits.md).
   auto& l = s.limits;
   r.get("limits", "time_s", l.time_s, 0.0, 9007199254740992.0, true);
-  r.get("limits", "rate_rad_s", l.rate_rad_s, 0.0, 1e8, true);
-  r.get("limits", "acceleration_m_s2", l.acceleration_m_s2, 0.0, 1e12, true);
+  r.get("limits", "rate_rad_s", l.rate_rad_s, In{"rad/s"}, 0.0, 1e8, true);
+  r.get("limits", "acceleration_m_s2", l.acceleration_m_s2, In{"m/s^2"}, 0.0, 1e12, true);
   r.get("limits", "magnetic", l.magnetic, 0.0, 1e15, true);
   r.get("limits", "light", l.light, 0.0, 1e15, true);
   r.get("limits", "encoder_counts", l.encoder_counts, 0.0, 9007199254740992.0, true);

@@ -10,14 +10,35 @@ namespace {
 
 using detail::TomlReader;
 
-void read_chain(TomlReader& r, std::string_view section, sim::SensorChain& c) {
+// Other names of scenario keys (docs/formats.md section 6): the names without a unit that
+// the scenarios used first, and datasheet names that take a value with its unit.
+constexpr TomlReader::Alias kAliases[] = {
+    {"gyro", "range", "range_rad_s"},
+    {"gyro", "lsb", "lsb_rad_s"},
+    {"gyro", "rate_random_walk", "bias_rw_rad_s_sqrt_s"},
+    {"gyro", "noise_variance", "noise_variance_rad2_s2"},
+    {"accelerometer", "range", "range_m_s2"},
+    {"accelerometer", "lsb", "lsb_m_s2"},
+    {"gyro", "bias", "bias_rad_s", true},
+    {"gyro", "arw", "arw_rad_s_sqrt_hz", true},
+    {"gyro", "bias_instability", "bias_instability_rad_s", true},
+    {"gyro", "g_sensitivity", "g_sensitivity_rad_s_per_m_s2", true},
+    {"gyro", "bias_temperature", "bias_temperature_rad_s_per_k", true},
+    {"gyro", "scale_error_temperature", "scale_error_temperature_per_k", true},
+};
+
+// A sensor's sampling and chain; `unit`: the unit of its range and step, in their names
+// ("range_rad_s"); empty: the sensor's own output unit ("range").
+void read_chain(TomlReader& r, std::string_view section, sim::SensorChain& c,
+                std::string_view unit = {}, std::string_view suffix = {}) {
   r.get(section, "enabled", c.enabled);
   r.get(section, "rate_hz", c.rate_hz, 0.0, 1e7, true);
   r.get(section, "phase_s", c.phase_s, 0.0, 1.0);
   r.get(section, "latency_s", c.latency_s, 0.0, 1.0);
   r.get(section, "lowpass_hz", c.lowpass_hz, 0.0);
-  r.get(section, "range", c.range, 0.0, 1e300, true);
-  r.get(section, "lsb", c.lsb, 0.0);
+  const std::string range = "range" + std::string(suffix), lsb = "lsb" + std::string(suffix);
+  r.get(section, range, c.range, TomlReader::In{unit}, 0.0, 1e300, true);
+  r.get(section, lsb, c.lsb, TomlReader::In{unit}, 0.0);
 }
 
 void read_torque(TomlReader& r, sim::TorqueProfile& t) {
@@ -46,10 +67,11 @@ std::optional<Error> load_scenario(const std::string& path, ScenarioOverrides ov
                                    sim::Scenario& s) {
   TomlReader r(path);
   if (!r.ok()) return r.error();
+  r.aliases(kAliases);
   for (auto& [key, value] : overrides)
     if (!r.set(key, std::move(*value))) return r.error();
   r.sections({"simulation", "body", "torque", "site", "gyro", "accelerometer", "magnetometer",
-              "light", "encoder", "host", "output"});
+              "light", "encoder", "host", "output", "temperature"});
 
   r.get("simulation", "name", s.name);
   r.get("simulation", "duration_s", s.duration_s, 0.0, 1e7, true);
@@ -70,9 +92,10 @@ std::optional<Error> load_scenario(const std::string& path, ScenarioOverrides ov
   r.get("body", "inertia_kg_m2", b.inertia_kg_m2);
   r.get("body", "friction_n_m_s", b.friction_n_m_s, 0.0);
   r.get("body", "transverse_damping_n_m_s", b.transverse_damping_n_m_s, 0.0);
-  r.get("body", "initial_rate_rad_s", b.initial_rate_rad_s);
-  r.get("body", "initial_transverse_rate_rad_s", b.initial_transverse_rate_rad_s);
-  r.get("body", "initial_roll_rad", b.initial_roll_rad);
+  r.get("body", "initial_rate_rad_s", b.initial_rate_rad_s, TomlReader::In{"rad/s"});
+  r.get("body", "initial_transverse_rate_rad_s", b.initial_transverse_rate_rad_s,
+        TomlReader::In{"rad/s"});
+  r.get("body", "initial_roll_rad", b.initial_roll_rad, TomlReader::In{"rad"});
   r.get("body", "max_step_rad", b.max_step_rad, 0.0, 0.5, true);
 
   read_torque(r, s.torque.spin);
@@ -90,34 +113,43 @@ std::optional<Error> load_scenario(const std::string& path, ScenarioOverrides ov
   r.get("site", "gravity", s.gravity);
 
   auto& g = s.gyro;
-  read_chain(r, "gyro", g.chain);
+  using In = TomlReader::In;
+  read_chain(r, "gyro", g.chain, "rad/s", "_rad_s");
   std::string output = "rate";
   r.get("gyro", "output", output, {"rate", "interval_mean"});
   g.output = output == "interval_mean" ? sim::GyroModel::Output::interval_mean
                                        : sim::GyroModel::Output::rate;
   r.get("gyro", "digital_lowpass_hz", g.digital_lowpass_hz, 0.0);
-  r.get("gyro", "bias_rad_s", g.bias_rad_s);
-  r.get("gyro", "bias_sigma_rad_s", g.bias_sigma_rad_s, 0.0);
-  r.get("gyro", "scale_error", g.scale_error, -0.99, 10.0);
-  r.get("gyro", "scale_sigma", g.scale_sigma, 0.0);
-  r.get("gyro", "noise_sigma_rad_s", g.noise_sigma_rad_s, 0.0);
+  r.get("gyro", "bias_rad_s", g.bias_rad_s, In{"rad/s"});
+  r.get("gyro", "bias_sigma_rad_s", g.bias_sigma_rad_s, In{"rad/s"}, 0.0);
+  r.get("gyro", "scale_error", g.scale_error, In{"1"}, -0.99, 10.0);
+  r.get("gyro", "scale_sigma", g.scale_sigma, In{"1"}, 0.0);
+  r.get("gyro", "noise_sigma_rad_s", g.noise_sigma_rad_s, In{"rad/s"}, 0.0);
   std::optional<double> variance, arw;
-  r.get("gyro", "noise_variance", variance, 0.0);
-  r.get("gyro", "arw_rad_s_sqrt_hz", arw, 0.0);
+  r.get("gyro", "noise_variance_rad2_s2", variance, 0.0);
+  r.get("gyro", "arw_rad_s_sqrt_hz", arw, In{"rad/s/sqrt(Hz)"}, 0.0);
   if ((variance.has_value() + arw.has_value() + r.has("gyro", "noise_sigma_rad_s")) > 1)
-    r.fail("gyro", variance ? "noise_variance" : "arw_rad_s_sqrt_hz",
+    r.fail("gyro", variance ? "noise_variance_rad2_s2" : "arw_rad_s_sqrt_hz",
            "and the other gyro noise keys are exclusive: give one of noise_sigma_rad_s, "
-           "noise_variance, arw_rad_s_sqrt_hz");
+           "noise_variance_rad2_s2, arw_rad_s_sqrt_hz");
   if (variance) g.noise_sigma_rad_s = std::sqrt(*variance);
   // Angle random walk N: the per-sample sigma at rate f is N sqrt(f) (Allan deviation N/sqrt(tau)).
   if (arw) g.noise_sigma_rad_s = *arw * std::sqrt(g.chain.rate_hz);
-  r.get("gyro", "rate_random_walk", g.rate_random_walk, 0.0);
-  r.get("gyro", "bias_instability_rad_s", g.bias_instability_rad_s, 0.0);
+  r.get("gyro", "bias_rw_rad_s_sqrt_s", g.rate_random_walk, In{"rad/s/sqrt(s)"}, 0.0);
+  r.get("gyro", "bias_instability_rad_s", g.bias_instability_rad_s, In{"rad/s"}, 0.0);
   r.get("gyro", "bias_correlation_s", g.bias_correlation_s, 0.0, 1e300, true);
-  r.get("gyro", "misalignment_rad", g.misalignment_rad);
+  r.get("gyro", "misalignment_rad", g.misalignment_rad, In{"rad"});
+  r.get("gyro", "g_sensitivity_rad_s_per_m_s2", g.g_sensitivity_rad_s_per_m_s2,
+        In{"rad/s/(m/s^2)"});
+  r.get("gyro", "position_m", g.position_m);
+  r.get("gyro", "bias_temperature_rad_s_per_k", g.bias_temperature_rad_s_per_k, In{"rad/s/K"});
+  r.get("gyro", "scale_error_temperature_per_k", g.scale_error_temperature_per_k, In{"1/K"});
+  r.get("gyro", "reference_temperature_degc", g.reference_temperature_degc, In{"degC"});
+  r.get("temperature", "start_degc", s.temperature.start_degc, In{"degC"});
+  r.get("temperature", "end_degc", s.temperature.end_degc, In{"degC"});
 
   auto& a = s.accelerometer;
-  read_chain(r, "accelerometer", a.chain);
+  read_chain(r, "accelerometer", a.chain, "m/s^2", "_m_s2");
   if (!r.has("accelerometer", "enabled")) a.chain.enabled = r.has("accelerometer");
   r.get("accelerometer", "position_m", a.position_m);
   std::optional<double> radius;
@@ -127,9 +159,9 @@ std::optional<Error> load_scenario(const std::string& path, ScenarioOverrides ov
       r.fail("accelerometer", "radius_m", "and accelerometer.position_m are exclusive");
     a.position_m = {0.0, *radius, 0.0};
   }
-  r.get("accelerometer", "bias_m_s2", a.bias_m_s2);
-  r.get("accelerometer", "scale_error", a.scale_error);
-  r.get("accelerometer", "noise_sigma_m_s2", a.noise_sigma_m_s2, 0.0);
+  r.get("accelerometer", "bias_m_s2", a.bias_m_s2, In{"m/s^2"});
+  r.get("accelerometer", "scale_error", a.scale_error, In{"1"});
+  r.get("accelerometer", "noise_sigma_m_s2", a.noise_sigma_m_s2, In{"m/s^2"}, 0.0);
 
   auto& m = s.magnetometer;
   read_chain(r, "magnetometer", m.chain);
@@ -198,7 +230,7 @@ std::optional<Error> load_scenario(const std::string& path, ScenarioOverrides ov
   r.get("host", "enabled", h.enabled);
   r.get("host", "read_interval_s", h.read_interval_s);
   r.get("host", "sample_read_s", h.sample_read_s, 0.0, 1e-3, true);
-  r.get("host", "clock_drift_ppm", h.clock_drift_ppm, -1e4, 1e4);
+  r.get("host", "clock_drift_ppm", h.clock_drift_ppm, In{"ppm"}, -1e4, 1e4);
   r.get("host", "clock_offset_s", h.clock_offset_s, -1e9, 1e9);
 
   r.get("output", "truth", s.write_truth);

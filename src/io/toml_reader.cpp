@@ -8,6 +8,9 @@
 #include <cstring>
 #include <fstream>
 #include <sstream>
+#include <variant>
+
+#include "spinroll/io/units.hpp"
 
 namespace spinroll::io::detail {
 
@@ -76,6 +79,12 @@ bool TomlReader::set(std::string_view dotted, toml::node&& value) {
   }
   if (!root_.contains(section)) root_.insert(section, toml::table{});
   toml::table& t = *root_.get_as<toml::table>(section);
+  // An override written with one name of a key replaces the file's value under the other.
+  for (const Alias& a : aliases_) {
+    if (a.section != section) continue;
+    if (a.key == key) t.erase(a.old_key);
+    if (a.old_key == key) t.erase(a.key);
+  }
   std::move(value).visit([&](auto&& v) { t.insert_or_assign(key, std::move(v)); });
   return true;
 }
@@ -92,7 +101,7 @@ void TomlReader::fail_at(const toml::source_region& where, const std::string& me
 
 void TomlReader::fail(std::string_view section, std::string_view key, const std::string& message) {
   if (error_) return;
-  const std::string name = std::string(section) + "." + std::string(key);
+  const std::string name = written(section, key);
   if (const toml::node* n = root_.at_path(name).node()) {
     fail_at(n->source(), "'" + name + "' " + message);
   } else {
@@ -124,7 +133,15 @@ void TomlReader::fail_check(const std::string& message) {
       continue;
     const toml::table* t = root_.get_as<toml::table>(word.substr(0, dot));
     if (t == nullptr) continue;
-    if (const toml::node* n = t->get(word.substr(dot + 1))) {
+    const std::string section = word.substr(0, dot);
+    const std::string key = word.substr(dot + 1);
+    const toml::node* n = t->get(key);
+    for (const Alias& a : aliases_) {
+      if (n != nullptr) break;
+      if (a.section == section && a.key == key) n = t->get(a.old_key);
+      if (a.section == section && a.old_key == key) n = t->get(a.key);
+    }
+    if (n != nullptr) {
       fail_at(n->source(), message);
       return;
     }
@@ -133,6 +150,24 @@ void TomlReader::fail_check(const std::string& message) {
   e.file = path_;
   e.message = message;
   error_ = e;
+}
+
+void TomlReader::aliases(std::span<const Alias> list) {
+  aliases_.insert(aliases_.end(), list.begin(), list.end());
+}
+
+const TomlReader::Alias* TomlReader::alias_used(std::string_view section,
+                                                std::string_view key) const {
+  const toml::table* t = table(section);
+  if (t == nullptr || t->get(key) != nullptr) return nullptr;
+  for (const Alias& a : aliases_)
+    if (a.section == section && a.key == key && t->get(a.old_key) != nullptr) return &a;
+  return nullptr;
+}
+
+std::string TomlReader::written(std::string_view section, std::string_view key) const {
+  const Alias* a = alias_used(section, key);
+  return std::string(section) + "." + std::string(a != nullptr ? a->old_key : key);
 }
 
 void TomlReader::sections(std::initializer_list<std::string_view> names) {
@@ -160,7 +195,7 @@ bool TomlReader::has(std::string_view section) const {
 
 bool TomlReader::has(std::string_view section, std::string_view key) const {
   const toml::table* t = table(section);
-  return t != nullptr && t->get(key) != nullptr;
+  return t != nullptr && (t->get(key) != nullptr || alias_used(section, key) != nullptr);
 }
 
 const toml::table* TomlReader::table(std::string_view section) const {
@@ -175,10 +210,30 @@ const toml::table* TomlReader::table(std::string_view section) const {
 }
 
 const toml::node* TomlReader::node(std::string_view section, std::string_view key) {
-  seen_.insert(std::string(section) + "." + std::string(key));
+  used_ = nullptr;
+  const std::string s(section);
+  seen_.insert(s + "." + std::string(key));
+  for (const Alias& a : aliases_)
+    if (a.section == section && a.key == key) seen_.insert(s + "." + std::string(a.old_key));
   if (error_) return nullptr;
   const toml::table* t = table(section);
-  return t == nullptr ? nullptr : t->get(key);
+  if (t == nullptr) return nullptr;
+  const toml::node* n = t->get(key);
+  std::string_view name = key;
+  for (const Alias& a : aliases_) {
+    if (a.section != section || a.key != key) continue;
+    const toml::node* other = t->get(a.old_key);
+    if (other == nullptr) continue;
+    if (n != nullptr) {
+      fail_at(other->source(), "'" + s + "." + std::string(a.old_key) + "' and '" + s + "." +
+                                   std::string(name) + "' are two names of one key: give one");
+      return nullptr;
+    }
+    n = other;
+    name = a.old_key;
+    used_ = &a;
+  }
+  return n;
 }
 
 std::optional<double> TomlReader::number(const toml::node& n) const {
@@ -187,20 +242,60 @@ std::optional<double> TomlReader::number(const toml::node& n) const {
   return std::nullopt;
 }
 
+std::optional<double> TomlReader::number(const toml::node& n, const std::string& name, In unit) {
+  // Under a datasheet name a number needs its unit, but for 0 (the same in every unit).
+  if (used_ != nullptr && used_->needs_unit && !n.is_string() && number(n).value_or(1.0) != 0.0) {
+    fail_at(n.source(), "'" + name + "' takes a value with its unit, e.g. \"1.5 " +
+                            std::string(unit.unit) + "\"; a number alone goes under '" +
+                            std::string(used_->section) + "." + std::string(used_->key) + "'");
+    return std::nullopt;
+  }
+  if (auto x = number(n)) return x;
+  const auto* s = n.as_string();
+  if (s == nullptr || unit.unit.empty()) return std::nullopt;
+  auto converted = units::convert(s->get(), unit.unit);
+  if (const auto* message = std::get_if<std::string>(&converted)) {
+    fail_at(n.source(), "'" + name + "': " + *message);
+    return std::nullopt;
+  }
+  return std::get<double>(converted);
+}
+
 void TomlReader::get(std::string_view section, std::string_view key, std::optional<double>& v,
                      double lo, double hi, bool lo_open) {
+  get(section, key, v, In{}, lo, hi, lo_open);
+}
+
+void TomlReader::get(std::string_view section, std::string_view key, double& v, In unit, double lo,
+                     double hi, bool lo_open) {
+  std::optional<double> x;
+  get(section, key, x, unit, lo, hi, lo_open);
+  if (x) v = *x;
+}
+
+void TomlReader::get(std::string_view section, std::string_view key, std::optional<double>& v,
+                     In unit, double lo, double hi, bool lo_open) {
   const toml::node* n = node(section, key);
   if (n == nullptr) return;
-  const std::optional<double> x = number(*n);
-  const std::string name = std::string(section) + "." + std::string(key);
+  const std::string name = written(section, key);
+  const std::optional<double> x = number(*n, name, unit);
+  if (error_) return;
   if (!x) {
-    fail_at(n->source(), "'" + name + "' must be a number");
+    fail_at(n->source(), "'" + name + "' must be a number" +
+                             (unit.unit.empty() ? std::string()
+                                                : " (in " + std::string(unit.unit) +
+                                                      ") or a string with a unit, e.g. \"1.5 " +
+                                                      std::string(unit.unit) + "\""));
     return;
   }
   if (!std::isfinite(*x) || *x < lo || *x > hi || (lo_open && *x <= lo)) {
     std::ostringstream m;
-    m << "'" << name << "' = " << *x << " is out of range (" << (lo_open ? "above " : "at least ")
-      << lo << ", at most " << hi << ")";
+    // A string's value is shown converted, in the key's unit (none for a ratio's "1").
+    const std::string in = n->is_string() && unit.unit != "1" ? " " + std::string(unit.unit) : "";
+    m << "'" << name << "' = " << *x << in;
+    if (n->is_string()) m << " (\"" << n->as_string()->get() << "\")";
+    m << " is out of range (" << (lo_open ? "above " : "at least ") << lo << ", at most " << hi
+      << in << ")";
     fail_at(n->source(), m.str());
     return;
   }
@@ -217,7 +312,7 @@ void TomlReader::get(std::string_view section, std::string_view key, double& v, 
 void TomlReader::get(std::string_view section, std::string_view key, int& v, long lo, long hi) {
   const toml::node* n = node(section, key);
   if (n == nullptr) return;
-  const std::string name = std::string(section) + "." + std::string(key);
+  const std::string name = written(section, key);
   const auto* i = n->as_integer();
   if (i == nullptr) {
     fail_at(n->source(), "'" + name + "' must be an integer");
@@ -236,8 +331,7 @@ void TomlReader::get(std::string_view section, std::string_view key, std::uint64
   if (n == nullptr) return;
   const auto* i = n->as_integer();
   if (i == nullptr || i->get() < 0) {
-    fail_at(n->source(), "'" + std::string(section) + "." + std::string(key) +
-                             "' must be a non-negative integer");
+    fail_at(n->source(), "'" + written(section, key) + "' must be a non-negative integer");
     return;
   }
   v = static_cast<std::uint64_t>(i->get());
@@ -248,8 +342,7 @@ void TomlReader::get(std::string_view section, std::string_view key, bool& v) {
   if (n == nullptr) return;
   const auto* b = n->as_boolean();
   if (b == nullptr) {
-    fail_at(n->source(), "'" + std::string(section) + "." + std::string(key) +
-                             "' must be true or false");
+    fail_at(n->source(), "'" + written(section, key) + "' must be true or false");
     return;
   }
   v = b->get();
@@ -259,7 +352,7 @@ void TomlReader::get(std::string_view section, std::string_view key, std::string
                      std::initializer_list<std::string_view> allowed) {
   const toml::node* n = node(section, key);
   if (n == nullptr) return;
-  const std::string name = std::string(section) + "." + std::string(key);
+  const std::string name = written(section, key);
   const auto* s = n->as_string();
   if (s == nullptr) {
     fail_at(n->source(), "'" + name + "' must be a string");
@@ -280,10 +373,11 @@ void TomlReader::get(std::string_view section, std::string_view key, std::string
   v = s->get();
 }
 
-void TomlReader::get(std::string_view section, std::string_view key, std::vector<double>& v) {
+void TomlReader::get(std::string_view section, std::string_view key, std::vector<double>& v,
+                     In unit) {
   const toml::node* n = node(section, key);
   if (n == nullptr) return;
-  const std::string name = std::string(section) + "." + std::string(key);
+  const std::string name = written(section, key);
   const auto* a = n->as_array();
   if (a == nullptr) {
     fail_at(n->source(), "'" + name + "' must be an array of numbers");
@@ -291,7 +385,8 @@ void TomlReader::get(std::string_view section, std::string_view key, std::vector
   }
   std::vector<double> out;
   for (const toml::node& e : *a) {
-    const std::optional<double> x = number(e);
+    const std::optional<double> x = number(e, name, unit);
+    if (error_) return;
     if (!x || !std::isfinite(*x)) {
       fail_at(e.source(), "'" + name + "' must hold only numbers");
       return;
@@ -308,7 +403,7 @@ void TomlReader::get(std::string_view section, std::string_view key, std::vector
 void TomlReader::get(std::string_view section, std::string_view key, std::vector<std::string>& v) {
   const toml::node* n = node(section, key);
   if (n == nullptr) return;
-  const std::string name = std::string(section) + "." + std::string(key);
+  const std::string name = written(section, key);
   const auto* a = n->as_array();
   if (a == nullptr) {
     fail_at(n->source(), "'" + name + "' must be an array of strings");

@@ -7,11 +7,12 @@
 
 #include <array>
 #include <cmath>
-#include <utility>
 #include <optional>
 #include <set>
+#include <span>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "spinroll/io/error.hpp"
@@ -40,6 +41,23 @@ class TomlReader {
   /// is not of that form or its section is not a table.
   bool set(std::string_view dotted, toml::node&& value);
 
+  /// Another name of a key: `section.old_key` is read as `section.key` (both are known
+  /// keys); giving two names of one key is an error naming both. `needs_unit`: a name
+  /// without a unit in it (a datasheet's "arw"), which takes only a string with a unit.
+  /// Declared before set() and the getters.
+  struct Alias {
+    std::string_view section, old_key, key;
+    bool needs_unit{false};
+  };
+  void aliases(std::span<const Alias> list);
+
+  /// The unit of a key's value (a symbol of units::table(), e.g. "rad/s"): a number is
+  /// in it, and a string "<number> <unit>" with a unit of the same dimension is
+  /// converted to it ("0.5 deg/s").
+  struct In {
+    std::string_view unit;
+  };
+
   /// Known sections: any other top-level key is an error.
   void sections(std::initializer_list<std::string_view> names);
   [[nodiscard]] bool has(std::string_view section) const;
@@ -50,14 +68,19 @@ class TomlReader {
            double hi = kMaxMagnitude, bool lo_open = false);
   void get(std::string_view section, std::string_view key, std::optional<double>& v,
            double lo = -kMaxMagnitude, double hi = kMaxMagnitude, bool lo_open = false);
+  /// The same for a key with a unit; the range is in that unit.
+  void get(std::string_view section, std::string_view key, double& v, In unit,
+           double lo = -kMaxMagnitude, double hi = kMaxMagnitude, bool lo_open = false);
+  void get(std::string_view section, std::string_view key, std::optional<double>& v, In unit,
+           double lo = -kMaxMagnitude, double hi = kMaxMagnitude, bool lo_open = false);
   void get(std::string_view section, std::string_view key, int& v, long lo, long hi);
   void get(std::string_view section, std::string_view key, std::uint64_t& v);
   void get(std::string_view section, std::string_view key, bool& v);
   void get(std::string_view section, std::string_view key, std::string& v,
            std::initializer_list<std::string_view> allowed = {});
   template <std::size_t N>
-  void get(std::string_view section, std::string_view key, std::array<double, N>& v);
-  void get(std::string_view section, std::string_view key, std::vector<double>& v);
+  void get(std::string_view section, std::string_view key, std::array<double, N>& v, In unit = {});
+  void get(std::string_view section, std::string_view key, std::vector<double>& v, In unit = {});
   /// An array of N-number arrays, e.g. [[0.0, 1.0], [5.0, 6.0]].
   template <std::size_t N>
   void get(std::string_view section, std::string_view key, std::vector<std::array<double, N>>& v);
@@ -86,6 +109,13 @@ class TomlReader {
   const toml::node* node(std::string_view section, std::string_view key);
   [[nodiscard]] const toml::table* table(std::string_view section) const;
   [[nodiscard]] std::optional<double> number(const toml::node& n) const;
+  /// A number, or a string with a unit converted to `unit`; nothing (and error() set when
+  /// it was a string that does not convert) otherwise.
+  [[nodiscard]] std::optional<double> number(const toml::node& n, const std::string& name, In unit);
+  /// The other name of `section.key` that the file uses, if it uses one.
+  [[nodiscard]] const Alias* alias_used(std::string_view section, std::string_view key) const;
+  /// "section.key" as the file writes it: the old name when the file uses it.
+  [[nodiscard]] std::string written(std::string_view section, std::string_view key) const;
   void fail_at(const toml::source_region& where, const std::string& message);
 
   std::string path_;
@@ -95,13 +125,16 @@ class TomlReader {
   std::vector<std::string> sections_;
   std::set<std::string> groups_;
   std::vector<std::pair<std::string, const toml::table*>> nested_;  // tables of each_table()
+  std::vector<Alias> aliases_;
+  const Alias* used_{nullptr};  // the name node() found its key under, when another one
 };
 
 template <std::size_t N>
-void TomlReader::get(std::string_view section, std::string_view key, std::array<double, N>& v) {
+void TomlReader::get(std::string_view section, std::string_view key, std::array<double, N>& v,
+                     In unit) {
   std::vector<double> tmp;
   const auto before = error_.has_value();
-  get(section, key, tmp);
+  get(section, key, tmp, unit);
   if (error_.has_value() != before || !has(section, key)) return;
   if (tmp.size() != N) {
     fail(section, key, "expects an array of " + std::to_string(N) + " numbers");
@@ -115,7 +148,7 @@ void TomlReader::get(std::string_view section, std::string_view key,
                      std::vector<std::array<double, N>>& v) {
   const toml::node* n = node(section, key);
   if (n == nullptr) return;
-  const std::string name = std::string(section) + "." + std::string(key);
+  const std::string name = written(section, key);
   const auto* outer = n->as_array();
   if (outer == nullptr) {
     fail_at(n->source(), "'" + name + "' must be an array of arrays of " + std::to_string(N) + " numbers");

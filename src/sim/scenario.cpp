@@ -45,6 +45,12 @@ bool divides(double base_hz, double rate_hz) {
   return k >= 1.0 - 1e-9 && std::fabs(k - std::round(k)) < 1e-9 * k;
 }
 
+// The scenario keys of a chain's range and step: their names carry the gyro's and the
+// accelerometer's unit (docs/formats.md section 6.2).
+std::string unit_suffix(const std::string& sensor) {
+  return sensor == "gyro" ? "_rad_s" : sensor == "accelerometer" ? "_m_s2" : "";
+}
+
 std::optional<std::string> check_chain(const SensorChain& c, const char* name) {
   if (!c.enabled) return std::nullopt;
   const std::string n(name);
@@ -53,8 +59,9 @@ std::optional<std::string> check_chain(const SensorChain& c, const char* name) {
     return n + ".phase_s must be in [0, 1 / rate_hz)";
   if (!(c.latency_s >= 0.0) || c.latency_s > 1.0) return n + ".latency_s must be in [0, 1] s";
   if (!(c.lowpass_hz >= 0.0)) return n + ".lowpass_hz must be non-negative";
-  if (!(c.range > 0.0)) return n + ".range must be positive";
-  if (!(c.lsb >= 0.0)) return n + ".lsb must be non-negative";
+  const std::string u = unit_suffix(n);
+  if (!(c.range > 0.0)) return n + ".range" + u + " must be positive";
+  if (!(c.lsb >= 0.0)) return n + ".lsb" + u + " must be non-negative";
   return std::nullopt;
 }
 }  // namespace
@@ -121,10 +128,11 @@ std::optional<std::string> check_chain_bounds(const SensorChain& c, const std::s
   if (!c.enabled) return std::nullopt;
   if (!(c.lowpass_hz == 0.0 || within(c.lowpass_hz, 1e-3, 1e9)))
     return n + ".lowpass_hz must be 0 (none) or in [1e-3, 1e9] Hz";
+  const std::string u = unit_suffix(n);
   if (!(c.range > 0.0) || (std::isfinite(c.range) && c.range > 1e15) || std::isnan(c.range))
-    return n + ".range must be positive, at most 1e15 (or absent: no saturation)";
+    return n + ".range" + u + " must be positive, at most 1e15 (or absent: no saturation)";
   if (!(c.lsb == 0.0 || within(c.lsb, 1e-12, 1e12)))
-    return n + ".lsb must be 0 (none) or in [1e-12, 1e12]";
+    return n + ".lsb" + u + " must be 0 (none) or in [1e-12, 1e12]";
   return std::nullopt;
 }
 
@@ -196,7 +204,7 @@ std::optional<std::string> Scenario::validate() const {
     return "gyro.scale_error must be in [-0.99, 10] and gyro.scale_sigma in [0, 10]";
   if (!within(gyro.noise_sigma_rad_s, 0.0, 1e4) || !within(gyro.rate_random_walk, 0.0, 1e4) ||
       !within(gyro.bias_instability_rad_s, 0.0, 1e4))
-    return "gyro noise, rate_random_walk and bias_instability_rad_s must be in [0, 1e4]";
+    return "gyro noise, bias_rw_rad_s_sqrt_s and bias_instability_rad_s must be in [0, 1e4]";
   if (!within(gyro.bias_correlation_s, 1e-6, 1e12))
     return "gyro.bias_correlation_s must be in [1e-6, 1e12] s";
   if (!all_within(gyro.misalignment_rad, -1.0, 1.0))
