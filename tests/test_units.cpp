@@ -8,7 +8,9 @@
 #include <string>
 #include <variant>
 
+#include "spinroll/estimation/roll_estimator.hpp"
 #include "spinroll/estimation/settings.hpp"
+#include "spinroll/eval/report.hpp"
 #include "spinroll/io/estimator_config.hpp"
 #include "spinroll/io/scenario_file.hpp"
 #include "spinroll/io/units.hpp"
@@ -239,6 +241,38 @@ TEST(ConfigUnits, OneVocabularyWithTheScenario) {
   ASSERT_TRUE(range);
   EXPECT_NE(range->message.find("'gyro.scale_rw' = 20 is out of range"), std::string::npos)
       << range->to_string();
+}
+
+TEST(ConfigUnits, AnAngleRandomWalkSetsTheGyroNoiseAtTheLogsInterval) {
+  EstimatorSettings s;
+  const auto e =
+      io::load_estimator_config(write("arw.toml", "[gyro]\narw = \"0.15 deg/sqrt(h)\"\n"), s);
+  ASSERT_FALSE(e) << e->to_string();
+  const double n = 0.15 * kPi / 180.0 / 60.0;
+  ASSERT_TRUE(s.gyro.arw_rad_s_sqrt_hz);
+  EXPECT_DOUBLE_EQ(*s.gyro.arw_rad_s_sqrt_hz, n);
+  NoiseLevels measured;
+  measured.gyro_dt_s = 0.0025;      // 400 Hz
+  measured.gyro_sigma_rad_s = 1.0;  // the configured noise wins
+  const Tuning t = resolve_tuning(s, measured);
+  EXPECT_DOUBLE_EQ(t.gyro_sigma_rad_s, n / std::sqrt(0.0025));
+  EXPECT_EQ(t.gyro_sigma_source, TuningSource::configured);
+  EXPECT_NEAR(t.filter.gyro_noise_psd, n * n, 1e-12 * n * n);
+
+  // The report's effective configuration gives it back, with the sigma as a comment.
+  const std::string toml = eval::settings_toml(eval::effective_settings(s, t));
+  EstimatorSettings back;
+  ASSERT_FALSE(io::load_estimator_config(write("arw-back.toml", toml), back)) << toml;
+  ASSERT_TRUE(back.gyro.arw_rad_s_sqrt_hz) << toml;
+  EXPECT_NEAR(*back.gyro.arw_rad_s_sqrt_hz, n, 1e-9 * n);
+  EXPECT_FALSE(back.gyro.noise_sigma_rad_s) << toml;
+
+  // One of the two noise keys.
+  const auto both = io::load_estimator_config(
+      write("arw-both.toml", "[gyro]\nnoise_sigma_rad_s = 0.01\narw_rad_s_sqrt_hz = 1e-4\n"), s);
+  ASSERT_TRUE(both);
+  EXPECT_NE(both->message.find("exclusive"), std::string::npos) << both->to_string();
+  EXPECT_EQ(both->line, 3u);
 }
 
 TEST(ScenarioUnits, TemperatureAndGSensitivityKeysReachTheModel) {

@@ -22,8 +22,14 @@ const char* to_string(TuningSource s) noexcept {
 
 Tuning resolve_tuning(const EstimatorSettings& s, const NoiseLevels& m) {
   Tuning t;
+  t.gyro_dt_s = m.gyro_dt_s.value_or(1e-3);
   if (s.gyro.noise_sigma_rad_s) {
     t.gyro_sigma_rad_s = *s.gyro.noise_sigma_rad_s;
+    t.gyro_sigma_source = TuningSource::configured;
+  } else if (s.gyro.arw_rad_s_sqrt_hz) {
+    // A white rate noise of density N is a per-sample 1-sigma N / sqrt(dt): the filter's
+    // intensity sigma^2 dt below is N^2 whatever the interval.
+    t.gyro_sigma_rad_s = *s.gyro.arw_rad_s_sqrt_hz / std::sqrt(t.gyro_dt_s);
     t.gyro_sigma_source = TuningSource::configured;
   } else if (m.gyro_sigma_rad_s && *m.gyro_sigma_rad_s > 0.0) {
     t.gyro_sigma_rad_s = *m.gyro_sigma_rad_s;
@@ -31,7 +37,6 @@ Tuning resolve_tuning(const EstimatorSettings& s, const NoiseLevels& m) {
   } else {
     t.gyro_sigma_rad_s = 0.01;
   }
-  t.gyro_dt_s = m.gyro_dt_s.value_or(1e-3);
   if (s.gyro.delay_s) {
     t.gyro_delay_s = *s.gyro.delay_s;
     t.gyro_delay_source = TuningSource::configured;

@@ -7,6 +7,10 @@ namespace spinroll {
 std::optional<std::string> EstimatorSettings::validate() const {
   if (gyro.noise_sigma_rad_s && !(*gyro.noise_sigma_rad_s > 0.0))
     return "gyro.noise_sigma_rad_s must be positive";
+  if (gyro.arw_rad_s_sqrt_hz && !(*gyro.arw_rad_s_sqrt_hz > 0.0))
+    return "gyro.arw_rad_s_sqrt_hz must be positive";
+  if (gyro.noise_sigma_rad_s && gyro.arw_rad_s_sqrt_hz)
+    return "gyro.arw_rad_s_sqrt_hz and gyro.noise_sigma_rad_s are exclusive: give one";
   if (!(gyro.scale_rw >= 0.0)) return "gyro.scale_rw must be non-negative";
   if (!(gyro.bias_rw_rad_s >= 0.0)) return "gyro.bias_rw_rad_s must be non-negative";
   if (!(gyro.initial_bias_sigma_rad_s > 0.0))

@@ -582,8 +582,16 @@ std::vector<SettingLine> effective_settings(const EstimatorSettings& s, const Tu
   add("gyro", "output", toml_quoted(s.gyro.output == GyroSettings::Output::interval_mean ? "interval_mean" : "rate"),
       toml_quoted("rate"));
   derived("gyro", "delay_s", s.gyro.delay_s, measured_float(t.gyro_delay_s), t.gyro_delay_source);
-  derived("gyro", "noise_sigma_rad_s", s.gyro.noise_sigma_rad_s, measured_float(t.gyro_sigma_rad_s),
-          t.gyro_sigma_source);
+  if (s.gyro.arw_rad_s_sqrt_hz) {
+    // The configured angle random walk, and the per-sample sigma it gave as a comment.
+    lines.push_back({"gyro", "noise_sigma_rad_s", measured_float(t.gyro_sigma_rad_s),
+                     "from arw_rad_s_sqrt_hz"});
+    optional("gyro", "arw_rad_s_sqrt_hz", s.gyro.arw_rad_s_sqrt_hz);
+  } else {
+    derived("gyro", "noise_sigma_rad_s", s.gyro.noise_sigma_rad_s,
+            measured_float(t.gyro_sigma_rad_s), t.gyro_sigma_source);
+    optional("gyro", "arw_rad_s_sqrt_hz", s.gyro.arw_rad_s_sqrt_hz);
+  }
   add("gyro", "scale_rw_per_sqrt_s", toml_float(s.gyro.scale_rw), toml_float(d.gyro.scale_rw));
   add("gyro", "bias_rw_rad_s_sqrt_s", toml_float(s.gyro.bias_rw_rad_s),
       toml_float(d.gyro.bias_rw_rad_s));

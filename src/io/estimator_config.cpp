@@ -16,6 +16,7 @@ constexpr detail::TomlReader::Alias kAliases[] = {
     {"gyro", "saturated_rate_rw", "saturated_rate_rw_rad_s_sqrt_s"},
     {"gyro", "range", "range_rad_s"},
     {"accelerometer", "range", "range_m_s2"},
+    {"gyro", "arw", "arw_rad_s_sqrt_hz", true},
 };
 
 }  // namespace
@@ -38,6 +39,8 @@ std::optional<Error> load_estimator_config(const std::string& path, EstimatorSet
   s.gyro.output = output == "interval_mean" ? GyroSettings::Output::interval_mean : GyroSettings::Output::rate;
   r.get("gyro", "delay_s", s.gyro.delay_s, -kMaxDelayS, kMaxDelayS);
   r.get("gyro", "noise_sigma_rad_s", s.gyro.noise_sigma_rad_s, In{"rad/s"}, 0.0, 1e4, true);
+  r.get("gyro", "arw_rad_s_sqrt_hz", s.gyro.arw_rad_s_sqrt_hz, In{"rad/s/sqrt(Hz)"}, 0.0, 1e4,
+        true);
   r.get("gyro", "scale_rw_per_sqrt_s", s.gyro.scale_rw, In{"1/sqrt(s)"}, 0.0, 10.0);
   r.get("gyro", "bias_rw_rad_s_sqrt_s", s.gyro.bias_rw_rad_s, In{"rad/s/sqrt(s)"}, 0.0, 1e4);
   r.get("gyro", "initial_bias_rad_s", s.gyro.initial_bias_rad_s, In{"rad/s"}, -1e4, 1e4);

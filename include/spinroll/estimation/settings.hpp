@@ -33,6 +33,9 @@ struct GyroSettings {
   std::optional<double> delay_s;
   /// Per-sample white-noise 1-sigma, rad/s. Measured from the log when absent.
   std::optional<double> noise_sigma_rad_s;
+  /// Or the same noise as an angle random walk N, rad/s/sqrt(Hz) (a datasheet's noise
+  /// density): the per-sample 1-sigma is N / sqrt(dt) at the gyro interval dt.
+  std::optional<double> arw_rad_s_sqrt_hz;
   /// Scale-factor random walk, 1/sqrt(s) (continuous-time 1-sigma density).
   double scale_rw = 1e-6;
   /// Zero-bias random walk (rate random walk), rad/s/sqrt(s).
