@@ -45,6 +45,12 @@ bool divides(double base_hz, double rate_hz) {
   return k >= 1.0 - 1e-9 && std::fabs(k - std::round(k)) < 1e-9 * k;
 }
 
+// The scenario keys of a chain's range and step: their names carry the gyro's and the
+// accelerometer's unit (docs/formats.md section 6.2).
+std::string unit_suffix(const std::string& sensor) {
+  return sensor == "gyro" ? "_rad_s" : sensor == "accelerometer" ? "_m_s2" : "";
+}
+
 std::optional<std::string> check_chain(const SensorChain& c, const char* name) {
   if (!c.enabled) return std::nullopt;
   const std::string n(name);
@@ -53,8 +59,9 @@ std::optional<std::string> check_chain(const SensorChain& c, const char* name) {
     return n + ".phase_s must be in [0, 1 / rate_hz)";
   if (!(c.latency_s >= 0.0) || c.latency_s > 1.0) return n + ".latency_s must be in [0, 1] s";
   if (!(c.lowpass_hz >= 0.0)) return n + ".lowpass_hz must be non-negative";
-  if (!(c.range > 0.0)) return n + ".range must be positive";
-  if (!(c.lsb >= 0.0)) return n + ".lsb must be non-negative";
+  const std::string u = unit_suffix(n);
+  if (!(c.range > 0.0)) return n + ".range" + u + " must be positive";
+  if (!(c.lsb >= 0.0)) return n + ".lsb" + u + " must be non-negative";
   return std::nullopt;
 }
 }  // namespace
@@ -121,10 +128,11 @@ std::optional<std::string> check_chain_bounds(const SensorChain& c, const std::s
   if (!c.enabled) return std::nullopt;
   if (!(c.lowpass_hz == 0.0 || within(c.lowpass_hz, 1e-3, 1e9)))
     return n + ".lowpass_hz must be 0 (none) or in [1e-3, 1e9] Hz";
+  const std::string u = unit_suffix(n);
   if (!(c.range > 0.0) || (std::isfinite(c.range) && c.range > 1e15) || std::isnan(c.range))
-    return n + ".range must be positive, at most 1e15 (or absent: no saturation)";
+    return n + ".range" + u + " must be positive, at most 1e15 (or absent: no saturation)";
   if (!(c.lsb == 0.0 || within(c.lsb, 1e-12, 1e12)))
-    return n + ".lsb must be 0 (none) or in [1e-12, 1e12]";
+    return n + ".lsb" + u + " must be 0 (none) or in [1e-12, 1e12]";
   return std::nullopt;
 }
 
@@ -196,11 +204,32 @@ std::optional<std::string> Scenario::validate() const {
     return "gyro.scale_error must be in [-0.99, 10] and gyro.scale_sigma in [0, 10]";
   if (!within(gyro.noise_sigma_rad_s, 0.0, 1e4) || !within(gyro.rate_random_walk, 0.0, 1e4) ||
       !within(gyro.bias_instability_rad_s, 0.0, 1e4))
-    return "gyro noise, rate_random_walk and bias_instability_rad_s must be in [0, 1e4]";
+    return "gyro noise, bias_rw_rad_s_sqrt_s and bias_instability_rad_s must be in [0, 1e4]";
   if (!within(gyro.bias_correlation_s, 1e-6, 1e12))
     return "gyro.bias_correlation_s must be in [1e-6, 1e12] s";
   if (!all_within(gyro.misalignment_rad, -1.0, 1.0))
     return "gyro.misalignment_rad must be within +-1 rad";
+  if (!all_within(gyro.g_sensitivity_rad_s_per_m_s2, -1.0, 1.0))
+    return "gyro.g_sensitivity_rad_s_per_m_s2 must be within +-1 rad/s per m/s^2";
+  if (!all_within(gyro.position_m, -100.0, 100.0)) return "gyro.position_m must be within +-100 m";
+  if (!within(gyro.bias_temperature_rad_s_per_k, -100.0, 100.0) ||
+      !within(gyro.scale_error_temperature_per_k, -0.1, 0.1))
+    return "gyro.bias_temperature_rad_s_per_k must be within +-100 rad/s/K and "
+           "gyro.scale_error_temperature_per_k within +-0.1 per K";
+  const auto plausible = [](double c) { return within(c, -273.15, 1000.0); };
+  if (!plausible(gyro.reference_temperature_degc) || !plausible(temperature.start_degc) ||
+      !plausible(temperature.end_degc.value_or(temperature.start_degc)))
+    return "gyro.reference_temperature_degc, temperature.start_degc and temperature.end_degc "
+           "must be in [-273.15, 1000] degC";
+  for (const double t :
+       {temperature.start_degc, temperature.end_degc.value_or(temperature.start_degc)}) {
+    const double k = gyro.scale_error +
+                     gyro.scale_error_temperature_per_k * (t - gyro.reference_temperature_degc);
+    if (!within(k, -0.99, 10.0))
+      return "gyro.scale_error_temperature_per_k takes the scale-factor error out of [-0.99, 10] "
+             "at " +
+             number(t) + " degC (temperature.start_degc, temperature.end_degc)";
+  }
   if (!all_within(accelerometer.position_m, -100.0, 100.0))
     return "accelerometer.position_m must be within +-100 m";
   if (!all_within(accelerometer.bias_m_s2, -1e6, 1e6) ||
