@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdint>
 #include <numbers>
+#include <type_traits>
 
 namespace spinroll {
 
@@ -19,10 +20,105 @@ inline constexpr T kTwoPi = T(2) * std::numbers::pi_v<T>;
 template <typename T>
 [[nodiscard]] inline T wrap_pi(T angle_rad) noexcept {
   if (angle_rad > -kPi<T> && angle_rad <= kPi<T>) return angle_rad;  // the common case
-  T a = std::remainder(angle_rad, kTwoPi<T>);  // [-pi, pi]
+  T a = std::remainder(angle_rad, kTwoPi<T>);                        // [-pi, pi]
   if (a <= -kPi<T>) a += kTwoPi<T>;
   if (a > kPi<T>) a -= kTwoPi<T>;
   return a;
+}
+
+/// atan2 in single precision for the firmware: one division and a polynomial instead of
+/// the C library's atan2f (about a third of its instructions on a Cortex-M4F). The ratio
+/// of the smaller to the larger component, t in [0, 1], gives atan(t) = t p(t^2) with p of
+/// degree 7 fitted for the least largest error (1.3e-7 rad evaluated in float), and the
+/// octant maps it to (-pi, pi]. Largest error about 3e-7 rad (a few float ulps of pi);
+/// atan2_fast(0, 0) is 0. The desktop (double) keeps std::atan2.
+[[nodiscard]] inline float atan2_fast(float y, float x) noexcept {
+  const float ay = std::fabs(y), ax = std::fabs(x);
+  const bool steep = ay > ax;
+  const float num = steep ? ax : ay, den = steep ? ay : ax;
+  if (!(den > 0.0f)) return den == 0.0f ? 0.0f : num + den;  // both zero; NaN stays NaN
+  const float t = num / den;
+  const float u = t * t;
+  float p = -0.00405455194413662f;
+  p = p * u + 0.021862903609871864f;
+  p = p * u - 0.05591225251555443f;
+  p = p * u + 0.09642191976308823f;
+  p = p * u - 0.1390862762928009f;
+  p = p * u + 0.19946564733982086f;
+  p = p * u - 0.33329859375953674f;
+  p = p * u + 0.9999993443489075f;
+  float a = t * p;
+  if (steep) a = kPi<float> / 2.0f - a;
+  if (x < 0.0f) a = kPi<float> - a;
+  return std::signbit(y) ? -a : a;
+}
+
+/// atan2 of the scalar T: std::atan2, except atan2_fast for float.
+template <typename T>
+[[nodiscard]] inline T atan2_of(T y, T x) noexcept {
+  if constexpr (std::is_same_v<T, float>)
+    return atan2_fast(y, x);
+  else
+    return std::atan2(y, x);
+}
+
+/// sin and cos in single precision for the firmware, for the angles it forms (|x| up to a
+/// few turns): the quadrant by the nearest multiple of pi/2 (subtracted in two parts), and
+/// the polynomials of the Cephes library's sinf and cosf on [-pi/4, pi/4]. Largest error
+/// 1.3e-7 for |x| < 7. Instead of newlib's sinf and cosf, whose reduction of any argument
+/// (a table of 2/pi's digits) takes 3 KB of a board's flash.
+[[gnu::noinline]] inline void sincos_fast(float x, float& sin_x, float& cos_x) noexcept {
+  const int q = static_cast<int>(x * 0.636619772367581343f + (x >= 0.0f ? 0.5f : -0.5f));
+  const float qf = static_cast<float>(q);
+  float r = x - qf * 1.57079637050628662109375f;  // pi/2 in two parts
+  r = r - qf * -4.37113900018624283e-8f;
+  const float z = r * r;
+  const float s = ((-1.9515295891e-4f * z + 8.3321608736e-3f) * z - 1.6666654611e-1f) * z * r + r;
+  const float c =
+      ((2.443315711809948e-5f * z - 1.388731625493765e-3f) * z + 4.166664568298827e-2f) * z * z -
+      0.5f * z + 1.0f;
+  switch (q & 3) {
+    case 0:
+      sin_x = s;
+      cos_x = c;
+      break;
+    case 1:
+      sin_x = c;
+      cos_x = -s;
+      break;
+    case 2:
+      sin_x = -s;
+      cos_x = -c;
+      break;
+    default:
+      sin_x = -c;
+      cos_x = s;
+      break;
+  }
+}
+
+/// sin and cos of the scalar T: std::sin and std::cos, except sincos_fast for float.
+template <typename T>
+inline void sincos_of(T x, T& sin_x, T& cos_x) noexcept {
+  if constexpr (std::is_same_v<T, float>) {
+    sincos_fast(x, sin_x, cos_x);
+  } else {
+    sin_x = std::sin(x);
+    cos_x = std::cos(x);
+  }
+}
+
+template <typename T>
+[[nodiscard]] inline T sin_of(T x) noexcept {
+  T s, c;
+  sincos_of(x, s, c);
+  return s;
+}
+template <typename T>
+[[nodiscard]] inline T cos_of(T x) noexcept {
+  T s, c;
+  sincos_of(x, s, c);
+  return c;
 }
 
 /// An angle that keeps counting past +-pi: `revolutions` whole turns plus a
@@ -40,8 +136,18 @@ class UnwrappedAngle {
   /// (no signed overflow); a non-finite increment leaves the revolutions as they are and
   /// makes the wrapped part NaN.
   void add(T delta_rad) noexcept {
-    T a = wrapped_ + delta_rad;
+    const T a = wrapped_ + delta_rad;
     if (a > kPi<T> || a <= -kPi<T>) {
+      add_turns(a);  // once a revolution: out of line, so the common case inlines small
+      return;
+    }
+    wrapped_ = a;
+  }
+
+ private:
+  /// add() past +-pi: `a` (the new wrapped part before wrapping) as whole turns and the rest.
+  [[gnu::noinline, gnu::cold]] void add_turns(T a) noexcept {
+    {
       const T turns = std::round(a / kTwoPi<T>);
       // |turns| < 2^62 converts exactly into an int64; beyond (or NaN) it cannot be counted.
       if (!(std::fabs(turns) < T(4611686018427387904.0))) {
@@ -64,6 +170,7 @@ class UnwrappedAngle {
     wrapped_ = a;
   }
 
+ public:
   /// An integral `turns` (|turns| < 2^62) as an int64, by two exact int32 halves: the
   /// same integer as a direct conversion, without the double arithmetic a 32-bit target's
   /// float-to-int64 conversion runs on.

@@ -15,6 +15,7 @@
 #include <cstdint>
 #include <optional>
 #include <string_view>
+#include <type_traits>
 
 #include "spinroll/core/angle.hpp"
 #include "spinroll/core/diagnostics.hpp"
@@ -148,7 +149,31 @@ class RollFilter {
   /// wrapped to (-pi, pi], H = [1, 0, 0], variance `variance_rad2`.
   UpdateDiagnostics<T> update_roll(T measured_roll_rad, T variance_rad2, T gate_sigma) noexcept {
     const T z = wrap_pi(roll_.wrapped() - measured_roll_rad);
-    return update(Row3(T(1), T(0), T(0)), z, variance_rad2, gate_sigma);
+    if constexpr (kCompactJoseph) {
+      // Single precision: the same checks and update with H = [1, 0, 0] known (PHt is P's
+      // first column), without testing H.
+      UpdateDiagnostics<T> d;
+      d.innovation = z;
+      if (!std::isfinite(z) || !std::isfinite(variance_rad2) || !(variance_rad2 > T(0))) {
+        d.status = UpdateStatus::rejected_non_finite;
+        return d;
+      }
+      const T HPHt = P_(0, 0);
+      const T S = HPHt + variance_rad2;
+      d.innovation_variance = S;
+      if (!(HPHt > T(0)) || !std::isfinite(S)) {
+        d.status = UpdateStatus::rejected_variance;
+        return d;
+      }
+      d.test_ratio = z * z / (gate_sigma * gate_sigma * S);
+      if (gate_sigma > T(0) && !(d.test_ratio <= T(1))) {
+        d.status = UpdateStatus::rejected_gate;
+        return d;
+      }
+      return update_compact(Vec3(P_.col(0)), HPHt, S, z, variance_rad2, d);
+    } else {
+      return update(Row3(T(1), T(0), T(0)), z, variance_rad2, gate_sigma);
+    }
   }
 
   /// Generic scalar update of the error state, eqs. (16)-(18) in Joseph form, followed by
@@ -178,6 +203,9 @@ class RollFilter {
     if (gate_sigma > T(0) && !(d.test_ratio <= T(1))) {
       d.status = UpdateStatus::rejected_gate;
       return d;
+    }
+    if constexpr (kCompactJoseph) {
+      return update_compact(PHt, HPHt, S, z, variance, d);
     }
     const Vec3 K = PHt / S;                     // eq. (16), a scalar division: nothing to invert
     const Mat3 P_new = joseph(K, H, variance);  // eq. (17)
@@ -290,6 +318,48 @@ class RollFilter {
     P_(2, 2) += Q(2, 2);
     P_(1, 2) = P_(2, 1) = P_(1, 2) + Q(1, 2);
     if (observer_ != nullptr) observer_->transition(*this, transition(rate_mid, dt_s));
+  }
+
+  /// Single precision (the firmware) writes the Joseph update for the fixed size
+  /// (update_compact); double keeps the dense products the desktop's results are made of.
+  static constexpr bool kCompactJoseph = std::is_same_v<T, float>;
+
+  /// The update from K on for single precision: eqs. (16)-(18) with one division, and the
+  /// Joseph form (17) for a symmetric P on its upper triangle. With PHt = P H^T, H P = PHt^T
+  /// and (I - K H) P H^T = PHt - K H P H^T, so
+  ///   (I - K H) P (I - K H)^T + K R K^T = P - K PHt^T - (PHt - K HPHt) K^T + K R K^T,
+  /// symmetric by construction (docs/filter.md, the Joseph update).
+  UpdateDiagnostics<T> update_compact(const Vec3& PHt, T HPHt, T S, T z, T R,
+                                      UpdateDiagnostics<T>& d) noexcept {
+    const T inv_S = T(1) / S;
+    const Vec3 K = PHt * inv_S;       // eq. (16)
+    const Vec3 AHt = PHt - K * HPHt;  // (I - K H) P H^T
+    const Vec3 KR = K * R;
+    const Vec3 dx = K * z;  // eq. (18)
+    // x * 0 is 0 for a finite x and NaN otherwise: one sum tells whether all are finite.
+    T nan_unless_finite = dx(0) * T(0) + dx(1) * T(0) + dx(2) * T(0);
+    T p[6];
+    int n = 0;
+    for (int i = 0; i < 3; ++i) {
+      for (int j = i; j < 3; ++j) {
+        p[n] = P_(i, j) - K(i) * PHt(j) - AHt(i) * K(j) + KR(i) * K(j);  // eq. (17)
+        nan_unless_finite += p[n] * T(0);
+        ++n;
+      }
+    }
+    if (!(nan_unless_finite == T(0))) {
+      d.status = UpdateStatus::rejected_non_finite;
+      return d;
+    }
+    n = 0;
+    for (int i = 0; i < 3; ++i)
+      for (int j = i; j < 3; ++j) P_(i, j) = P_(j, i) = p[n++];
+    roll_.add(-dx(kRoll));
+    errors_.scale_error += dx(kScale);
+    errors_.bias_rad_s += dx(kBias);
+    d.status = UpdateStatus::accepted;
+    if (observer_ != nullptr) observer_->updated(*this);
+    return d;
   }
 
   /// (I - K H) P (I - K H)^T + K R K^T. For a roll measurement, H = [1, 0, 0], the same

@@ -107,15 +107,19 @@ class Reacquisition {
 
   /// A gate rejection at `t` with innovation `innovation_rad` of a sample whose variance is
   /// `variance_rad2`; true when the roll should be re-acquired from that sample now.
-  [[nodiscard]] bool rejected(Time t, T innovation_rad, T variance_rad2, T after_s) noexcept {
+  /// Out of line and optimised for size: a gate rejection is the exception.
+  [[nodiscard, gnu::noinline, gnu::cold]] bool rejected(Time t, T innovation_rad, T variance_rad2,
+                                                        T after_s) noexcept {
     if (!rejecting_) {
       rejecting_ = true;
       since_ = t;
       sin_ = cos_ = T(0);
       n_ = 0;
     }
-    sin_ += std::sin(innovation_rad);
-    cos_ += std::cos(innovation_rad);
+    T sin_i, cos_i;
+    sincos_of(innovation_rad, sin_i, cos_i);
+    sin_ += sin_i;
+    cos_ += cos_i;
     ++n_;
     if (elapsed_s<T>(t, since_) < after_s || n_ < 10) return false;
     // Circular spread of the disagreement over the run.
@@ -219,7 +223,8 @@ class SaturationHold {
   [[nodiscard]] std::uint64_t episodes() const noexcept { return episodes_; }
 
  private:
-  void enter(RollFilter<T>& filter, Time t) noexcept {
+  // Entering and leaving a saturation: rare, out of line and optimised for size.
+  [[gnu::noinline, gnu::cold]] void enter(RollFilter<T>& filter, Time t) noexcept {
     active_ = true;
     since_ = t;
     in_range_run_ = 0;
@@ -243,7 +248,7 @@ class SaturationHold {
     filter.set_settings(fs);
   }
 
-  void leave(RollFilter<T>& filter, Time t) noexcept {
+  [[gnu::noinline, gnu::cold]] void leave(RollFilter<T>& filter, Time t) noexcept {
     active_ = false;
     filter.set_settings(s_.filter);
     // The gyro errors as they were, grown by their random walks over the saturation.

@@ -18,14 +18,15 @@ namespace spinroll {
 /// per-axis white noise, m/s^2; the angular variance is (noise / g_transverse)^2.
 template <typename T>
 [[nodiscard]] inline std::optional<RollMeasurement<T>> gravity_roll(T acc_y, T acc_z, T rate_rad_s,
-                                                                   T rate_dot_rad_s2, T radius_m,
-                                                                   T noise_sigma, T min_snr = T(10)) noexcept {
+                                                                    T rate_dot_rad_s2, T radius_m,
+                                                                    T noise_sigma,
+                                                                    T min_snr = T(10)) noexcept {
   const T gy = acc_y + rate_rad_s * rate_rad_s * radius_m;
   const T gz = acc_z - rate_dot_rad_s2 * radius_m;
   const T g = std::sqrt(gy * gy + gz * gz);
   if (!std::isfinite(g) || !(g > min_snr * noise_sigma)) return std::nullopt;
   const T sigma = noise_sigma / g;
-  return RollMeasurement<T>{std::atan2(gy, gz), sigma * sigma};
+  return RollMeasurement<T>{atan2_of(gy, gz), sigma * sigma};
 }
 
 }  // namespace spinroll

@@ -6,16 +6,18 @@
 
 #include <algorithm>
 #include <array>
-#include <cstdint>
 #include <cmath>
+#include <cstdint>
 #include <optional>
+
+#include "spinroll/core/angle.hpp"
 
 namespace spinroll {
 
 /// Roll of the body relative to the transverse field direction, rad in (-pi, pi].
 template <typename T>
 [[nodiscard]] inline T magnetometer_roll(T mag_y, T mag_z) noexcept {
-  return std::atan2(-mag_z, mag_y);
+  return atan2_of(-mag_z, mag_y);  // atan2_fast in float (angle.hpp)
 }
 
 /// A 2-D calibration m_cal = soft_iron * (m_raw - offset) (soft_iron row-major).
@@ -54,11 +56,11 @@ class MagnetometerSource {
  public:
   struct Settings {
     MagCalibration2D<T> calibration{};
-    T noise_sigma{T(0.01)};           ///< per-component white noise, after calibration
-    T field_strength{T(1)};           ///< initial transverse field strength, after calibration
-    T min_field_fraction{T(0.25)};    ///< weaker samples are not used
-    T disturbance_fraction{T(0.1)};   ///< relative strength change that flags a disturbance
-    T strength_smoothing{T(1e-3)};    ///< weight of a new sample in the strength average
+    T noise_sigma{T(0.01)};          ///< per-component white noise, after calibration
+    T field_strength{T(1)};          ///< initial transverse field strength, after calibration
+    T min_field_fraction{T(0.25)};   ///< weaker samples are not used
+    T disturbance_fraction{T(0.1)};  ///< relative strength change that flags a disturbance
+    T strength_smoothing{T(1e-3)};   ///< weight of a new sample in the strength average
     T variance_scale{T(1)};
   };
 
@@ -87,7 +89,8 @@ class MagnetometerSource {
     }
     strength_ += s_.strength_smoothing * (r - strength_);
     const T sigma_angle = s_.noise_sigma / strength_;
-    out.measurement = {magnetometer_roll(m[0], m[1]), s_.variance_scale * sigma_angle * sigma_angle};
+    out.measurement = {magnetometer_roll(m[0], m[1]),
+                       s_.variance_scale * sigma_angle * sigma_angle};
     return out;
   }
 
