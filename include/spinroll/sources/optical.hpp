@@ -20,7 +20,12 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <optional>
+#include <type_traits>
+
+#include <Eigen/Core>
+#include <Eigen/LU>
 
 #include "spinroll/core/angle.hpp"
 
@@ -30,20 +35,55 @@ namespace spinroll {
 enum class OpticalEventStatus : std::uint8_t {
   valid,
   too_few_samples,
-  weak,         ///< amplitude not clear of the noise (occluded source, no light)
-  off_period,   ///< the peak is far from where the gyro predicts it (glare, spurious)
-  inconsistent, ///< amplitude or level far from their running values (glare, ambient change)
+  weak,          ///< amplitude not clear of the noise (occluded source, no light)
+  off_period,    ///< the peak is far from where the gyro predicts it (glare, spurious)
+  inconsistent,  ///< amplitude or level far from their running values (glare, ambient change)
 };
 
+/// The gyro-propagated angle psi the event detector works on: a plain value in double (the
+/// desktop keeps psi unwrapped), whole revolutions plus a wrapped part in float, whose plain
+/// unwrapped value would lose the fraction of a turn after a few thousand radians.
+template <typename T>
+struct EventAngleOf {
+  using type = UnwrappedAngle<T>;
+};
+template <>
+struct EventAngleOf<double> {
+  using type = double;
+};
+template <typename T>
+using EventAngle = typename EventAngleOf<T>::type;
+
+/// a - b and a + d on event angles (plain or unwrapped).
+[[nodiscard]] inline double angle_minus(double a, double b) noexcept {
+  return a - b;
+}
+[[nodiscard]] inline double angle_plus(double a, double d) noexcept {
+  return a + d;
+}
+template <typename T>
+[[nodiscard]] inline T angle_minus(const UnwrappedAngle<T>& a,
+                                   const UnwrappedAngle<T>& b) noexcept {
+  return static_cast<T>(a.revolutions() - b.revolutions()) * kTwoPi<T> +
+         (a.wrapped() - b.wrapped());
+}
+template <typename T>
+[[nodiscard]] inline UnwrappedAngle<T> angle_plus(UnwrappedAngle<T> a, T d) noexcept {
+  a.add(d);
+  return a;
+}
+
 /// A located peak of one sensor, in terms of the gyro-propagated angle psi.
-struct OpticalEvent {
-  double psi_peak{0};      ///< psi at the peak, rad (unwrapped)
-  double variance{0};      ///< of psi_peak, rad^2, from the fit
-  double amplitude{0};     ///< of the fitted first harmonic
-  double level{0};         ///< fitted mean level p0
+template <typename T, typename Angle = EventAngle<T>>
+struct BasicOpticalEvent {
+  Angle psi_peak{};  ///< psi at the peak, rad (unwrapped)
+  T variance{0};     ///< of psi_peak, rad^2, from the fit
+  T amplitude{0};    ///< of the fitted first harmonic
+  T level{0};        ///< fitted mean level p0
   int samples{0};
   OpticalEventStatus status{OpticalEventStatus::valid};
 };
+using OpticalEvent = BasicOpticalEvent<double>;
 
 struct OpticalSettings {
   /// Largest distance of a peak from its prediction, rad.
@@ -57,38 +97,216 @@ struct OpticalSettings {
 };
 
 /// Peak detector of one light sensor. Feed every sample with the gyro-propagated angle
-/// psi (continuous, unwrapped, rad) at its instant.
-class OpticalEventDetector {
+/// psi (continuous, unwrapped, rad) at its instant. Templated on the scalar T (float for
+/// firmware) and psi's type (EventAngle<T>); constant memory, no allocation.
+template <typename T, typename Angle = EventAngle<T>>
+class BasicOpticalEventDetector {
  public:
-  OpticalEventDetector() = default;
-  explicit OpticalEventDetector(const OpticalSettings& s, double noise_sigma = 0.0)
-      : s_(s), noise_sigma_(noise_sigma) {}
+  using Event = BasicOpticalEvent<T, Angle>;
+
+  BasicOpticalEventDetector() = default;
+  explicit BasicOpticalEventDetector(const OpticalSettings& s, T noise_sigma = T(0)) noexcept
+      : max_offset_rad_(static_cast<T>(s.max_offset_rad)),
+        min_snr_(static_cast<T>(s.min_snr)),
+        consistency_(static_cast<T>(s.consistency)),
+        max_misses_(s.max_misses),
+        noise_sigma_(noise_sigma) {}
 
   /// Returns an event when a window around a predicted peak closes.
-  std::optional<OpticalEvent> add(double psi, double light);
+  std::optional<Event> add(Angle psi, T light) noexcept {
+    if (!finite(psi) || !std::isfinite(light)) return std::nullopt;
+    if (!tracking_) {
+      // Search: the brightest sample over 1.2 revolutions predicts the next peak.
+      if (!searching_started_) {
+        searching_started_ = true;
+        search_start_psi_ = psi;
+        best_light_ = std::numeric_limits<T>::lowest();
+      }
+      if (light > best_light_) {
+        best_light_ = light;
+        best_psi_ = psi;
+      }
+      const T from_start = angle_minus(psi, search_start_psi_);
+      if (std::fabs(from_start) >= T(1.2) * T(2) * kHalfTurn) {
+        tracking_ = true;
+        searching_started_ = false;
+        dir_ = from_start >= T(0) ? T(1) : T(-1);
+        // The next peak after the brightest sample whose window lies wholly ahead.
+        Angle next = angle_plus(best_psi_, dir_ * T(2) * kHalfTurn);
+        // Whole turns to add, in closed form: a loop adding 2 pi would run |psi| / 2 pi
+        // times after a jump of psi, and for ever once 2 pi is below psi's resolution.
+        if (const T short_by = kHalfTurn - dir_ * angle_minus(next, psi); short_by > T(0)) {
+          next =
+              angle_plus(next, dir_ * std::ceil(short_by / (T(2) * kHalfTurn)) * T(2) * kHalfTurn);
+          if (!(dir_ * angle_minus(next, psi) >= kHalfTurn))
+            next = angle_plus(psi, dir_ * kHalfTurn);  // rounding
+        }
+        start_window(next);
+        misses_ = 0;
+      }
+      return std::nullopt;
+    }
+
+    // x: how far psi is past the predicted peak, in the direction of spin.
+    const T x = dir_ * angle_minus(psi, pred_);
+    if (x < -kHalfTurn) {
+      // Before the window. Far before it means the spin reversed or psi jumped: search.
+      if (x < T(-3) * kHalfTurn) tracking_ = false;
+      return std::nullopt;
+    }
+    if (x < kHalfTurn) {
+      accumulate(x, light);
+      return std::nullopt;
+    }
+    if (sums_[kN] == T(0)) {
+      // No sample fell into the window (a gap in the data): move it to where psi is now.
+      start_window(angle_plus(pred_, dir_ * std::round(x / (T(2) * kHalfTurn)) * T(2) * kHalfTurn));
+      if (++misses_ >= max_misses_) tracking_ = false;
+      return std::nullopt;
+    }
+
+    Event e = solve();
+    if (e.status == OpticalEventStatus::valid) {
+      misses_ = 0;
+      if (!have_running_) {
+        running_amplitude_ = e.amplitude;
+        running_level_ = e.level;
+        have_running_ = true;
+      } else {
+        running_amplitude_ += T(0.1) * (e.amplitude - running_amplitude_);
+        running_level_ += T(0.1) * (e.level - running_level_);
+      }
+      start_window(angle_plus(e.psi_peak, dir_ * T(2) * kHalfTurn));
+    } else {
+      start_window(angle_plus(pred_, dir_ * T(2) * kHalfTurn));
+      if (++misses_ >= max_misses_) {
+        tracking_ = false;  // lost: search afresh
+        have_running_ = false;
+      }
+    }
+    // The sample that closed the window may belong to the next one.
+    if (tracking_) {
+      const T xn = dir_ * angle_minus(psi, pred_);
+      if (xn >= -kHalfTurn && xn < kHalfTurn) accumulate(xn, light);
+    }
+    return e;
+  }
 
   [[nodiscard]] bool tracking() const noexcept { return tracking_; }
-  void set_noise_sigma(double sigma) noexcept { noise_sigma_ = sigma; }
+  void set_noise_sigma(T sigma) noexcept { noise_sigma_ = sigma; }
 
  private:
-  void start_window(double psi_predicted) noexcept;
-  void accumulate(double x, double light) noexcept;
-  [[nodiscard]] OpticalEvent solve() const noexcept;
+  static constexpr T kHalfTurn = kPi<T>;
+  enum Sum { kN, kC, kS, kCC, kSS, kCS, kY, kYC, kYS, kYY };
 
-  OpticalSettings s_{};
-  double noise_sigma_{0.0};
+  static bool finite(double psi) noexcept { return std::isfinite(psi); }
+  static bool finite(const UnwrappedAngle<T>& psi) noexcept { return std::isfinite(psi.wrapped()); }
+
+  void start_window(const Angle& psi_predicted) noexcept {
+    pred_ = psi_predicted;
+    sums_.fill(T(0));
+  }
+
+  void accumulate(T x, T light) noexcept {
+    T s, c;
+    sincos_of(x, s, c);
+    sums_[kN] += T(1);
+    sums_[kC] += c;
+    sums_[kS] += s;
+    sums_[kCC] += c * c;
+    sums_[kSS] += s * s;
+    sums_[kCS] += c * s;
+    sums_[kY] += light;
+    sums_[kYC] += light * c;
+    sums_[kYS] += light * s;
+    sums_[kYY] += light * light;
+  }
+
+  /// The fit's normal equations A p = b (A = [[n, C, S], [C, CC, CS], [S, CS, SS]]) solved:
+  /// p and A's inverse. Double solves by Eigen's LU (the desktop's numbers); float by the
+  /// cofactors of the symmetric 3 x 3 (one division, no pivoting: A is a Gram matrix of
+  /// 1, cos and sin over most of a revolution, well conditioned).
+  void fit(Eigen::Matrix<T, 3, 1>& p, Eigen::Matrix<T, 3, 3>& inv,
+           const Eigen::Matrix<T, 3, 1>& b) const noexcept {
+    const auto& m = sums_;
+    if constexpr (std::is_same_v<T, double>) {
+      Eigen::Matrix<T, 3, 3> A;
+      A << m[kN], m[kC], m[kS], m[kC], m[kCC], m[kCS], m[kS], m[kCS], m[kSS];
+      const Eigen::PartialPivLU<Eigen::Matrix<T, 3, 3>> lu(A);
+      p = lu.solve(b);
+      inv = lu.inverse();
+    } else {
+      const T a00 = m[kN], a01 = m[kC], a02 = m[kS], a11 = m[kCC], a12 = m[kCS], a22 = m[kSS];
+      const T c00 = a11 * a22 - a12 * a12;
+      const T c01 = a02 * a12 - a01 * a22;
+      const T c02 = a01 * a12 - a02 * a11;
+      const T c11 = a00 * a22 - a02 * a02;
+      const T c12 = a01 * a02 - a00 * a12;
+      const T c22 = a00 * a11 - a01 * a01;
+      const T inv_det = T(1) / (a00 * c00 + a01 * c01 + a02 * c02);
+      inv << c00, c01, c02, c01, c11, c12, c02, c12, c22;
+      inv *= inv_det;
+      p = inv * b;
+    }
+  }
+
+  /// Cold (optimised for size): once a revolution.
+  [[nodiscard, gnu::noinline, gnu::cold]] Event solve() const noexcept {
+    Event e;
+    const auto& m = sums_;
+    e.samples = static_cast<int>(m[kN]);
+    if (e.samples < 8) {
+      e.status = OpticalEventStatus::too_few_samples;
+      return e;
+    }
+    const Eigen::Matrix<T, 3, 1> b(m[kY], m[kYC], m[kYS]);
+    Eigen::Matrix<T, 3, 1> p;
+    Eigen::Matrix<T, 3, 3> cov_unit;
+    fit(p, cov_unit, b);
+    const T amp = std::hypot(p(1), p(2));
+    e.amplitude = amp;
+    e.level = p(0);
+    // Noise of the samples: the measured white noise, or the fit's residual when unknown.
+    const T rss = std::max(T(0), m[kYY] - p.dot(b));
+    const T resid_var = rss / std::max(T(1), m[kN] - T(3));
+    const T var = noise_sigma_ > T(0) ? std::max(noise_sigma_ * noise_sigma_, T(0)) : resid_var;
+    // Variance of atan2(p2, p1) from the fit covariance.
+    const Eigen::Matrix<T, 2, 1> g(-p(2) / (amp * amp), p(1) / (amp * amp));
+    const T var_delta = var * g.dot(cov_unit.template bottomRightCorner<2, 2>() * g);
+    const T delta = atan2_of(p(2), p(1));
+    e.psi_peak = angle_plus(pred_, dir_ * delta);
+    e.variance = var_delta;
+    if (!(amp > T(0)) || !std::isfinite(var_delta) ||
+        amp * amp < min_snr_ * min_snr_ * var * T(2) / m[kN]) {
+      e.status = OpticalEventStatus::weak;
+    } else if (std::fabs(delta) > max_offset_rad_) {
+      e.status = OpticalEventStatus::off_period;
+    } else if (have_running_ &&
+               (std::fabs(amp - running_amplitude_) > consistency_ * running_amplitude_ ||
+                std::fabs(p(0) - running_level_) > consistency_ * running_amplitude_)) {
+      e.status = OpticalEventStatus::inconsistent;
+    }
+    return e;
+  }
+
+  T max_offset_rad_{T(0.6)}, min_snr_{T(8)}, consistency_{T(0.35)};
+  int max_misses_{6};
+  T noise_sigma_{0};
   // searching: the largest sample over 1.2 revolutions
   bool tracking_{false};
   bool searching_started_{false};
-  double search_start_psi_{0}, best_psi_{0}, best_light_{-1e300};
+  Angle search_start_psi_{}, best_psi_{};
+  T best_light_{std::numeric_limits<T>::lowest()};
   // tracking: the window [pred - pi, pred + pi) and its sums
-  double pred_{0};
-  double dir_{1.0};  // +1 when psi increases (positive spin), -1 otherwise
-  std::array<double, 10> sums_{};  // n, c, s, cc, ss, cs, y, yc, ys, yy
+  Angle pred_{};
+  T dir_{1};                  // +1 when psi increases (positive spin), -1 otherwise
+  std::array<T, 10> sums_{};  // n, c, s, cc, ss, cs, y, yc, ys, yy
   int misses_{0};
   bool have_running_{false};
-  double running_amplitude_{0}, running_level_{0};
+  T running_amplitude_{0}, running_level_{0};
 };
+using OpticalEventDetector = BasicOpticalEventDetector<double>;
+extern template class BasicOpticalEventDetector<double>;
 
 /// Running offset and amplitude of one sinusoidal light signal: exponential averages of
 /// the mean and variance over many revolutions. Fed sample by sample, the averages carry a
@@ -135,11 +353,11 @@ class BasicOpticalResolver {
   BasicOpticalResolver(T phi1_rad, T phi2_rad) noexcept
       : phi1_(phi1_rad),
         phi2_(phi2_rad),
-        inv_det_(T(1) / std::sin(phi1_rad - phi2_rad)),
-        sin1_(std::sin(phi1_rad)),
-        cos1_(std::cos(phi1_rad)),
-        sin2_(std::sin(phi2_rad)),
-        cos2_(std::cos(phi2_rad)) {}
+        inv_det_(T(1) / sin_of(phi1_rad - phi2_rad)),
+        sin1_(sin_of(phi1_rad)),
+        cos1_(cos_of(phi1_rad)),
+        sin2_(sin_of(phi2_rad)),
+        cos2_(cos_of(phi2_rad)) {}
 
   struct Sample {
     T theta{0};     ///< roll minus the source angle, rad
@@ -191,7 +409,7 @@ class BasicOpticalResolver {
     const T s = inv_det_ * (-cos2_ * u1 + cos1_ * u2);
     Sample out;
     out.radius = std::hypot(c, s);
-    out.theta = std::atan2(s, c);
+    out.theta = atan2_of(s, c);
     // Once settled sample by sample over a whole window and adequate (so that its angle is a
     // true one), the trackers take whole revolutions of the resolver's own angle.
     window_weight_ += weight;
@@ -251,7 +469,7 @@ class BasicOpticalResolver {
   std::uint64_t rev_n_{0};
   T theta_unwrapped_{0}, rev_start_{0}, last_theta_{0};
   bool by_revolution_{false};
-  T window_weight_{0};  // the samples' weights so far (1: a whole window)
+  T window_weight_{0};                          // the samples' weights so far (1: a whole window)
   static constexpr std::uint64_t kSettle = 64;  // samples before the first angle
   static constexpr T kOutlierRadius = T(0.3);   // |radius - 1| beyond this: not a sinusoid's
 };
