@@ -10,6 +10,12 @@ enable_language(C)
 set(SPINROLL_FW_FLAGS -fno-exceptions -fno-rtti -fno-threadsafe-statics -ffunction-sections -fdata-sections)
 
 add_library(spinroll_fw STATIC src/spinroll_fw.cpp)
+# The optical events and the accelerometers can be left out of a board's build (flash; see
+# docs/firmware.md, Memory): their configuration is then ignored.
+option(SPINROLL_FW_EVENTS "firmware: the optical events (one-per-revolution pulse fits)" ON)
+option(SPINROLL_FW_ACCELEROMETERS "firmware: the accelerometers (gravity roll, centripetal rate)" ON)
+target_compile_definitions(spinroll_fw PRIVATE SPINROLL_FW_EVENTS=$<BOOL:${SPINROLL_FW_EVENTS}>
+                                               SPINROLL_FW_ACCELEROMETERS=$<BOOL:${SPINROLL_FW_ACCELEROMETERS}>)
 target_include_directories(spinroll_fw PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                        PRIVATE ${PROJECT_SOURCE_DIR}/include)
 target_compile_features(spinroll_fw PRIVATE cxx_std_20)

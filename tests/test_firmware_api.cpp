@@ -23,7 +23,7 @@ std::uint32_t stamp_us(double t_s) {
 
 TEST(FirmwareApi, ConfigurationHasNoPadding) {
   // Only 4-byte members, none padded: the same layout on the host and on the target.
-  EXPECT_EQ(sizeof(spinroll_fw_config), 37u * 4u);
+  EXPECT_EQ(sizeof(spinroll_fw_config), 43u * 4u);
 }
 
 TEST(FirmwareApi, RejectsValuesOutOfTheirDomain) {

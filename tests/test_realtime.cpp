@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <vector>
 
 #include "estimation_helpers.hpp"
@@ -57,12 +58,29 @@ RealtimeSettings<T> realtime_settings(const EstimatorSettings& s, const Tuning& 
   r.mag.disturbance_fraction = T(s.magnetometer.disturbance_fraction);
   r.mag.min_field_fraction = T(s.magnetometer.min_field_fraction);
   r.optical = s.optical.enabled;
-  r.resolver_forced = s.optical.mode == OpticalSourceSettings::Mode::resolver;
+  using Mode = typename RealtimeSettings<T>::OpticalMode;
+  switch (s.optical.mode) {
+    case OpticalSourceSettings::Mode::automatic:
+      r.optical_mode = Mode::automatic;
+      break;
+    case OpticalSourceSettings::Mode::events:
+      r.optical_mode = Mode::events;
+      break;
+    case OpticalSourceSettings::Mode::resolver:
+      r.optical_mode = Mode::resolver;
+      break;
+  }
+  r.event_max_offset_rad = T(s.optical.max_offset_rad);
   for (int i = 0; i < 2; ++i) {
     r.light_sigma[i] = T(t.light_sigma[static_cast<std::size_t>(i)]);
     r.light_sensor_angle_rad[i] =
         T(s.geometry.light_sensor_angles_deg[static_cast<std::size_t>(i)] * kPi<double> / 180.0);
   }
+  r.accelerometers = s.accelerometer.enabled;
+  r.acc_radius_m = T(s.geometry.accelerometer_radius_m);
+  r.acc_sigma_m_s2 = T(t.acc_sigma_m_s2);
+  r.acc_delay_s = T(t.acc_delay_s);
+  r.acc_range_m_s2 = T(s.accelerometer.range_m_s2.value_or(0.0));
   r.gate_sigma = T(s.gate.sigma);
   r.reacquire_after_s = T(s.gate.reacquire_after_s);
   return r;
@@ -73,13 +91,22 @@ void feed(RealtimeEstimator<T, Time>& rt, const io::LogRow& row, Time t) {
   if (row.has(Channel::gyro_x)) rt.gyro(t, T(row[Channel::gyro_x]));
   if (row.has(Channel::mag_y) && row.has(Channel::mag_z))
     (void)rt.magnetometer(t, T(row[Channel::mag_y]), T(row[Channel::mag_z]));
-  if (row.has(Channel::light_1) && row.has(Channel::light_2))
-    (void)rt.light(t, T(row[Channel::light_1]), T(row[Channel::light_2]));
+  // A sensor not sampled on the row is NaN.
+  if (row.has(Channel::light_1) || row.has(Channel::light_2)) {
+    const auto light = [&](Channel c) {
+      return row.has(c) ? T(row[c]) : std::numeric_limits<T>::quiet_NaN();
+    };
+    (void)rt.light(t, light(Channel::light_1), light(Channel::light_2));
+  }
+  if (row.has(Channel::acc_y) && row.has(Channel::acc_z))
+    (void)rt.accelerometer(t, T(row[Channel::acc_y]), T(row[Channel::acc_z]));
 }
 
 struct Comparison {
   std::size_t rows{0};
   std::uint64_t saturated_rows{0};
+  std::uint64_t optical_rows{0};
+  std::uint64_t accelerometer_rows{0};
   double max_roll_diff_rad{0};
 };
 
@@ -98,11 +125,13 @@ Comparison compare_double(const std::vector<io::LogRow>& log, const EstimatorSet
     const auto sources = rt.take_sources();
     ++c.rows;
     if (sources & kRealtimeGyroSaturated) ++c.saturated_rows;
+    if (sources & kRealtimeOptical) ++c.optical_rows;
+    if (sources & kRealtimeAccelerometer) ++c.accelerometer_rows;
     EXPECT_EQ(e.roll_rad, out.roll_rad) << "t " << row.t_s;
     EXPECT_EQ(e.roll_sigma_rad, out.roll_sigma_rad) << "t " << row.t_s;
     EXPECT_EQ(e.bias_rad_s, out.gyro_bias_rad_s) << "t " << row.t_s;
     EXPECT_EQ(e.scale_error, out.gyro_scale_error) << "t " << row.t_s;
-    EXPECT_EQ(sources & 0x0b, out.sources & 0x0b) << "t " << row.t_s;
+    EXPECT_EQ(sources & 0x0f, out.sources & 0x0f) << "t " << row.t_s;
     if (e.roll_rad != out.roll_rad) break;  // one report is enough
   }
   return c;
@@ -122,6 +151,72 @@ TEST(RealtimeEstimator, EqualsTheDesktopEstimatorOnTheResolverScenario) {
   const auto log = test::simulate(sc, 2);
   const auto c = compare_double(log, configured_settings(std::sqrt(1e-3), 0.01, 0.01), 1e-3);
   EXPECT_EQ(c.rows, 20001u);
+}
+
+TEST(RealtimeEstimator, EqualsTheDesktopEstimatorOnPulseEvents) {
+  // A narrow source: one pulse per revolution, no sinusoid; the events alone.
+  auto sc = test::load_scenario("paper-fig4-optical.toml");
+  sc.duration_s = 20.0;
+  sc.light.response = sim::LightModel::Response::pulse;
+  const auto log = test::simulate(sc, 3);
+  auto s = configured_settings(std::sqrt(1e-3), 0.01, 0.01);
+  s.optical.mode = OpticalSourceSettings::Mode::events;
+  const auto c = compare_double(log, s, 1e-3);
+  EXPECT_EQ(c.rows, 20001u);
+  EXPECT_GT(c.optical_rows, 900u);  // the events corrected the roll (about 480 per sensor)
+}
+
+TEST(RealtimeEstimator, EqualsTheDesktopEstimatorFromEventsToTheResolver) {
+  // Automatic: the events until the resolver's trackers have settled, then the resolver.
+  auto sc = test::load_scenario("paper-fig4-optical.toml");
+  sc.duration_s = 20.0;
+  const auto log = test::simulate(sc, 4);
+  auto s = configured_settings(std::sqrt(1e-3), 0.01, 0.01);
+  s.optical.mode = OpticalSourceSettings::Mode::automatic;
+  const auto c = compare_double(log, s, 1e-3);
+  EXPECT_EQ(c.rows, 20001u);
+  EXPECT_GT(c.optical_rows, 10000u);
+}
+
+/// The magnetometer scenario at 60 rad/s with two accelerometers at 0.01 m, the axis
+/// horizontal (test_accelerometer.cpp's set-up).
+sim::Scenario with_accelerometers(bool magnetometer) {
+  sim::Scenario s = test::load_scenario("paper-fig3-magnetometer.toml");
+  s.duration_s = 20.0;
+  s.magnetometer.chain.enabled = magnetometer;
+  s.body.initial_rate_rad_s = 60.0;
+  s.torque.spin.mean_n_m = 0.06;
+  s.torque.spin.amplitude_n_m = 0.024;
+  s.accelerometer.chain.enabled = true;
+  s.accelerometer.position_m = {0.0, 0.01, 0.0};
+  s.accelerometer.noise_sigma_m_s2 = 0.05;
+  s.site.axis_elevation_deg = 0.0;
+  return s;
+}
+
+EstimatorSettings accelerometer_settings() {
+  auto s = configured_settings(std::sqrt(1e-3), 0.01, 0.01);
+  s.accelerometer.enabled = true;
+  s.accelerometer.noise_sigma_m_s2 = 0.05;
+  s.accelerometer.delay_s = 0.0;
+  s.geometry.accelerometer_radius_m = 0.01;
+  return s;
+}
+
+TEST(RealtimeEstimator, EqualsTheDesktopEstimatorWithAccelerometersAlone) {
+  // Gravity is the zero: the gravity roll and the centripetal rate hold the filter.
+  const auto log = test::simulate(with_accelerometers(false), 11);
+  const auto c = compare_double(log, accelerometer_settings(), 1e-3);
+  EXPECT_EQ(c.rows, 20001u);
+  EXPECT_GT(c.accelerometer_rows, 10000u);
+}
+
+TEST(RealtimeEstimator, EqualsTheDesktopEstimatorWithAccelerometersAndMagnetometer) {
+  // The accelerometers' zero aligned with the magnetometer's, then both correct the roll.
+  const auto log = test::simulate(with_accelerometers(true), 12);
+  const auto c = compare_double(log, accelerometer_settings(), 1e-3);
+  EXPECT_EQ(c.rows, 20001u);
+  EXPECT_GT(c.accelerometer_rows, 10000u);
 }
 
 TEST(RealtimeEstimator, EqualsTheDesktopEstimatorThroughAGyroSaturation) {

@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -39,7 +40,7 @@ int fail(const std::string& message) {
 
 /// The firmware's configuration for the settings `s` and the desktop's tuning `t`.
 spinroll_fw_config firmware_config(const spinroll::EstimatorSettings& s, const spinroll::Tuning& t,
-                                   bool has_mag, bool has_light) {
+                                   bool has_mag, bool has_light, bool has_acc) {
   spinroll_fw_config c;
   spinroll_fw_default_config(&c);
   const auto f = [](double v) { return static_cast<float>(v); };
@@ -68,11 +69,13 @@ spinroll_fw_config firmware_config(const spinroll::EstimatorSettings& s, const s
   c.mag_delay_s = f(t.mag_delay_s);
 
   using Mode = spinroll::OpticalSourceSettings::Mode;
-  c.optical_enabled = s.optical.enabled && s.optical.mode != Mode::events &&
-                              s.optical.use_sensor[0] && s.optical.use_sensor[1] && has_light
-                          ? 1
-                          : 0;
-  c.resolver_forced = s.optical.mode == Mode::resolver ? 1 : 0;
+  c.optical_enabled =
+      s.optical.enabled && (s.optical.use_sensor[0] || s.optical.use_sensor[1]) && has_light ? 1
+                                                                                             : 0;
+  c.optical_mode = s.optical.mode == Mode::resolver ? SPINROLL_FW_OPTICAL_RESOLVER
+                   : s.optical.mode == Mode::events ? SPINROLL_FW_OPTICAL_EVENTS
+                                                    : SPINROLL_FW_OPTICAL_AUTOMATIC;
+  c.light_max_offset_rad = f(s.optical.max_offset_rad);
   constexpr double kDeg = spinroll::kPi<double> / 180.0;
   for (std::size_t i = 0; i < 2; ++i) {
     c.light_noise_sigma[i] = f(t.light_sigma[i]);
@@ -81,6 +84,12 @@ spinroll_fw_config firmware_config(const spinroll::EstimatorSettings& s, const s
   c.light_source_configured = s.geometry.light_source_angle_deg ? 1 : 0;
   c.light_source_rad = f(s.geometry.light_source_angle_deg.value_or(0.0) * kDeg);
   c.light_delay_s = f(s.optical.delay_s);
+  c.acc_enabled =
+      s.accelerometer.enabled && s.geometry.accelerometer_radius_m > 0.0 && has_acc ? 1 : 0;
+  c.acc_radius_m = f(s.geometry.accelerometer_radius_m);
+  c.acc_noise_sigma_m_s2 = f(t.acc_sigma_m_s2);
+  c.acc_delay_s = f(t.acc_delay_s);
+  c.acc_range_m_s2 = f(s.accelerometer.range_m_s2.value_or(0.0));
   c.gate_sigma = f(s.gate.sigma);
   c.reacquire_after_s = f(s.gate.reacquire_after_s);
   return c;
@@ -89,11 +98,12 @@ spinroll_fw_config firmware_config(const spinroll::EstimatorSettings& s, const s
 /// Reads every row of the log (truth columns left out).
 std::optional<std::string> read_log(const std::string& path,
                                     std::vector<spinroll::io::LogRow>& rows, bool& has_mag,
-                                    bool& has_light) {
+                                    bool& has_light, bool& has_acc) {
   spinroll::io::SensorLogReader reader;
   if (const auto e = reader.open(path, false)) return e->to_string();
   has_mag = reader.has_column(Channel::mag_y) && reader.has_column(Channel::mag_z);
-  has_light = reader.has_column(Channel::light_1) && reader.has_column(Channel::light_2);
+  has_light = reader.has_column(Channel::light_1) || reader.has_column(Channel::light_2);
+  has_acc = reader.has_column(Channel::acc_y) && reader.has_column(Channel::acc_z);
   spinroll::io::LogRow row;
   for (;;) {
     const auto status = reader.next(row);
@@ -112,8 +122,8 @@ int pack(const std::string& log, const std::string& stream, const std::string& c
   if (settings.mode != spinroll::EstimatorMode::filter)
     return fail("the firmware runs the filter only (mode = \"filter\")");
   std::vector<spinroll::io::LogRow> rows;
-  bool has_mag = false, has_light = false;
-  if (const auto e = read_log(log, rows, has_mag, has_light)) return fail(*e);
+  bool has_mag = false, has_light = false, has_acc = false;
+  if (const auto e = read_log(log, rows, has_mag, has_light, has_acc)) return fail(*e);
   NullSink sink;
   spinroll::EstimateSummary summary;
   if (const auto e = spinroll::estimate_log(log, settings, sink, summary))
@@ -124,7 +134,7 @@ int pack(const std::string& log, const std::string& stream, const std::string& c
   h.version = REPLAY_VERSION;
   h.config_bytes = sizeof(spinroll_fw_config);
   h.records = static_cast<std::uint32_t>(rows.size());
-  h.config = firmware_config(settings, summary.tuning, has_mag, has_light);
+  h.config = firmware_config(settings, summary.tuning, has_mag, has_light, has_acc);
   std::ofstream out(stream, std::ios::binary);
   out.write(reinterpret_cast<const char*>(&h), sizeof h);
   const double t0 = rows.empty() ? 0.0 : rows.front().t_s;
@@ -142,10 +152,20 @@ int pack(const std::string& log, const std::string& stream, const std::string& c
       r.mag_y = static_cast<float>(row[Channel::mag_y]);
       r.mag_z = static_cast<float>(row[Channel::mag_z]);
     }
-    if (h.config.optical_enabled && row.has(Channel::light_1) && row.has(Channel::light_2)) {
+    // A sensor not sampled on the row, or not used, is NaN.
+    const auto light = [&](Channel c, std::size_t i) {
+      return row.has(c) && settings.optical.use_sensor[i] ? static_cast<float>(row[c])
+                                                          : std::numeric_limits<float>::quiet_NaN();
+    };
+    if (h.config.optical_enabled && (row.has(Channel::light_1) || row.has(Channel::light_2))) {
       r.mask |= REPLAY_LIGHT;
-      r.light_1 = static_cast<float>(row[Channel::light_1]);
-      r.light_2 = static_cast<float>(row[Channel::light_2]);
+      r.light_1 = light(Channel::light_1, 0);
+      r.light_2 = light(Channel::light_2, 1);
+    }
+    if (h.config.acc_enabled && row.has(Channel::acc_y) && row.has(Channel::acc_z)) {
+      r.mask |= REPLAY_ACC;
+      r.acc_y = static_cast<float>(row[Channel::acc_y]);
+      r.acc_z = static_cast<float>(row[Channel::acc_z]);
     }
     out.write(reinterpret_cast<const char*>(&r), sizeof r);
   }
@@ -181,8 +201,8 @@ int run(const std::string& stream, const std::string& output) {
 
 int unpack(const std::string& log, const std::string& output, const std::string& estimate) {
   std::vector<spinroll::io::LogRow> rows;
-  bool has_mag = false, has_light = false;
-  if (const auto e = read_log(log, rows, has_mag, has_light)) return fail(*e);
+  bool has_mag = false, has_light = false, has_acc = false;
+  if (const auto e = read_log(log, rows, has_mag, has_light, has_acc)) return fail(*e);
   std::ifstream in(output, std::ios::binary);
   std::string text;
   spinroll::io::append_estimate_header(text);

@@ -6,6 +6,7 @@
  *   per gyro sample:          spinroll_fw_gyro(&fw, t_us, gyro_rad_s);
  *   per magnetometer sample:  spinroll_fw_mag(&fw, t_us, mag_y, mag_z);
  *   per light-sensor pair:    spinroll_fw_light(&fw, t_us, light_1, light_2);
+ *   per accelerometer pair:   spinroll_fw_accelerometer(&fw, t_us, acc_y, acc_z);
  *   whenever wanted:          spinroll_fw_get_estimate(&fw, &est);
  *
  * Time stamps are a free-running 32-bit microsecond counter (wrapping every 71.6 min); a
@@ -54,14 +55,24 @@ typedef struct spinroll_fw_config {
   float mag_variance_scale;       /* above 1 for a degraded calibration */
   float mag_delay_s;              /* the magnetometer's delay against the gyro, s */
 
-  /* light sensors: the resolver of two sinusoidal signals (docs/optical.md) */
+  /* light sensors (docs/optical.md): the resolver of two sinusoidal signals, and the
+   * events (the peak of each revolution's pulse of any shape, one sensor is enough) */
   int32_t optical_enabled;
-  int32_t resolver_forced;    /* 1: use the resolver even when its adequacy test fails */
+  int32_t optical_mode;       /* SPINROLL_FW_OPTICAL_*: automatic, resolver or events */
+  float light_max_offset_rad; /* events: largest distance of a peak from its prediction */
   float light_noise_sigma[2]; /* per-sample noise of light_1, light_2 */
   float light_sensor_angle_rad[2];
   int32_t light_source_configured;
   float light_source_rad; /* the light source's angle, when configured */
   float light_delay_s;
+
+  /* accelerometers (docs/accelerometer.md): two transverse axes at acc_radius_m from the
+   * spin axis, the gravity roll and the centripetal rate */
+  int32_t acc_enabled;
+  float acc_radius_m;         /* > 0 (without it the centripetal term cannot be removed) */
+  float acc_noise_sigma_m_s2; /* per-axis white noise */
+  float acc_delay_s;          /* the accelerometers' delay against the gyro, s */
+  float acc_range_m_s2;       /* measurement range; 0: none (flat tops only) */
 
   /* gate */
   float gate_sigma;        /* chi-square gate in standard deviations; 0: off */
@@ -78,8 +89,18 @@ typedef struct spinroll_fw_estimate {
   float gyro_scale_error;
   float gyro_bias_sigma_rad_s;
   float gyro_scale_error_sigma;
-  uint32_t sources; /* bits since the previous call: 1 magnetometer, 2 optical, 8 gyro saturated */
+  uint32_t sources; /* bits since the previous call: 1 magnetometer, 2 optical, 4 accelerometer,
+                       8 gyro saturated */
 } spinroll_fw_estimate;
+
+/* spinroll_fw_config.optical_mode, as the desktop's optical.mode: automatic uses the
+ * resolver while its adequacy test holds and the events otherwise; resolver uses it even when
+ * the test fails; events never uses the resolver. */
+enum {
+  SPINROLL_FW_OPTICAL_AUTOMATIC = 0,
+  SPINROLL_FW_OPTICAL_RESOLVER = 1,
+  SPINROLL_FW_OPTICAL_EVENTS = 2
+};
 
 /* Update results, as the desktop's UpdateStatus. */
 enum {
@@ -92,7 +113,7 @@ enum {
 
 /* The state: opaque, of fixed size, owned by the caller (a static object, say). Aligned for
  * the fixed-size Eigen objects inside (16 bytes). */
-#define SPINROLL_FW_STATE_BYTES 768
+#define SPINROLL_FW_STATE_BYTES 1312
 #ifdef __cplusplus
 #define SPINROLL_FW_ALIGNED alignas(16)
 #else
@@ -109,7 +130,14 @@ int spinroll_fw_init(spinroll_fw_t* fw, const spinroll_fw_config* cfg);
 void spinroll_fw_gyro(spinroll_fw_t* fw, uint32_t t_us, float gyro_rad_s);
 /* The update's result (SPINROLL_FW_*). */
 int spinroll_fw_mag(spinroll_fw_t* fw, uint32_t t_us, float mag_y, float mag_z);
+/* A sensor not sampled at t_us is NaN (the events need one sensor, the resolver both); the
+ * result of the last update the samples made (a resolver sample, or an event whose window
+ * they closed), SPINROLL_FW_SKIPPED when none. */
 int spinroll_fw_light(spinroll_fw_t* fw, uint32_t t_us, float light_1, float light_2);
+/* A pair of transverse accelerometer samples, m/s^2: the gravity roll's result
+ * (SPINROLL_FW_SKIPPED when none was attempted: clipped, gravity not clear of the noise, the
+ * zero not yet aligned with another absolute source, accelerometers disabled). */
+int spinroll_fw_accelerometer(spinroll_fw_t* fw, uint32_t t_us, float acc_y, float acc_z);
 void spinroll_fw_get_estimate(spinroll_fw_t* fw, spinroll_fw_estimate* est);
 
 #ifdef __cplusplus

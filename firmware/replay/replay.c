@@ -3,13 +3,19 @@
 #include <string.h>
 
 /* Records read and estimates written per I/O call: small buffers (.bss), few traps. */
-#define REPLAY_BATCH 8
+#define REPLAY_BATCH 4
 /* Empty measurements for the measurement's own cost. */
 #define REPLAY_OVERHEAD_PAIRS 65536u
 
-static replay_header header; /* static: its configuration would double the stack */
-static replay_record in_buf[REPLAY_BATCH];
-static spinroll_fw_estimate out_buf[REPLAY_BATCH];
+/* static: the header's configuration would double the stack. The header is read once,
+ * before the records: it shares its memory with their buffers. */
+static union {
+  replay_header header;
+  struct {
+    replay_record in[REPLAY_BATCH];
+    spinroll_fw_estimate out[REPLAY_BATCH];
+  } rows;
+} buffers;
 
 static uint32_t elapsed(const replay_io* io, uint32_t start, uint32_t end) {
   const uint32_t d = (start - end) & io->clock_mask; /* a down-counter */
@@ -23,7 +29,7 @@ static void account(uint32_t d, uint32_t* calls, uint64_t* ticks, uint32_t* max)
 }
 
 int replay_run(const replay_io* io, spinroll_fw_t* fw, replay_timing* timing) {
-  replay_header* h = &header;
+  replay_header* h = &buffers.header;
   memset(timing, 0, sizeof *timing);
   if (io->read(io->context, h, (uint32_t)sizeof *h) != 0) return -1;
   if (h->magic != REPLAY_MAGIC || h->version != REPLAY_VERSION ||
@@ -40,14 +46,14 @@ int replay_run(const replay_io* io, spinroll_fw_t* fw, replay_timing* timing) {
     }
     timing->overhead_pairs = REPLAY_OVERHEAD_PAIRS;
   }
-  uint32_t left = h->records;
+  uint32_t left = h->records; /* the last use of the header: the records overwrite it */
   uint32_t out_n = 0;
   while (left > 0) {
     const uint32_t n = left < REPLAY_BATCH ? left : REPLAY_BATCH;
-    if (io->read(io->context, in_buf, n * (uint32_t)sizeof(replay_record)) != 0) return -4;
+    if (io->read(io->context, buffers.rows.in, n * (uint32_t)sizeof(replay_record)) != 0) return -4;
     left -= n;
     for (uint32_t i = 0; i < n; ++i) {
-      const replay_record* r = &in_buf[i];
+      const replay_record* r = &buffers.rows.in[i];
       uint32_t a = 0, b = 0;
       if (r->mask & REPLAY_GYRO) {
         if (io->clock) a = io->clock();
@@ -74,10 +80,19 @@ int replay_run(const replay_io* io, spinroll_fw_t* fw, replay_timing* timing) {
                   &timing->light_max);
         }
       }
+      if (r->mask & REPLAY_ACC) {
+        if (io->clock) a = io->clock();
+        (void)spinroll_fw_accelerometer(fw, r->t_us, r->acc_y, r->acc_z);
+        if (io->clock) {
+          b = io->clock();
+          account(elapsed(io, a, b), &timing->acc_calls, &timing->acc_ticks, &timing->acc_max);
+        }
+      }
       if (r->mask & REPLAY_GYRO) {
-        spinroll_fw_get_estimate(fw, &out_buf[out_n++]);
+        spinroll_fw_get_estimate(fw, &buffers.rows.out[out_n++]);
         if (out_n == REPLAY_BATCH) {
-          if (io->write(io->context, out_buf, out_n * (uint32_t)sizeof(spinroll_fw_estimate)) != 0)
+          if (io->write(io->context, buffers.rows.out,
+                        out_n * (uint32_t)sizeof(spinroll_fw_estimate)) != 0)
             return -5;
           out_n = 0;
         }
@@ -85,7 +100,7 @@ int replay_run(const replay_io* io, spinroll_fw_t* fw, replay_timing* timing) {
     }
   }
   if (out_n > 0 &&
-      io->write(io->context, out_buf, out_n * (uint32_t)sizeof(spinroll_fw_estimate)) != 0)
+      io->write(io->context, buffers.rows.out, out_n * (uint32_t)sizeof(spinroll_fw_estimate)) != 0)
     return -5;
   return 0;
 }

@@ -15,7 +15,7 @@ extern "C" {
 #endif
 
 #define REPLAY_MAGIC 0x57465253u /* "SRFW" */
-#define REPLAY_VERSION 1u
+#define REPLAY_VERSION 2u
 
 typedef struct replay_header {
   uint32_t magic;
@@ -25,7 +25,7 @@ typedef struct replay_header {
   spinroll_fw_config config;
 } replay_header;
 
-enum { REPLAY_GYRO = 1, REPLAY_MAG = 2, REPLAY_LIGHT = 4 };
+enum { REPLAY_GYRO = 1, REPLAY_MAG = 2, REPLAY_LIGHT = 4, REPLAY_ACC = 8 };
 
 typedef struct replay_record {
   uint32_t t_us;
@@ -33,13 +33,14 @@ typedef struct replay_record {
   float gyro_rad_s;
   float mag_y, mag_z;
   float light_1, light_2;
+  float acc_y, acc_z;
 } replay_record;
 
 /* Time spent in the calls, in the units of replay_io.clock (0 when it is null). */
 typedef struct replay_timing {
-  uint32_t gyro_calls, mag_calls, light_calls;
-  uint64_t gyro_ticks, mag_ticks, light_ticks;
-  uint32_t gyro_max, mag_max, light_max;
+  uint32_t gyro_calls, mag_calls, light_calls, acc_calls;
+  uint64_t gyro_ticks, mag_ticks, light_ticks, acc_ticks;
+  uint32_t gyro_max, mag_max, light_max, acc_max;
   /* The ticks of overhead_pairs empty measurements (two clock() calls in a row): the
    * measurement's own share of every call's ticks. */
   uint32_t overhead_pairs;

@@ -76,7 +76,7 @@ static uint32_t calibration_ticks(uint32_t iterations) {
 }
 
 /* ---- console line without printf ------------------------------------------------- */
-static char line[320];
+static char line[352];
 static uint32_t line_n = 0;
 static void put_str(const char* s) {
   while (*s && line_n < sizeof line - 1) line[line_n++] = *s++;
@@ -179,6 +179,9 @@ int main(void) {
   put_kv("light_calls", t.light_calls);
   put_kv("light_ticks", t.light_ticks);
   put_kv("light_max", t.light_max);
+  put_kv("acc_calls", t.acc_calls);
+  put_kv("acc_ticks", t.acc_ticks);
+  put_kv("acc_max", t.acc_max);
   put_kv("overhead_pairs", t.overhead_pairs);
   put_kv("overhead_ticks", t.overhead_ticks);
   put_kv("calib_insns", 4u * 1000000u);

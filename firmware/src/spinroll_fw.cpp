@@ -12,12 +12,21 @@
 namespace {
 
 using spinroll::MicrosecondStamp;
-using Estimator = spinroll::RealtimeEstimator<float, MicrosecondStamp>;
+// The optical events and the accelerometers are built in unless the build leaves them out
+// (firmware/CMakeLists.txt: SPINROLL_FW_EVENTS, SPINROLL_FW_ACCELEROMETERS).
+#ifndef SPINROLL_FW_EVENTS
+#define SPINROLL_FW_EVENTS 1
+#endif
+#ifndef SPINROLL_FW_ACCELEROMETERS
+#define SPINROLL_FW_ACCELEROMETERS 1
+#endif
+using Estimator = spinroll::RealtimeEstimator<float, MicrosecondStamp, SPINROLL_FW_EVENTS != 0,
+                                              SPINROLL_FW_ACCELEROMETERS != 0>;
 
 static_assert(sizeof(Estimator) <= SPINROLL_FW_STATE_BYTES, "SPINROLL_FW_STATE_BYTES is too small");
 static_assert(alignof(Estimator) <= alignof(spinroll_fw_t), "the state's alignment is too small");
 // Only 4-byte members and no padding: a host writes the configuration for the target.
-static_assert(sizeof(spinroll_fw_config) == 37 * 4,
+static_assert(sizeof(spinroll_fw_config) == 43 * 4,
               "spinroll_fw_config has padding or other members");
 
 Estimator& estimator(spinroll_fw_t* fw) noexcept {
@@ -51,7 +60,8 @@ bool finite_positive(float v) noexcept {
 
 extern "C" {
 
-void spinroll_fw_default_config(spinroll_fw_config* cfg) {
+// Start-up calls: optimised for size.
+[[gnu::cold]] void spinroll_fw_default_config(spinroll_fw_config* cfg) {
   *cfg = spinroll_fw_config{};
   cfg->gyro_sigma_rad_s = 0.01f;
   cfg->gyro_dt_s = 1e-3f;
@@ -68,12 +78,15 @@ void spinroll_fw_default_config(spinroll_fw_config* cfg) {
   cfg->mag_disturbance_fraction = 0.1f;
   cfg->mag_variance_scale = 1.0f;
   cfg->optical_enabled = 1;
+  cfg->optical_mode = SPINROLL_FW_OPTICAL_AUTOMATIC;
+  cfg->light_max_offset_rad = 0.6f;
   cfg->light_sensor_angle_rad[1] = 1.57079632679f;
+  cfg->acc_noise_sigma_m_s2 = 0.05f;
   cfg->gate_sigma = 5.0f;
   cfg->reacquire_after_s = 1.0f;
 }
 
-int spinroll_fw_init(spinroll_fw_t* fw, const spinroll_fw_config* c) {
+[[gnu::cold]] int spinroll_fw_init(spinroll_fw_t* fw, const spinroll_fw_config* c) {
   if (fw == nullptr || c == nullptr) return -1;
   if (!finite_positive(c->gyro_sigma_rad_s) || !finite_positive(c->gyro_dt_s) ||
       !finite_nonnegative(c->gyro_scale_rw) || !finite_nonnegative(c->gyro_bias_rw_rad_s) ||
@@ -87,16 +100,20 @@ int spinroll_fw_init(spinroll_fw_t* fw, const spinroll_fw_config* c) {
       !finite_nonnegative(c->light_noise_sigma[1]) ||
       !std::isfinite(c->light_sensor_angle_rad[0]) ||
       !std::isfinite(c->light_sensor_angle_rad[1]) || !std::isfinite(c->light_source_rad) ||
-      !std::isfinite(c->light_delay_s) || !finite_nonnegative(c->gate_sigma) ||
-      !std::isfinite(c->reacquire_after_s))
+      !std::isfinite(c->light_delay_s) || !finite_positive(c->light_max_offset_rad) ||
+      !finite_nonnegative(c->gate_sigma) || !std::isfinite(c->reacquire_after_s) ||
+      (c->acc_enabled &&
+       (!finite_positive(c->acc_radius_m) || !finite_positive(c->acc_noise_sigma_m_s2) ||
+        !std::isfinite(c->acc_delay_s) || !finite_nonnegative(c->acc_range_m_s2))))
     return -1;
   for (const float v : c->mag_offset)
     if (!std::isfinite(v)) return -1;
   for (const float v : c->mag_soft_iron)
     if (!std::isfinite(v)) return -1;
   // Two sensors at the same angle cannot resolve the roll.
-  if (c->optical_enabled &&
-      !(std::fabs(std::sin(c->light_sensor_angle_rad[0] - c->light_sensor_angle_rad[1])) > 1e-3f))
+  if (c->optical_enabled && c->optical_mode != SPINROLL_FW_OPTICAL_EVENTS &&
+      !(std::fabs(spinroll::sin_of(spinroll::wrap_pi(c->light_sensor_angle_rad[0] -
+                                                     c->light_sensor_angle_rad[1]))) > 1e-3f))
     return -1;
 
   spinroll::RealtimeSettings<float> s;
@@ -129,14 +146,33 @@ int spinroll_fw_init(spinroll_fw_t* fw, const spinroll_fw_config* c) {
   s.mag_delay_s = c->mag_delay_s;
 
   s.optical = c->optical_enabled != 0;
-  s.resolver_forced = c->resolver_forced != 0;
+  using Mode = spinroll::RealtimeSettings<float>::OpticalMode;
+  switch (c->optical_mode) {
+    case SPINROLL_FW_OPTICAL_AUTOMATIC:
+      s.optical_mode = Mode::automatic;
+      break;
+    case SPINROLL_FW_OPTICAL_RESOLVER:
+      s.optical_mode = Mode::resolver;
+      break;
+    case SPINROLL_FW_OPTICAL_EVENTS:
+      s.optical_mode = Mode::events;
+      break;
+    default:
+      return -1;
+  }
+  s.event_max_offset_rad = c->light_max_offset_rad;
   for (int i = 0; i < 2; ++i) {
     s.light_sigma[i] = c->light_noise_sigma[i];
-    s.light_sensor_angle_rad[i] = c->light_sensor_angle_rad[i];
+    s.light_sensor_angle_rad[i] = spinroll::wrap_pi(c->light_sensor_angle_rad[i]);
   }
   s.light_source_configured = c->light_source_configured != 0;
   s.light_source_rad = c->light_source_rad;
   s.light_delay_s = c->light_delay_s;
+  s.accelerometers = c->acc_enabled != 0;
+  s.acc_radius_m = c->acc_radius_m;
+  s.acc_sigma_m_s2 = c->acc_noise_sigma_m_s2;
+  s.acc_delay_s = c->acc_delay_s;
+  s.acc_range_m_s2 = c->acc_range_m_s2;
   s.gate_sigma = c->gate_sigma;
   s.reacquire_after_s = c->reacquire_after_s;
 
@@ -154,6 +190,10 @@ int spinroll_fw_mag(spinroll_fw_t* fw, uint32_t t_us, float mag_y, float mag_z) 
 
 int spinroll_fw_light(spinroll_fw_t* fw, uint32_t t_us, float light_1, float light_2) {
   return status_code(estimator(fw).light(MicrosecondStamp{t_us}, light_1, light_2).status);
+}
+
+int spinroll_fw_accelerometer(spinroll_fw_t* fw, uint32_t t_us, float acc_y, float acc_z) {
+  return status_code(estimator(fw).accelerometer(MicrosecondStamp{t_us}, acc_y, acc_z).status);
 }
 
 void spinroll_fw_get_estimate(spinroll_fw_t* fw, spinroll_fw_estimate* est) {
