@@ -215,13 +215,7 @@ class RollFilter {
       return d;
     }
     assign_symmetric(P_new);
-    // Feedback (eqs. (20)-(23)), then the error state is zero again.
-    roll_.add(-dx(kRoll));
-    errors_.scale_error += dx(kScale);
-    errors_.bias_rad_s += dx(kBias);
-    d.status = UpdateStatus::accepted;
-    if (observer_ != nullptr) observer_->updated(*this);
-    return d;
+    return feed_back(dx, d);
   }
 
   /// F = exp(A dt) for the error dynamics d_alpha' = (omega dk + db + nu) / (1 + k):
@@ -354,6 +348,11 @@ class RollFilter {
     n = 0;
     for (int i = 0; i < 3; ++i)
       for (int j = i; j < 3; ++j) P_(i, j) = P_(j, i) = p[n++];
+    return feed_back(dx, d);
+  }
+
+  /// Feedback of an accepted update (eqs. (20)-(23)); the error state is zero again.
+  UpdateDiagnostics<T> feed_back(const Vec3& dx, UpdateDiagnostics<T>& d) noexcept {
     roll_.add(-dx(kRoll));
     errors_.scale_error += dx(kScale);
     errors_.bias_rad_s += dx(kBias);
