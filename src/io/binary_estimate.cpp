@@ -158,7 +158,7 @@ std::optional<Error> BinaryEstimateReader::open(int fd, std::string name,
   fd_ = fd;
   name_ = std::move(name);
   buffer_.assign(kReadChunk, '\0');
-  std::memcpy(buffer_.data(), already_read.data(), already_read.size());
+  if (!already_read.empty()) std::memcpy(buffer_.data(), already_read.data(), already_read.size());
   end_ = already_read.size();
   const auto bad = [&](std::string message) {
     Error e;

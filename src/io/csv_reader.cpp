@@ -268,7 +268,8 @@ std::optional<Error> CsvReader::open(int fd, std::string display_name, std::stri
   chunk = std::max(chunk, already_read.size());
   buffer_.resize(chunk + kPadding);
   data_ = buffer_.data();
-  std::memcpy(buffer_.data(), already_read.data(), already_read.size());
+  if (!already_read.empty())
+    std::memcpy(buffer_.data(), already_read.data(), already_read.size());
   end_ = already_read.size();
   bytes_total_ = already_read.size();
 
