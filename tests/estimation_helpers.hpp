@@ -23,6 +23,22 @@ inline sim::Scenario load_scenario(const std::string& name) {
   return s;
 }
 
+/// The paper's magnetometer scenario with two accelerometers at radius 0.01 m (noise
+/// 0.05 m/s^2), the axis horizontal, spinning about `rate` rad/s +-40 %; the magnetometer
+/// on or off.
+inline sim::Scenario accelerometers_at(double rate, bool magnetometer = false) {
+  sim::Scenario s = load_scenario("paper-fig3-magnetometer.toml");
+  s.magnetometer.chain.enabled = magnetometer;
+  s.body.initial_rate_rad_s = rate;
+  s.torque.spin.mean_n_m = rate * 1e-3;  // friction 1e-3 N m s
+  s.torque.spin.amplitude_n_m = 0.4 * rate * 1e-3;
+  s.accelerometer.chain.enabled = true;
+  s.accelerometer.position_m = {0.0, 0.01, 0.0};
+  s.accelerometer.noise_sigma_m_s2 = 0.05;
+  s.site.axis_elevation_deg = 0.0;
+  return s;
+}
+
 /// Every row of a simulation, in memory.
 inline std::vector<io::LogRow> simulate(const sim::Scenario& s, std::uint64_t seed) {
   const auto invalid = s.validate();

@@ -29,15 +29,7 @@ TEST(GravityRoll, InvertsTheContractsFormula) {
 TEST(AccelerometerSource, GyroPlusAccelerometersMeetTheTarget) {
   // Issue target: radius 0.01 m, spin 40-80 rad/s, axis horizontal, noise 0.05 m/s^2:
   // roll RMS under 0.1 deg (gravity gives the angle, the centripetal term the rate).
-  sim::Scenario s = test::load_scenario("paper-fig3-magnetometer.toml");
-  s.magnetometer.chain.enabled = false;
-  s.body.initial_rate_rad_s = 60.0;
-  s.torque.spin.mean_n_m = 0.06;
-  s.torque.spin.amplitude_n_m = 0.024;
-  s.accelerometer.chain.enabled = true;
-  s.accelerometer.position_m = {0.0, 0.01, 0.0};
-  s.accelerometer.noise_sigma_m_s2 = 0.05;
-  s.site.axis_elevation_deg = 0.0;
+  const sim::Scenario s = test::accelerometers_at(60.0);
   const auto log = test::simulate(s, 11);
   double lo = 1e9, hi = 0;
   for (const auto& r : log) lo = std::min(lo, r[Channel::rate_true]), hi = std::max(hi, r[Channel::rate_true]);
@@ -61,28 +53,13 @@ TEST(AccelerometerSource, GyroPlusAccelerometersMeetTheTarget) {
   EXPECT_LT(std::fabs(std::atan2(sum_sin, sum_cos)), 0.01);
 }
 
-/// Gyro and accelerometers only (horizontal axis, radius 0.01 m, 0.05 m/s^2) spinning
-/// about `rate` rad/s, +-40 %.
-sim::Scenario accelerometers_at(double rate) {
-  sim::Scenario s = test::load_scenario("paper-fig3-magnetometer.toml");
-  s.magnetometer.chain.enabled = false;
-  s.body.initial_rate_rad_s = rate;
-  s.torque.spin.mean_n_m = rate * 1e-3;  // friction 1e-3 N m s
-  s.torque.spin.amplitude_n_m = 0.4 * rate * 1e-3;
-  s.accelerometer.chain.enabled = true;
-  s.accelerometer.position_m = {0.0, 0.01, 0.0};
-  s.accelerometer.noise_sigma_m_s2 = 0.05;
-  s.site.axis_elevation_deg = 0.0;
-  return s;
-}
-
 class AccelerometerRate : public ::testing::TestWithParam<double> {};
 
 TEST_P(AccelerometerRate, FollowsTheTrueRateAndTheRoll) {
   // The centripetal term gives the rate; its precision grows with omega (a0 = -omega^2 r),
   // so the rate error shrinks with the spin rate while the gravity roll stays as good.
   const double rate = GetParam();
-  const auto log = test::simulate(accelerometers_at(rate), 21);
+  const auto log = test::simulate(test::accelerometers_at(rate), 21);
   EstimatorSettings settings;
   settings.geometry.accelerometer_radius_m = 0.01;
   const auto run = test::run_estimator(log, settings, /*has_magnetometer=*/false);
@@ -118,7 +95,7 @@ TEST(AccelerometerSource, ClippedSamplesAreNotUsed) {
   // A +-40 m/s^2 part at 60 rad/s: the centripetal 36 m/s^2 plus gravity clips acc_y over a
   // third of each revolution. Recognised (configured range, or flat tops), the clipped
   // samples are left out and the rest of each revolution still gives rate and roll.
-  sim::Scenario s = accelerometers_at(60.0);
+  sim::Scenario s = test::accelerometers_at(60.0);
   s.torque.spin.amplitude_n_m = 0.0;
   s.accelerometer.chain.range = 40.0;
   const auto log = test::simulate(s, 22);

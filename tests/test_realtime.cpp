@@ -179,18 +179,10 @@ TEST(RealtimeEstimator, EqualsTheDesktopEstimatorFromEventsToTheResolver) {
 }
 
 /// The magnetometer scenario at 60 rad/s with two accelerometers at 0.01 m, the axis
-/// horizontal (test_accelerometer.cpp's set-up).
+/// horizontal, 20 s of it.
 sim::Scenario with_accelerometers(bool magnetometer) {
-  sim::Scenario s = test::load_scenario("paper-fig3-magnetometer.toml");
+  sim::Scenario s = test::accelerometers_at(60.0, magnetometer);
   s.duration_s = 20.0;
-  s.magnetometer.chain.enabled = magnetometer;
-  s.body.initial_rate_rad_s = 60.0;
-  s.torque.spin.mean_n_m = 0.06;
-  s.torque.spin.amplitude_n_m = 0.024;
-  s.accelerometer.chain.enabled = true;
-  s.accelerometer.position_m = {0.0, 0.01, 0.0};
-  s.accelerometer.noise_sigma_m_s2 = 0.05;
-  s.site.axis_elevation_deg = 0.0;
   return s;
 }
 
