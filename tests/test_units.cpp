@@ -86,6 +86,11 @@ TEST(Units, ProblemsAreNamed) {
   EXPECT_NE(problem("3", "rad/s").find("has no unit"), std::string::npos);
   EXPECT_NE(problem("fast", "rad/s").find("not a number with a unit"), std::string::npos);
   EXPECT_NE(problem("inf deg/s", "rad/s").find("not a finite number"), std::string::npos);
+  // The text is quoted shortened: a long value does not make a long message.
+  const std::string digits(5000, '1');
+  EXPECT_LT(problem(digits + " dg/s", "rad/s").size(), 400u) << problem(digits + " dg/s", "rad/s");
+  EXPECT_LT(problem(digits + " deg", "rad/s").size(), 400u);
+  EXPECT_LT(problem(digits + "x", "rad/s").size(), 400u);
   // Every dimension's base unit is its first, with scale 1.
   for (const auto& u : io::units::table()) {
     const io::units::Unit* base = nullptr;
@@ -169,7 +174,7 @@ TEST(ScenarioUnits, ErrorsNameTheFileTheKeyAndTheProblem) {
       {"[gyro]\nbias_rad_s = \"3 dg/h\"\n", 2, 14, "unknown unit 'dg/h'"},
       {"[gyro]\narw = 0.002\n", 2, 7, "'gyro.arw' takes a value with its unit"},
       {"[gyro]\nscale_error = \"2000 %\"\n", 2, 15,
-       "'gyro.scale_error' = 20 (\"2000 %\") is out of range"},
+       "'gyro.scale_error' = 20 ('2000 %') is out of range"},
       {"[gyro]\ng_sensitivity = [0.0, 0.001, 0.0]\n", 2, 23,
        "'gyro.g_sensitivity' takes a value with its unit"},
       {"[temperature]\nstart_degc = \"20 deg\"\n", 2, 14,
@@ -185,6 +190,25 @@ TEST(ScenarioUnits, ErrorsNameTheFileTheKeyAndTheProblem) {
     EXPECT_EQ(e->line, c.line) << e->to_string();
     EXPECT_EQ(e->column, c.column) << e->to_string();
     EXPECT_NE(e->message.find(c.words), std::string::npos) << e->to_string();
+  }
+}
+
+TEST(ScenarioUnits, LongTextInTheFileMakesNoLongMessage) {
+  // Whatever the file holds is quoted shortened: an error message stays a line.
+  const std::string digits(5000, '1');
+  const std::string texts[] = {
+      "[gyro]\nscale_error = \"" + digits + " %\"\n",    // out of range, with its text
+      "[gyro]\nbias_rad_s = \"" + digits + " dg/h\"\n",  // an unknown unit
+      "[gyro]\n" + std::string(5000, 'k') + " = 1.0\n",  // an unknown key
+  };
+  for (const std::string& text : texts) {
+    const std::string path = write("long-text.toml", text);
+    sim::Scenario s;
+    const auto e = io::load_scenario(path, s);
+    ASSERT_TRUE(e) << text.substr(0, 40);
+    EXPECT_EQ(e->kind, io::Error::Kind::data);
+    EXPECT_EQ(e->line, 2u);
+    EXPECT_LT(e->message.size(), 400u) << e->message.substr(0, 400);
   }
 }
 

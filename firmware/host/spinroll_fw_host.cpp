@@ -215,15 +215,15 @@ int unpack(const std::string& log, const std::string& output, const std::string&
     r.t_s = row.t_s;
     r.t_text = row.t_text;
     r.t_text_size = row.t_text_size;
-    r.roll_rad = e.roll_rad;
+    r.roll_rad = static_cast<double>(e.roll_rad);
     r.roll_unwrapped_rad = static_cast<double>(e.revolutions) * spinroll::kTwoPi<double> +
                            static_cast<double>(e.roll_rad);
-    r.rate_rad_s = e.rate_rad_s;
-    r.gyro_bias_rad_s = e.gyro_bias_rad_s;
-    r.gyro_scale_error = e.gyro_scale_error;
-    r.roll_sigma_rad = e.roll_sigma_rad;
-    r.gyro_bias_sigma_rad_s = e.gyro_bias_sigma_rad_s;
-    r.gyro_scale_error_sigma = e.gyro_scale_error_sigma;
+    r.rate_rad_s = static_cast<double>(e.rate_rad_s);
+    r.gyro_bias_rad_s = static_cast<double>(e.gyro_bias_rad_s);
+    r.gyro_scale_error = static_cast<double>(e.gyro_scale_error);
+    r.roll_sigma_rad = static_cast<double>(e.roll_sigma_rad);
+    r.gyro_bias_sigma_rad_s = static_cast<double>(e.gyro_bias_sigma_rad_s);
+    r.gyro_scale_error_sigma = static_cast<double>(e.gyro_scale_error_sigma);
     r.sources = static_cast<std::uint8_t>(e.sources);
     spinroll::io::append_estimate_row(text, r);
   }

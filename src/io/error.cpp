@@ -14,11 +14,11 @@ std::string Error::to_string() const {
   return s;
 }
 
-std::string quote_cell(std::string_view cell) {
+std::string quote_cell(std::string_view cell, std::size_t max_chars) {
   std::string s = "'";
   std::size_t n = 0;
   for (const char ch : cell) {
-    if (++n > 32) {
+    if (++n > max_chars) {
       s += "...";
       break;
     }

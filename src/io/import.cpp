@@ -61,7 +61,6 @@ bool is_nan_text(std::string_view s) noexcept {
   return lower(s[0]) == 'n' && lower(s[1]) == 'a' && lower(s[2]) == 'n';
 }
 
-
 std::string_view delimiter_name(char d) {
   switch (d) {
     case '\t':
@@ -194,8 +193,8 @@ class MapLoader {
       if (name == "t")
         return located(k.source(), "the time stamp 't' is mapped in the [time] section, not [t]");
       if (name != "input" && name != "time" && !channel_from_name(name))
-        return located(k.source(), "unknown section '" + name +
-                                       "': neither [input], [time] nor a sensor-log column (" +
+        return located(k.source(), "unknown section " + quote_cell(name, 64) +
+                                       ": neither [input], [time] nor a sensor-log column (" +
                                        channel_list() + ")");
       if (!v.is_table())
         return located(k.source(), "'" + name + "' must be a table ([" + name + "])");
@@ -1015,8 +1014,8 @@ std::optional<Error> load_import_maps(const std::string& path, MergedImportMap& 
     if (std::find(maps.names.begin(), maps.names.end(), name) == maps.names.end())
       return at(
           &v,
-          "section '" + name +
-              "' is not a file of [merge] files (in a merged map every section is [file.section])");
+          "section " + quote_cell(name, 64) +
+              " is not a file of [merge] files (in a merged map every section is [file.section])");
   }
   for (const std::string& n : maps.names) r.group(n);
   for (const std::string& n : maps.names) {

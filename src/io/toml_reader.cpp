@@ -13,6 +13,12 @@
 #include "spinroll/io/units.hpp"
 
 namespace spinroll::io::detail {
+namespace {
+
+/// How much of an unknown key its error message quotes: the longest known key, with room.
+constexpr std::size_t kKeyChars = 80;
+
+}  // namespace
 
 TomlReader::TomlReader(const std::string& path) : path_(path == "-" ? "<stdin>" : path) {
   // "-" is standard input. The whole file is read, up to a bound: a configuration is
@@ -180,8 +186,8 @@ void TomlReader::sections(std::initializer_list<std::string_view> names) {
       return;
     }
     if (!v.is_table()) {
-      fail_at(k.source(), "'" + std::string(k.str()) + "' must be a table ([" +
-                              std::string(k.str()) + "])");
+      fail_at(k.source(),
+              "'" + std::string(k.str()) + "' must be a table ([" + std::string(k.str()) + "])");
       return;
     }
   }
@@ -293,7 +299,7 @@ void TomlReader::get(std::string_view section, std::string_view key, std::option
     // A string's value is shown converted, in the key's unit (none for a ratio's "1").
     const std::string in = n->is_string() && unit.unit != "1" ? " " + std::string(unit.unit) : "";
     m << "'" << name << "' = " << *x << in;
-    if (n->is_string()) m << " (\"" << n->as_string()->get() << "\")";
+    if (n->is_string()) m << " (" << quote_cell(n->as_string()->get()) << ")";
     m << " is out of range (" << (lo_open ? "above " : "at least ") << lo << ", at most " << hi
       << in << ")";
     fail_at(n->source(), m.str());
@@ -366,7 +372,7 @@ void TomlReader::get(std::string_view section, std::string_view key, std::string
       list += (list.empty() ? "\"" : ", \"") + std::string(a) + "\"";
     }
     if (!ok) {
-      fail_at(n->source(), "'" + name + "' = \"" + s->get() + "\" is not one of " + list);
+      fail_at(n->source(), "'" + name + "' = " + quote_cell(s->get()) + " is not one of " + list);
       return;
     }
   }
@@ -431,13 +437,13 @@ void TomlReader::finish() {
       const toml::table* t = value.as_table();
       const std::string prefix = g + "." + std::string(section.str());
       if (t == nullptr) {
-        fail_at(section.source(), "unknown key '" + prefix + "'");
+        fail_at(section.source(), "unknown key " + quote_cell(prefix, kKeyChars));
         return;
       }
       for (const auto& [k, v] : *t) {
         const std::string name = prefix + "." + std::string(k.str());
         if (!seen_.count(name)) {
-          fail_at(k.source(), "unknown key '" + name + "'");
+          fail_at(k.source(), "unknown key " + quote_cell(name, kKeyChars));
           return;
         }
       }
@@ -447,7 +453,7 @@ void TomlReader::finish() {
     for (const auto& [k, value] : *t) {
       const std::string name = prefix + "." + std::string(k.str());
       if (!seen_.count(name)) {
-        fail_at(k.source(), "unknown key '" + name + "'");
+        fail_at(k.source(), "unknown key " + quote_cell(name, kKeyChars));
         return;
       }
     }
@@ -458,7 +464,7 @@ void TomlReader::finish() {
     for (const auto& [k, value] : *t) {
       const std::string name = std::string(section.str()) + "." + std::string(k.str());
       if (!seen_.count(name)) {
-        fail_at(k.source(), "unknown key '" + name + "'");
+        fail_at(k.source(), "unknown key " + quote_cell(name, kKeyChars));
         return;
       }
     }

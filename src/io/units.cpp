@@ -1,5 +1,7 @@
 #include "spinroll/io/units.hpp"
 
+#include "spinroll/io/error.hpp"
+
 #include <fast_float/fast_float.h>
 
 #include <array>
@@ -181,19 +183,19 @@ std::variant<double, std::string> convert(std::string_view text, std::string_vie
   double x = 0.0;
   const auto [end, ec] = fast_float::from_chars(s.data(), s.data() + s.size(), x);
   if (ec != std::errc() || end == s.data())
-    return "\"" + std::string(text) + "\" is not a number with a unit, " + example;
-  if (!std::isfinite(x)) return "\"" + std::string(text) + "\" is not a finite number";
+    return quote_cell(text) + " is not a number with a unit, " + example;
+  if (!std::isfinite(x)) return quote_cell(text) + " is not a finite number";
   const std::string_view symbol =
       trim(std::string_view(end, static_cast<std::size_t>(s.data() + s.size() - end)));
   if (symbol.empty())
-    return "\"" + std::string(text) + "\" has no unit: write a number (in " + std::string(to) +
+    return quote_cell(text) + " has no unit: write a number (in " + std::string(to) +
            ") or a string with its unit, " + example;
   const Unit* from = find(symbol);
   if (from == nullptr)
-    return "unknown unit '" + std::string(symbol) + "' in \"" + std::string(text) + "\"; " +
+    return "unknown unit " + quote_cell(symbol) + " in " + quote_cell(text) + "; " +
            std::string(describe(target->dimension)) + " takes " + symbols(target->dimension);
   if (from->dimension != target->dimension)
-    return "'" + std::string(symbol) + "' is " + std::string(describe(from->dimension)) +
+    return quote_cell(symbol) + " is " + std::string(describe(from->dimension)) +
            ", the key takes " + std::string(describe(target->dimension)) + ": " +
            symbols(target->dimension);
   return (x * from->scale + from->offset - target->offset) / target->scale;

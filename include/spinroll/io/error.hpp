@@ -14,17 +14,17 @@ struct Error {
   };
   Kind kind{Kind::data};
   std::string file;
-  std::size_t line{0};         ///< 1-based physical line, 0 when not tied to a line
-  std::size_t column{0};       ///< 1-based column position, 0 when not tied to a column
-  std::string column_name;     ///< header name of that column, when known
+  std::size_t line{0};      ///< 1-based physical line, 0 when not tied to a line
+  std::size_t column{0};    ///< 1-based column position, 0 when not tied to a column
+  std::string column_name;  ///< header name of that column, when known
   std::string message;
 
   /// "file:line:column (name): message", leaving out the parts that are unknown.
   [[nodiscard]] std::string to_string() const;
 };
 
-/// A printable rendering of a bad cell for messages, quoted: at most 32 characters,
-/// control and non-ASCII bytes as \xNN.
-[[nodiscard]] std::string quote_cell(std::string_view cell);
+/// A printable rendering of a bad cell (or any text from the input) for messages, quoted:
+/// at most `max_chars` characters, then "...", control and non-ASCII bytes as \xNN.
+[[nodiscard]] std::string quote_cell(std::string_view cell, std::size_t max_chars = 32);
 
 }  // namespace spinroll::io
