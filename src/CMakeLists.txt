@@ -30,7 +30,9 @@ spinroll_library(spinroll_estimation_settings estimation/settings.cpp)
 spinroll_library(spinroll_sim_model sim/scenario.cpp)
 
 spinroll_library(spinroll_estimation
-  estimation/robust_noise.cpp estimation/noise_survey.cpp estimation/roll_estimator.cpp
+  estimation/robust_noise.cpp estimation/noise_survey.cpp estimation/tuning.cpp estimation/roll_estimator.cpp
+  sources/fusion.cpp sources/gyro/fusion.cpp sources/magnetometer/fusion.cpp sources/optical/fusion.cpp
+  sources/accelerometer/fusion.cpp
   estimation/estimate_log.cpp estimation/read_ahead_source.cpp estimation/restamped_source.cpp estimation/smoother.cpp estimation/stream_estimator.cpp sources/optical.cpp calibration/ellipse_fit.cpp)
 target_link_libraries(spinroll_estimation PUBLIC spinroll_io spinroll_estimation_settings)
 

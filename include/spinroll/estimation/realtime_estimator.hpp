@@ -303,7 +303,7 @@ class RealtimeEstimator {
   }
 
   /// A valid peak of sensor `k`: eq. (26), the comparison with the standard angle taken back
-  /// from the peak's time to the state's instant (RollEstimator::apply_event).
+  /// from the peak's time to the state's instant (OpticalFusion::apply_event).
   [[gnu::noinline, gnu::cold]] UpdateDiagnostics<T> apply_event(
       int k, const typename BasicOpticalEventDetector<T>::Event& event) noexcept {
     // A light sensor's delay d: the peak was seen d after it happened, when the roll had

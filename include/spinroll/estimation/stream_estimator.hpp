@@ -30,9 +30,8 @@ class StreamEstimator {
   [[nodiscard]] const RollEstimator* estimator() const noexcept {
     return estimator_ ? &*estimator_ : nullptr;
   }
-  [[nodiscard]] const Tuning& tuning() const noexcept {
-    return estimator_ ? estimator_->tuning() : tuning_;
-  }
+  /// The tuning, with what the sources measured so far (RollEstimator::tuning()).
+  [[nodiscard]] Tuning tuning() const { return estimator_ ? estimator_->tuning() : tuning_; }
   [[nodiscard]] const EstimatorSettings& settings() const noexcept { return settings_; }
   /// The summary so far (the counts and final values of the rows processed).
   [[nodiscard]] EstimateSummary summary() const;

@@ -1,0 +1,105 @@
+// The magnetometer's part of the estimator: its samples as roll corrections
+// (sources/magnetometer.hpp), with what keeps them right over a long run: the correlation
+// of its innovations, re-acquisition after a lost lock, a fresh calibration after a lasting
+// change of the field, the calibration refined on the way, and its delay and zero followed
+// against the optical roll while the light sensors hold the filter (docs/magnetometer.md).
+#pragma once
+
+#include <cstdint>
+#include <optional>
+
+#include "spinroll/calibration/ellipse_fit.hpp"
+#include "spinroll/core/angle.hpp"
+#include "spinroll/estimation/realtime_core.hpp"
+#include "spinroll/estimation/settings.hpp"
+#include "spinroll/estimation/tuning.hpp"
+#include "spinroll/sources/fusion.hpp"
+#include "spinroll/sources/magnetometer.hpp"
+
+namespace spinroll {
+
+class MagnetometerFusion {
+ public:
+  /// What the samples do to the filter: correct it (the estimator), set its roll once
+  /// (the gyro-only baseline) or set it to every sample (the magnetometer-only baseline).
+  enum class Role : std::uint8_t { correct, first_fix, every_sample };
+
+  struct Counts {
+    std::uint64_t mag_samples{0};
+    std::uint64_t mag_accepted{0};
+    std::uint64_t mag_rejected{0};
+    std::uint64_t mag_weak{0};
+    std::uint64_t mag_disturbed{0};
+    std::uint64_t mag_recalibrations{0};
+    std::uint64_t mag_refinements{0};
+    std::uint64_t reacquisitions{0};
+    std::uint64_t mag_delay_refinements{0};
+  };
+
+  MagnetometerFusion() = default;
+  MagnetometerFusion(const EstimatorSettings& settings, const Tuning& tuning, Role role);
+
+  /// A sample before the first gyro row: only an absolute roll for the start is kept.
+  void before_start(const MagSample& sample);
+  /// The first gyro row: the roll kept, if any, starts the filter's.
+  void start(RollFilter<double>& filter);
+  /// One sample on the estimator's time line.
+  SourceUpdate update(const MagSample& sample, const FusionView& view, RollReference& reference);
+
+  /// The magnetometer-only baseline's roll and its standard deviation.
+  [[nodiscard]] const UnwrappedAngle<double>& baseline_roll() const noexcept { return roll_; }
+  [[nodiscard]] double baseline_sigma_rad() const noexcept {
+    return noise_sigma_ / mag_.field_strength();
+  }
+  [[nodiscard]] const Counts& counts() const noexcept { return counts_; }
+  /// What was learnt while filtering, written over the tuning it started from.
+  void report(Tuning& tuning) const;
+
+ private:
+  /// During a disturbance: collects the new field, and calibrates afresh when it lasts.
+  void follow_disturbance(const MagSample& sample);
+  /// Keeps refining an automatic calibration on undisturbed samples.
+  void refine_calibration(const MagSample& sample);
+  /// Measures the delay against the optical roll while both are used.
+  void refine_delay(double t_s, double residual_rad, double rate_rad_s);
+
+  MagnetometerSettings settings_{};
+  double reacquire_after_s_{0};
+  Role role_{Role::correct};
+  bool usable_{true};  // the calibration picture's verdict
+  double noise_sigma_{0};
+  MagnetometerSource<double> mag_;
+  std::optional<RollMeasurement<double>> pending_;  // a sample seen before the first gyro
+  bool absolute_set_{false};
+  // The delay, as tuned or as measured against the optical roll.
+  double delay_s_{0};
+  std::optional<double> delay_sigma_s_;
+  bool delay_refined_{false};
+  // A lasting disturbance: its start, the new field's samples, and after a fresh
+  // calibration the alignment of the new zero (mean disagreement over some samples).
+  bool disturbed_{false};
+  double disturbed_since_{0};
+  EllipseFitter recalibration_;
+  double zero_rad_{0};
+  EllipseFitter refinement_;
+  double refine_last_t_{0}, refine_next_t_{0};
+  bool refine_started_{false};
+  std::uint64_t refine_count_{0};
+  int aligning_{0};
+  double align_sin_{0}, align_cos_{0};
+  // Re-acquisition: a run of consecutive gate rejections of undisturbed samples.
+  Reacquisition<double, double> reacquisition_;
+  // The delay against the optical roll: exponentially weighted sums of the residual r on
+  // the rate w (centred at w0).
+  double delay_w0_{0}, delay_s0_{0}, delay_sw_{0}, delay_sww_{0}, delay_sr_{0}, delay_swr_{0},
+      delay_srr_{0};
+  double delay_last_t_{0}, delay_next_t_{0};
+  bool delay_started_{false};
+  // The innovations' block means against white noise's.
+  InnovationCorrelation<double> correlation_;
+  // The magnetometer-only baseline's roll.
+  UnwrappedAngle<double> roll_{};
+  Counts counts_{};
+};
+
+}  // namespace spinroll
