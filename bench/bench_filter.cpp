@@ -21,7 +21,7 @@
 #include "spinroll/io/estimate_file.hpp"
 #include "spinroll/io/number_format.hpp"
 #include "spinroll/sim/random.hpp"
-#include "spinroll/sources/magnetometer.hpp"
+#include "spinroll/sources/magnetometer/model.hpp"
 
 namespace {
 

@@ -4,7 +4,7 @@
 #include <cmath>
 
 #include "estimation_helpers.hpp"
-#include "spinroll/sources/accelerometer.hpp"
+#include "spinroll/sources/accelerometer/model.hpp"
 
 namespace spinroll {
 namespace {

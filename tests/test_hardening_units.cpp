@@ -9,7 +9,7 @@
 #include "spinroll/io/atomic_file.hpp"
 #include "spinroll/io/csv_reader.hpp"
 #include "spinroll/sim/scenario.hpp"
-#include "spinroll/sources/optical.hpp"
+#include "spinroll/sources/optical/model.hpp"
 
 namespace spinroll {
 namespace {

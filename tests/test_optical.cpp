@@ -12,7 +12,7 @@
 #include "spinroll/estimation/estimate_log.hpp"
 #include "spinroll/io/scenario_file.hpp"
 #include "spinroll/sim/simulator.hpp"
-#include "spinroll/sources/optical.hpp"
+#include "spinroll/sources/optical/model.hpp"
 #include "estimation_helpers.hpp"
 
 namespace spinroll {

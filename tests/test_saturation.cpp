@@ -5,7 +5,7 @@
 #include <cmath>
 
 #include "estimation_helpers.hpp"
-#include "spinroll/sources/gyro_saturation.hpp"
+#include "spinroll/sources/gyro/saturation.hpp"
 
 namespace spinroll {
 namespace {

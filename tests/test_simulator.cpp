@@ -8,7 +8,7 @@
 #include "spinroll/core/angle.hpp"
 #include "spinroll/io/scenario_file.hpp"
 #include "spinroll/sim/simulator.hpp"
-#include "spinroll/sources/magnetometer.hpp"
+#include "spinroll/sources/magnetometer/model.hpp"
 #include "estimation_helpers.hpp"
 
 namespace spinroll {

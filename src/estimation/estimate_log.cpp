@@ -3,7 +3,7 @@
 #include "spinroll/core/angle.hpp"
 #include "spinroll/estimation/read_ahead_source.hpp"
 #include "spinroll/estimation/restamped_source.hpp"
-#include "spinroll/sources/gyro_saturation.hpp"
+#include "spinroll/sources/gyro/saturation.hpp"
 
 #include <algorithm>
 #include <cmath>

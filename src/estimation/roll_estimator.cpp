@@ -148,34 +148,12 @@ Tuning RollEstimator::tuning() const {
 
 EstimatorCounts RollEstimator::counts() const {
   EstimatorCounts c;
+  static_cast<MagnetometerFusion::Counts&>(c) = mag_.counts();
+  static_cast<OpticalFusion::Counts&>(c) = light_.counts();
+  static_cast<AccelerometerFusion::Counts&>(c) = acc_.counts();
+  static_cast<GyroFusion::Counts&>(c) = gyro_.counts();
   c.rows = rows_;
   c.gyro_rows = gyro_rows_;
-  const auto& m = mag_.counts();
-  c.mag_samples = m.mag_samples;
-  c.mag_accepted = m.mag_accepted;
-  c.mag_rejected = m.mag_rejected;
-  c.mag_weak = m.mag_weak;
-  c.mag_disturbed = m.mag_disturbed;
-  c.mag_recalibrations = m.mag_recalibrations;
-  c.mag_refinements = m.mag_refinements;
-  c.reacquisitions = m.reacquisitions;
-  c.mag_delay_refinements = m.mag_delay_refinements;
-  const auto& o = light_.counts();
-  c.optical_events = o.optical_events;
-  c.optical_rejected = o.optical_rejected;
-  c.optical_accepted = o.optical_accepted;
-  c.resolver_updates = o.resolver_updates;
-  const auto& a = acc_.counts();
-  c.acc_samples = a.acc_samples;
-  c.acc_accepted = a.acc_accepted;
-  c.acc_rejected = a.acc_rejected;
-  c.acc_rate_updates = a.acc_rate_updates;
-  c.acc_saturated = a.acc_saturated;
-  c.acc_delay_refinements = a.acc_delay_refinements;
-  const auto& g = gyro_.counts();
-  c.gyro_saturated = g.gyro_saturated;
-  c.saturations = g.saturations;
-  c.gyro_delay_refinements = g.gyro_delay_refinements;
   return c;
 }
 

@@ -145,6 +145,13 @@ class RollFilter {
     return Row3(T(1), c * rate() * offset_s, c * offset_s);
   }
 
+  /// The row of a measurement of the corrected rate at `rate_rad_s` (the centripetal
+  /// rate, docs/accelerometer.md): H x = c (omega dk + db).
+  [[nodiscard]] Row3 rate_row(T rate_rad_s) const noexcept {
+    const T c = T(1) / (T(1) + errors_.scale_error);
+    return Row3(T(0), c * rate_rad_s, c);
+  }
+
   /// Roll measurement (magnetometer eqs. (11)-(13), optical eq. (14)): z = roll - measured,
   /// wrapped to (-pi, pi], H = [1, 0, 0], variance `variance_rad2`.
   UpdateDiagnostics<T> update_roll(T measured_roll_rad, T variance_rad2, T gate_sigma) noexcept {

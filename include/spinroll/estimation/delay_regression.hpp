@@ -17,7 +17,7 @@
 
 #include "spinroll/core/angle.hpp"
 #include "spinroll/io/sensor_log.hpp"
-#include "spinroll/sources/magnetometer.hpp"
+#include "spinroll/sources/magnetometer/model.hpp"
 
 namespace spinroll {
 

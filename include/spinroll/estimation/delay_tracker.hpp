@@ -6,6 +6,7 @@
 // compensated, closes the gap (a fixed-point iteration). See docs/filter.md, "Delays".
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <optional>
 
@@ -35,7 +36,15 @@ class DelayTracker {
   /// One residual `residual_rad` (sensor minus reference, rad) at the rate `rate_rad_s`;
   /// every `every_s` the delay when it is significant, nothing otherwise.
   std::optional<Estimate> add(double t_s, double rate_rad_s, double residual_rad) noexcept {
-    if (!std::isfinite(rate_rad_s) || !std::isfinite(residual_rad)) return std::nullopt;
+    if (!add_sample(t_s, rate_rad_s, residual_rad)) return std::nullopt;
+    return delay();
+  }
+
+  /// add() in its two steps, for a sensor that also follows its zero: the residual into
+  /// the window, true when the window is due to be solved (every `every_s`, with enough
+  /// samples in it) ...
+  bool add_sample(double t_s, double rate_rad_s, double residual_rad) noexcept {
+    if (!std::isfinite(rate_rad_s) || !std::isfinite(residual_rad)) return false;
     if (!started_) {
       started_ = true;
       w0_ = rate_rad_s;
@@ -51,9 +60,13 @@ class DelayTracker {
     sr_ = decay * sr_ + residual_rad;
     swr_ = decay * swr_ + w * residual_rad;
     srr_ = decay * srr_ + residual_rad * residual_rad;
-    if (t_s < next_t_) return std::nullopt;
+    if (t_s < next_t_) return false;
     next_t_ = t_s + s_.every_s;
-    if (!(s0_ > s_.min_samples)) return std::nullopt;
+    return s0_ > s_.min_samples;
+  }
+
+  /// ... and the window's delay, when the rate spreads enough and the slope is significant.
+  [[nodiscard]] std::optional<Estimate> delay() const noexcept {
     const double mw = sw_ / s0_, mr = sr_ / s0_;
     const double vw = sww_ / s0_ - mw * mw;
     if (!(vw > s_.min_rate_spread * s_.min_rate_spread)) return std::nullopt;
@@ -63,6 +76,17 @@ class DelayTracker {
     if (!(std::fabs(slope) > s_.significance * se) || !(std::fabs(slope) < s_.max_delay_s))
       return std::nullopt;
     return Estimate{-slope, se};
+  }
+
+  /// The window's mean residual, and its mean rate.
+  [[nodiscard]] double mean_residual() const noexcept { return sr_ / s0_; }
+  [[nodiscard]] double mean_rate() const noexcept { return sw_ / s0_ + w0_; }
+
+  /// Takes `c` off every residual in the window (the sensor's zero moved by c).
+  void shift_residuals(double c) noexcept {
+    srr_ += -2.0 * c * sr_ + c * c * s0_;
+    sr_ -= c * s0_;
+    swr_ -= c * sw_;
   }
 
  private:

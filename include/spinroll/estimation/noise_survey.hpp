@@ -11,7 +11,7 @@
 #include "spinroll/estimation/delay_regression.hpp"
 #include "spinroll/estimation/robust_noise.hpp"
 #include "spinroll/io/sensor_log.hpp"
-#include "spinroll/sources/magnetometer.hpp"
+#include "spinroll/sources/magnetometer/model.hpp"
 
 namespace spinroll {
 

@@ -16,7 +16,7 @@
 #include "spinroll/core/angle.hpp"
 #include "spinroll/core/diagnostics.hpp"
 #include "spinroll/core/roll_filter.hpp"
-#include "spinroll/sources/gyro_saturation.hpp"
+#include "spinroll/sources/gyro/saturation.hpp"
 
 namespace spinroll {
 

@@ -22,10 +22,10 @@
 #include "spinroll/core/diagnostics.hpp"
 #include "spinroll/core/roll_filter.hpp"
 #include "spinroll/estimation/realtime_core.hpp"
-#include "spinroll/sources/accelerometer.hpp"
-#include "spinroll/sources/gyro_saturation.hpp"
-#include "spinroll/sources/magnetometer.hpp"
-#include "spinroll/sources/optical.hpp"
+#include "spinroll/sources/accelerometer/model.hpp"
+#include "spinroll/sources/gyro/saturation.hpp"
+#include "spinroll/sources/magnetometer/model.hpp"
+#include "spinroll/sources/optical/model.hpp"
 
 namespace spinroll {
 
@@ -428,7 +428,7 @@ class RealtimeEstimator {
       const T sigma_w = sigma_a0 / (T(2) * std::fabs(w_acc) * r);
       // The filter's mean rate over the revolution holds the gyro's white noise.
       const T gyro_mean_var = c * c * s_.gyro_sigma_rad_s * s_.gyro_sigma_rad_s / n;
-      const typename RollFilter<T>::Row3 H(T(0), c * w_mean, c);
+      const typename RollFilter<T>::Row3 H = filter_.rate_row(w_mean);
       (void)filter_.update(H, w_filter - w_acc, sigma_w * sigma_w + gyro_mean_var, s_.gate_sigma);
     }
     acc_rev_started_ = false;

@@ -23,33 +23,14 @@
 
 namespace spinroll {
 
-struct EstimatorCounts {
+/// What the estimator did: its rows, and each source module's counts (the module's
+/// Counts hold their meaning).
+struct EstimatorCounts : MagnetometerFusion::Counts,
+                         OpticalFusion::Counts,
+                         AccelerometerFusion::Counts,
+                         GyroFusion::Counts {
   std::uint64_t rows{0};
   std::uint64_t gyro_rows{0};
-  std::uint64_t mag_samples{0};
-  std::uint64_t mag_accepted{0};
-  std::uint64_t mag_rejected{0};
-  std::uint64_t mag_weak{0};
-  std::uint64_t mag_disturbed{0};       ///< samples flagged by the field-strength check
-  std::uint64_t mag_recalibrations{0};  ///< lasting field changes calibrated afresh
-  std::uint64_t mag_refinements{0};     ///< windowed refits of the calibration taken
-  std::uint64_t reacquisitions{0};
-  std::uint64_t optical_events{0};    ///< events located (valid or not)
-  std::uint64_t optical_rejected{0};  ///< events invalid or gated out
-  std::uint64_t optical_accepted{0};  ///< updates from events and the resolver
-  std::uint64_t resolver_updates{0};
-  std::uint64_t acc_samples{0};
-  std::uint64_t acc_accepted{0};
-  std::uint64_t acc_rejected{0};
-  std::uint64_t acc_rate_updates{0};  ///< centripetal rate measurements accepted
-  std::uint64_t acc_saturated{0};     ///< samples out of the accelerometers' range (not used)
-  std::uint64_t gyro_saturated{0};    ///< gyro rows out of range (not used)
-  std::uint64_t saturations{0};       ///< episodes of saturation
-  /// Delays measured while filtering: the magnetometer's and the gyro's against the
-  /// optical roll, the accelerometers' against the filter's.
-  std::uint64_t mag_delay_refinements{0};
-  std::uint64_t gyro_delay_refinements{0};
-  std::uint64_t acc_delay_refinements{0};
 };
 
 using io::EstimateRow;

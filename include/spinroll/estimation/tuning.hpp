@@ -13,7 +13,7 @@
 #include "spinroll/core/roll_filter.hpp"
 #include "spinroll/estimation/noise_survey.hpp"
 #include "spinroll/estimation/settings.hpp"
-#include "spinroll/sources/magnetometer.hpp"
+#include "spinroll/sources/magnetometer/model.hpp"
 
 namespace spinroll {
 

@@ -4,7 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "spinroll/sources/accelerometer.hpp"
+#include "spinroll/sources/accelerometer/model.hpp"
 
 namespace spinroll {
 namespace {
@@ -88,7 +88,7 @@ void AccelerometerFusion::centripetal_rate(double acc_y, double rate, const Fusi
     // The filter's mean rate over the revolution holds the gyro's white noise, which is
     // not in the error state: its mean over the revolution's samples adds to R.
     const double gyro_mean_var = c * c * gyro_sigma_rad_s_ * gyro_sigma_rad_s_ / n;
-    const RollFilter<double>::Row3 H(0.0, c * w_mean, c);
+    const RollFilter<double>::Row3 H = filter.rate_row(w_mean);
     const auto d =
         filter.update(H, w_filter - w_acc, sigma_w * sigma_w + gyro_mean_var, view.gate_sigma);
     if (d.accepted()) ++counts_.acc_rate_updates;

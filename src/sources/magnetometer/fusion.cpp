@@ -6,11 +6,6 @@
 namespace spinroll {
 namespace {
 
-// The delay regression: its window, how often it is solved, what it needs.
-constexpr double kDelayWindowS = 10.0;
-constexpr double kDelayEveryS = 2.0;
-constexpr double kDelayMinRateSpread = 2.0;  // rad/s, RMS spread of the rate in the window
-constexpr double kDelaySignificance = 10.0;  // the slope in its standard errors
 // One sample in this many goes into the windowed refinement.
 constexpr std::uint64_t kRefineStride = 8;
 
@@ -122,35 +117,12 @@ void MagnetometerFusion::refine_delay(double t_s, double residual_rad, double ra
   // over a window measures d; the filter, pulled a little by the magnetometer itself,
   // makes each measurement fall short by that pull, and the next one, made with the
   // delay compensated, closes the gap (a fixed-point iteration).
-  if (!delay_started_) {
-    delay_started_ = true;
-    delay_w0_ = rate_rad_s;
-    delay_last_t_ = t_s;
-    delay_next_t_ = t_s + kDelayEveryS;
-  }
-  const double decay = std::exp(-(t_s - delay_last_t_) / kDelayWindowS);
-  delay_last_t_ = t_s;
-  const double w = rate_rad_s - delay_w0_;
-  delay_s0_ = decay * delay_s0_ + 1.0;
-  delay_sw_ = decay * delay_sw_ + w;
-  delay_sww_ = decay * delay_sww_ + w * w;
-  delay_sr_ = decay * delay_sr_ + residual_rad;
-  delay_swr_ = decay * delay_swr_ + w * residual_rad;
-  delay_srr_ = decay * delay_srr_ + residual_rad * residual_rad;
-  if (t_s < delay_next_t_) return;
-  delay_next_t_ = t_s + kDelayEveryS;
-  const double n = delay_s0_;
-  if (!(n > 100.0)) return;
-  const double mw = delay_sw_ / n, mr = delay_sr_ / n;
-  const double vw = delay_sww_ / n - mw * mw;
-  if (!settings_.delay_s && vw > kDelayMinRateSpread * kDelayMinRateSpread) {
-    const double slope = (delay_swr_ / n - mw * mr) / vw;
-    const double vr = std::max(0.0, delay_srr_ / n - mr * mr - slope * slope * vw);
-    // The residuals are correlated over the filter's time constant; count one in ten.
-    const double se = std::sqrt(vr / (0.1 * n * vw));
-    if (std::fabs(slope) > kDelaySignificance * se && std::fabs(slope) < 0.05) {
-      delay_s_ = slope;
-      delay_sigma_s_ = se;
+  // The tracker's residual is the sensor's minus the reference's: -r.
+  if (!delay_tracker_.add_sample(t_s, rate_rad_s, -residual_rad)) return;
+  if (!settings_.delay_s) {
+    if (const auto e = delay_tracker_.delay()) {
+      delay_s_ = e->delay_s;
+      delay_sigma_s_ = e->sigma_s;
       delay_refined_ = true;
       ++counts_.mag_delay_refinements;
     }
@@ -162,11 +134,9 @@ void MagnetometerFusion::refine_delay(double t_s, double residual_rad, double ra
   // zero, and adds what it knows of the roll between the optical corrections and of
   // the rate. The window's residuals move with the zero, so the next solution does not
   // count the same offset again.
-  const double c = mr - delay_s_ * (mw + delay_w0_);
+  const double c = -delay_tracker_.mean_residual() - delay_s_ * delay_tracker_.mean_rate();
   zero_rad_ = wrap_pi(zero_rad_ + c);
-  delay_srr_ += -2.0 * c * delay_sr_ + c * c * delay_s0_;
-  delay_sr_ -= c * delay_s0_;
-  delay_swr_ -= c * delay_sw_;
+  delay_tracker_.shift_residuals(-c);
 }
 
 void MagnetometerFusion::refine_calibration(const MagSample& sample) {

@@ -1,5 +1,5 @@
 // The accelerometers' part of the estimator: the gravity roll of each sample
-// (sources/accelerometer.hpp) with its zero from the roll reference, the centripetal rate
+// (sources/accelerometer/model.hpp) with its zero from the roll reference, the centripetal rate
 // fitted over every revolution, and their delay measured against the roll another
 // absolute source holds (docs/accelerometer.md).
 #pragma once
@@ -12,7 +12,7 @@
 #include "spinroll/estimation/settings.hpp"
 #include "spinroll/estimation/tuning.hpp"
 #include "spinroll/sources/fusion.hpp"
-#include "spinroll/sources/gyro_saturation.hpp"
+#include "spinroll/sources/gyro/saturation.hpp"
 
 namespace spinroll {
 
@@ -24,7 +24,7 @@ class AccelerometerFusion {
     std::uint64_t acc_rejected{0};
     std::uint64_t acc_rate_updates{0};  ///< centripetal rate measurements accepted
     std::uint64_t acc_saturated{0};     ///< samples out of the accelerometers' range (not used)
-    std::uint64_t acc_delay_refinements{0};
+    std::uint64_t acc_delay_refinements{0};  ///< delays measured against the filter's roll
   };
 
   AccelerometerFusion() = default;

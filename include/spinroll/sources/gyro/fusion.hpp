@@ -1,5 +1,5 @@
 // The gyro's part of the estimator: the prediction of every gyro row, with the hold of a
-// saturated gyro (sources/gyro_saturation.hpp), the roll propagated by the gyro alone, and
+// saturated gyro (sources/gyro/saturation.hpp), the roll propagated by the gyro alone, and
 // the gyro's own delay measured against the light sensors' roll while filtering.
 #pragma once
 
@@ -17,9 +17,9 @@ namespace spinroll {
 class GyroFusion {
  public:
   struct Counts {
-    std::uint64_t gyro_saturated{0};  ///< gyro rows out of range (not used)
-    std::uint64_t saturations{0};     ///< episodes of saturation
-    std::uint64_t gyro_delay_refinements{0};
+    std::uint64_t gyro_saturated{0};          ///< gyro rows out of range (not used)
+    std::uint64_t saturations{0};             ///< episodes of saturation
+    std::uint64_t gyro_delay_refinements{0};  ///< delays measured against the optical roll
   };
 
   GyroFusion() = default;

@@ -1,5 +1,5 @@
 // The magnetometer's part of the estimator: its samples as roll corrections
-// (sources/magnetometer.hpp), with what keeps them right over a long run: the correlation
+// (sources/magnetometer/model.hpp), with what keeps them right over a long run: the correlation
 // of its innovations, re-acquisition after a lost lock, a fresh calibration after a lasting
 // change of the field, the calibration refined on the way, and its delay and zero followed
 // against the optical roll while the light sensors hold the filter (docs/magnetometer.md).
@@ -10,11 +10,12 @@
 
 #include "spinroll/calibration/ellipse_fit.hpp"
 #include "spinroll/core/angle.hpp"
+#include "spinroll/estimation/delay_tracker.hpp"
 #include "spinroll/estimation/realtime_core.hpp"
 #include "spinroll/estimation/settings.hpp"
 #include "spinroll/estimation/tuning.hpp"
 #include "spinroll/sources/fusion.hpp"
-#include "spinroll/sources/magnetometer.hpp"
+#include "spinroll/sources/magnetometer/model.hpp"
 
 namespace spinroll {
 
@@ -29,11 +30,11 @@ class MagnetometerFusion {
     std::uint64_t mag_accepted{0};
     std::uint64_t mag_rejected{0};
     std::uint64_t mag_weak{0};
-    std::uint64_t mag_disturbed{0};
-    std::uint64_t mag_recalibrations{0};
-    std::uint64_t mag_refinements{0};
+    std::uint64_t mag_disturbed{0};       ///< samples flagged by the field-strength check
+    std::uint64_t mag_recalibrations{0};  ///< lasting field changes calibrated afresh
+    std::uint64_t mag_refinements{0};     ///< windowed refits of the calibration taken
     std::uint64_t reacquisitions{0};
-    std::uint64_t mag_delay_refinements{0};
+    std::uint64_t mag_delay_refinements{0};  ///< delays measured against the optical roll
   };
 
   MagnetometerFusion() = default;
@@ -89,12 +90,8 @@ class MagnetometerFusion {
   double align_sin_{0}, align_cos_{0};
   // Re-acquisition: a run of consecutive gate rejections of undisturbed samples.
   Reacquisition<double, double> reacquisition_;
-  // The delay against the optical roll: exponentially weighted sums of the residual r on
-  // the rate w (centred at w0).
-  double delay_w0_{0}, delay_s0_{0}, delay_sw_{0}, delay_sww_{0}, delay_sr_{0}, delay_swr_{0},
-      delay_srr_{0};
-  double delay_last_t_{0}, delay_next_t_{0};
-  bool delay_started_{false};
+  // The delay against the optical roll: the residual's regression on the rate.
+  DelayTracker delay_tracker_;
   // The innovations' block means against white noise's.
   InnovationCorrelation<double> correlation_;
   // The magnetometer-only baseline's roll.

@@ -1,5 +1,5 @@
 // The light sensors' part of the estimator: the resolver's continuous roll of two sensors
-// and the detectors' events, once a revolution each (sources/optical.hpp), as roll
+// and the detectors' events, once a revolution each (sources/optical/model.hpp), as roll
 // corrections referred to the light source's angle (docs/optical.md). Their roll also
 // measures the gyro's delay (GyroFusion::track_delay).
 #pragma once
@@ -12,7 +12,7 @@
 #include "spinroll/estimation/tuning.hpp"
 #include "spinroll/sources/fusion.hpp"
 #include "spinroll/sources/gyro/fusion.hpp"
-#include "spinroll/sources/optical.hpp"
+#include "spinroll/sources/optical/model.hpp"
 
 namespace spinroll {
 

@@ -1,5 +1,5 @@
-// Sensor saturation: a MEMS gyro (or accelerometer) driven past its measurement range reads its largest code
-// (or a value near it) while the true rate goes on. Such a sample is not a measurement
+// Sensor saturation: a MEMS gyro (or accelerometer) driven past its measurement range reads its
+// largest code (or a value near it) while the true rate goes on. Such a sample is not a measurement
 // of the rate; the estimator then carries the roll on the other sources.
 //
 // A sample is taken as saturated when

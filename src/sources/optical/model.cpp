@@ -1,5 +1,5 @@
 // The desktop's event detector (double, psi a plain unwrapped value), instantiated once.
-#include "spinroll/sources/optical.hpp"
+#include "spinroll/sources/optical/model.hpp"
 
 namespace spinroll {
 

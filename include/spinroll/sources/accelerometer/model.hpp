@@ -9,7 +9,7 @@
 #include <cmath>
 #include <optional>
 
-#include "spinroll/sources/magnetometer.hpp"
+#include "spinroll/sources/magnetometer/model.hpp"
 
 namespace spinroll {
 
