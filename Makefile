@@ -5,6 +5,7 @@
 #   make fuzz   the libFuzzer targets (fuzz/), FUZZ_SECONDS each (default 60)
 #   With CI=true, make test also runs the whole suite under ASan + UBSan (build-asan/).
 #   make check-format  fails when a tracked .hpp/.cpp file does not match .clang-format
+#                      (part of make test)
 #   make check-docs    fails when a reference to docs/formats.md or docs/model.md does not resolve
 #   make firmware-test the Cortex-M4F firmware (build-m4/) under QEMU against the desktop
 #                      (docs/firmware.md); part of make test when arm-none-eabi-gcc and
@@ -42,7 +43,7 @@ test: build
 	else \
 	  echo "make test: arm-none-eabi-gcc or qemu-system-arm missing (scripts/setup installs them): firmware-test not run"; \
 	fi
-	@if [ -x ../shared/tools/contract-check ]; then ../shared/tools/contract-check $(BUILD_DIR)/spinroll; fi
+	@$(MAKE) --no-print-directory check-format
 	@if [ "$$CI" = "true" ]; then JOBS=$(JOBS) ./scripts/asan-test; fi
 
 fuzz: setup

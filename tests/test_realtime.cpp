@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <limits>
+#include <string>
 #include <vector>
 
 #include "estimation_helpers.hpp"
@@ -238,6 +239,7 @@ TEST(RealtimeEstimator, FloatStaysWithTheDoubleRun) {
   }
   // Float's resolution of the roll is 2e-7 rad; the filter's own error is 6e-4 rad.
   EXPECT_LT(max_diff, 1e-4);
+  RecordProperty("max_roll_difference_rad", std::to_string(max_diff));
 }
 
 TEST(MicrosecondStamp, ElapsedAcrossTheWrapAround) {
