@@ -39,7 +39,8 @@ spinroll_library(spinroll_sim sim/simulator.cpp sim/rigid_body.cpp sim/sensors.c
 target_link_libraries(spinroll_sim PUBLIC spinroll_io spinroll_sim_model)
 target_link_libraries(spinroll_sim PRIVATE GeographicLib::GeographicLib)
 
-spinroll_library(spinroll_eval eval/evaluate.cpp eval/plot_data.cpp eval/calibration_data.cpp eval/consistency_data.cpp
+spinroll_library(spinroll_eval eval/encoder_edges.cpp eval/estimate_cursor.cpp eval/evaluate.cpp
+  eval/plot_data.cpp eval/calibration_data.cpp eval/consistency_data.cpp
   eval/allan.cpp
   eval/report.cpp)
 target_link_libraries(spinroll_eval PUBLIC spinroll_io spinroll_estimation)

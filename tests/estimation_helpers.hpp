@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "spinroll/core/angle.hpp"
+#include "spinroll/core/circular_mean.hpp"
 #include "spinroll/estimation/estimate_log.hpp"
 #include "spinroll/io/scenario_file.hpp"
 #include "spinroll/sim/simulator.hpp"
@@ -108,9 +109,9 @@ inline std::vector<double> roll_errors(const std::vector<io::LogRow>& log,
       raw.push_back(wrap_pi(est[j].roll_rad - log[i][io::Channel::roll_true]));
     ++j;
   }
-  double s = 0, c = 0;
-  for (const double x : raw) s += std::sin(x), c += std::cos(x);
-  const double offset = std::atan2(s, c);
+  CircularMean mean;
+  for (const double x : raw) mean.add(x);
+  const double offset = mean.mean_rad();
   for (double& x : raw) x = wrap_pi(x - offset);
   return raw;
 }

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "estimation_helpers.hpp"
+#include "spinroll/core/circular_mean.hpp"
 #include "spinroll/sources/accelerometer.hpp"
 
 namespace spinroll {
@@ -44,13 +45,10 @@ TEST(AccelerometerSource, GyroPlusAccelerometersMeetTheTarget) {
   EXPECT_GT(run.summary.counts.acc_rate_updates, 300u);
   EXPECT_NEAR(run.summary.final_errors.scale_error, s.gyro.scale_error, 1e-4);
   // Gravity makes the roll absolute: the raw error is small too.
-  double sum_sin = 0, sum_cos = 0;
-  for (std::size_t i = 10000; i < log.size(); ++i) {
-    const double d = wrap_pi(run.est[i].roll_rad - log[i][Channel::roll_true]);
-    sum_sin += std::sin(d);
-    sum_cos += std::cos(d);
-  }
-  EXPECT_LT(std::fabs(std::atan2(sum_sin, sum_cos)), 0.01);
+  CircularMean mean;
+  for (std::size_t i = 10000; i < log.size(); ++i)
+    mean.add(wrap_pi(run.est[i].roll_rad - log[i][Channel::roll_true]));
+  EXPECT_LT(std::fabs(mean.mean_rad()), 0.01);
 }
 
 class AccelerometerRate : public ::testing::TestWithParam<double> {};

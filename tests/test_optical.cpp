@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "spinroll/core/angle.hpp"
+#include "spinroll/core/circular_mean.hpp"
 #include "spinroll/estimation/estimate_log.hpp"
 #include "spinroll/io/scenario_file.hpp"
 #include "spinroll/sim/simulator.hpp"
@@ -243,13 +244,10 @@ TEST(OpticalMonteCarlo, RollNeesOfTheOpticalOnlyFilter) {
     const auto log = simulate(s, 300 + static_cast<std::uint64_t>(i));
     const OpticalRun run = estimate(log);
     // The run's constant offset (the relative zero) from its second half.
-    double ss = 0, cc = 0;
-    for (std::size_t k = run.est.size() / 2; k < run.est.size(); ++k) {
-      const double e = wrap_pi(run.est[k].roll_rad - log[k][Channel::roll_true]);
-      ss += std::sin(e);
-      cc += std::cos(e);
-    }
-    const double offset = std::atan2(ss, cc);
+    CircularMean mean;
+    for (std::size_t k = run.est.size() / 2; k < run.est.size(); ++k)
+      mean.add(wrap_pi(run.est[k].roll_rad - log[k][Channel::roll_true]));
+    const double offset = mean.mean_rad();
     for (std::size_t k = 10000; k < run.est.size(); k += 1000) {
       const double e = wrap_pi(run.est[k].roll_rad - log[k][Channel::roll_true] - offset);
       nees[static_cast<std::size_t>(i)].push_back(e * e / std::pow(run.est[k].roll_sigma_rad, 2));

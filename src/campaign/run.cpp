@@ -8,6 +8,7 @@
 #include <numbers>
 
 #include "spinroll/core/angle.hpp"
+#include "spinroll/core/circular_mean.hpp"
 #include "spinroll/estimation/estimate_log.hpp"
 #include "spinroll/io/number_format.hpp"
 
@@ -210,13 +211,13 @@ RunResult run_one(const sim::Scenario& scenario, const sim::ReferenceFields& fie
   }
 
   // As evaluate(): the circular mean of the error, then the error with it removed.
-  double sum_sin = 0, sum_cos = 0, raw_sq = 0;
+  CircularMean mean;
+  double raw_sq = 0;
   for (const Scored& s : scorer.scored_) {
-    sum_sin += std::sin(s.error_rad);
-    sum_cos += std::cos(s.error_rad);
+    mean.add(s.error_rad);
     raw_sq += s.error_rad * s.error_rad;
   }
-  const double offset = std::atan2(sum_sin, sum_cos);
+  const double offset = mean.mean_rad();
   double sq = 0, mx = 0, nees = 0;
   std::size_t nees_n = 0;
   for (const Scored& s : scorer.scored_) {

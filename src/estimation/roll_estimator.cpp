@@ -348,9 +348,8 @@ void RollEstimator::handle_magnetometer(const io::LogRow& row, EstimateRow& out)
   if (aligning_ > 0) {
     // After a fresh calibration: the new zero is where the filter's roll is.
     const double d = wrap_pi(roll_at(offset_s(tuning_.mag_delay_s)) - m.roll_rad);
-    align_sin_ += std::sin(d);
-    align_cos_ += std::cos(d);
-    if (--aligning_ == 0) mag_zero_rad_ = wrap_pi(mag_zero_rad_ + std::atan2(align_sin_, align_cos_));
+    align_.add(d);
+    if (--aligning_ == 0) mag_zero_rad_ = wrap_pi(mag_zero_rad_ + align_.mean_rad());
     return;
   }
   switch (settings_.mode) {
@@ -651,7 +650,7 @@ void RollEstimator::follow_disturbance(const io::LogRow& row) {
   refine_started_ = false;
   disturbed_ = false;
   aligning_ = 256;
-  align_sin_ = align_cos_ = 0.0;
+  align_ = CircularMean{};
   mag_zero_rad_ = 0.0;
 }
 

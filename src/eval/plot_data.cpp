@@ -6,6 +6,9 @@
 #include <numbers>
 
 #include "spinroll/core/angle.hpp"
+#include "spinroll/core/circular_mean.hpp"
+#include "spinroll/eval/encoder_edges.hpp"
+#include "spinroll/eval/estimate_cursor.hpp"
 #include "spinroll/io/csv_reader.hpp"
 #include "spinroll/io/estimate_reader.hpp"
 #include "spinroll/io/number_format.hpp"
@@ -187,89 +190,10 @@ TimeWindow join(const TimeWindow& a, const TimeWindow& b) {
   return {std::min(a.begin_s, b.begin_s), std::max(a.end_s, b.end_s)};
 }
 
-/// An encoder edge: where the count stepped by one, and the angle it crossed.
-struct Edge {
-  double t_s{0};
-  double angle_rad{0};
-};
-
-/// Finds the edges in the encoder counts of log rows streamed in order (docs/formats.md
-/// section 5): a row that holds only the encoder cell was written at the edge, so its time
-/// is the edge's; where the encoder is only sampled the edge lies between two rows and the
-/// midpoint is taken. A step of more than one count is an anomaly (no edge angle).
-class EdgeFinder {
- public:
-  explicit EdgeFinder(int counts_per_rev) : step_rad_(kTwoPi<double> / counts_per_rev) {}
-
-  std::optional<Edge> add(const io::LogRow& row) {
-    if (!row.has(Channel::encoder)) return std::nullopt;
-    const double n = row[Channel::encoder];
-    if (!have_count_) {
-      have_count_ = true;
-      count_ = n;
-      count_t_s_ = row.t_s;
-      return std::nullopt;
-    }
-    const double dn = n - count_;
-    const double t_prev = count_t_s_;
-    const double previous = count_;
-    count_ = n;
-    count_t_s_ = row.t_s;
-    if (dn == 0.0) return std::nullopt;
-    if (std::fabs(dn) != 1.0) {
-      ++anomalies_;
-      return std::nullopt;
-    }
-    const bool captured = row.mask == (1u << static_cast<unsigned>(Channel::encoder));
-    // Counting up from n crosses step n + 1; counting down from n crosses step n.
-    return Edge{captured ? row.t_s : 0.5 * (t_prev + row.t_s),
-                (dn > 0 ? previous + 1.0 : previous) * step_rad_};
-  }
-  [[nodiscard]] std::size_t anomalies() const noexcept { return anomalies_; }
-
- private:
-  double step_rad_;
-  bool have_count_{false};
-  double count_{0};
-  double count_t_s_{0};
-  std::size_t anomalies_{0};
-};
-
-/// An estimate read forward in time and interpolated (linearly, in the continuous roll)
-/// to increasing times.
-class EstimateCursor {
- public:
-  std::optional<io::Error> open(const std::string& path) {
-    return est_.open(path, {.unwrapped = true, .times_only = false});
-  }
-  /// The roll at `t_s`, or nothing when `t_s` lies outside the estimate. `t_s` must not
-  /// decrease from one call to the next. On a read error returns nothing and sets `error`.
-  std::optional<double> roll_at(double t_s, std::optional<io::Error>& error) {
-    while (!done_ && (!have_cur_ || cur_.t_s < t_s)) {
-      if (have_cur_) {
-        prev_ = cur_;
-        have_prev_ = true;
-      }
-      have_cur_ = est_.next(cur_, error);
-      if (!have_cur_) {
-        done_ = true;
-        if (error) return std::nullopt;
-      }
-    }
-    if (!have_cur_ || !have_prev_ || t_s < prev_.t_s) return std::nullopt;
-    const double w = cur_.t_s > prev_.t_s ? (t_s - prev_.t_s) / (cur_.t_s - prev_.t_s) : 0.0;
-    return prev_.roll_rad + w * (cur_.roll_rad - prev_.roll_rad);
-  }
-
- private:
-  EstimateReader est_;
-  EstimateSample prev_, cur_;
-  bool have_prev_{false}, have_cur_{false}, done_{false};
-};
-
-/// Walks the log's encoder edges with each estimate interpolated to the edge's time:
+/// Walks the log's encoder edges (eval/encoder_edges.hpp, counts corrected as `spinroll
+/// evaluate` corrects them) with each estimate interpolated to the edge's time:
 /// `visit(k, edge, error_rad)` for estimate k, the error wrapped, for every edge inside
-/// that estimate. `anomalies` counts the count steps other than +-1.
+/// that estimate. `anomalies` counts the missed and doubled counts found.
 template <typename Visit>
 std::optional<io::Error> edge_pass(const std::vector<std::string>& estimates,
                                    const std::string& log_path, int counts_per_rev, Visit&& visit,
@@ -279,40 +203,24 @@ std::optional<io::Error> edge_pass(const std::vector<std::string>& estimates,
     if (auto e = cursors[k].open(estimates[k])) return e;
   io::SensorLogReader log;
   if (auto e = log.open(log_path)) return e;
-  EdgeFinder edges(counts_per_rev);
+  EncoderEdgeFinder edges(counts_per_rev);
   io::LogRow row;
   std::optional<io::Error> error;
   for (;;) {
     const io::ReadStatus st = log.next(row);
     if (st == io::ReadStatus::error) return log.error();
     if (st == io::ReadStatus::end) break;
-    const std::optional<Edge> edge = edges.add(row);
+    const std::optional<EncoderEdge> edge = edges.add(row);
     if (!edge) continue;
     for (std::size_t k = 0; k < cursors.size(); ++k) {
-      const std::optional<double> roll = cursors[k].roll_at(edge->t_s, error);
+      const std::optional<EstimateAt> at = cursors[k].at(edge->t_s, error);
       if (error) return error;
-      if (roll) visit(k, *edge, wrap_pi(*roll - edge->angle_rad));
+      if (at) visit(k, *edge, wrap_pi(at->roll_rad - edge->angle_rad));
     }
   }
-  anomalies = edges.anomalies();
+  anomalies = edges.check().missed + edges.check().doubled;
   return std::nullopt;
 }
-
-/// The circular mean of errors (radians), for the offset of a ReferenceScore.
-class CircularMean {
- public:
-  void add(double error_rad) {
-    sin_ += std::sin(error_rad);
-    cos_ += std::cos(error_rad);
-    ++n_;
-  }
-  [[nodiscard]] std::size_t samples() const noexcept { return n_; }
-  [[nodiscard]] double mean_rad() const { return n_ > 0 ? std::atan2(sin_, cos_) : 0.0; }
-
- private:
-  double sin_{0}, cos_{0};
-  std::size_t n_{0};
-};
 
 /// RMS and largest absolute error with a known offset removed.
 class OffsetErrors {
@@ -625,7 +533,7 @@ std::optional<io::Error> read_complex_figure(const std::string& complex_path,
   }
   std::size_t anomalies = 0;
   if (figure.has_encoder) {
-    const auto on_edge = [&](std::size_t k, const Edge& edge, double error_rad) {
+    const auto on_edge = [&](std::size_t k, const EncoderEdge& edge, double error_rad) {
       if (edge.t_s >= settle_t) edge_mean[k].add(error_rad);
     };
     if (auto e = edge_pass(estimates, log_path, options.encoder_counts_per_rev, on_edge, anomalies))
@@ -666,7 +574,7 @@ std::optional<io::Error> read_complex_figure(const std::string& complex_path,
       sums.emplace_back(edge_mean[k].mean_rad());
     }
     EnvelopeDecimator reference = zoom_curve();
-    const auto on_edge = [&](std::size_t k, const Edge& edge, double error_rad) {
+    const auto on_edge = [&](std::size_t k, const EncoderEdge& edge, double error_rad) {
       errors[k].add(edge.t_s, sums[k].add(error_rad, edge.t_s >= settle_t));
       if (k != 0) return;
       ++figure.encoder_edges;

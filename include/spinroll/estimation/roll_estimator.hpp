@@ -8,6 +8,7 @@
 #include <string>
 
 #include "spinroll/calibration/ellipse_fit.hpp"
+#include "spinroll/core/circular_mean.hpp"
 #include "spinroll/core/diagnostics.hpp"
 #include "spinroll/core/roll_filter.hpp"
 #include "spinroll/estimation/delay_regression.hpp"
@@ -189,7 +190,7 @@ class RollEstimator {
   bool refine_started_{false};
   std::uint64_t refine_count_{0};
   int aligning_{0};
-  double align_sin_{0}, align_cos_{0};
+  CircularMean align_;  // of the filter's roll minus the magnetometer's, after a recalibration
   // Re-acquisition: a run of consecutive gate rejections of undisturbed samples.
   Reacquisition<double, double> reacquisition_;
   // gyro saturation: the errors before it (restored after), the held raw rate

@@ -176,10 +176,10 @@ struct ComplexCurves {
 /// sensor (the full filter) against the reference, the truth (`roll_true`) and/or the
 /// encoder. Each estimate's error against a reference is drawn with its own constant
 /// offset removed (the references have zeros of their own); at an encoder edge the
-/// estimate is interpolated to the edge's time and compared with the edge's angle, as
-/// `spinroll evaluate` does (docs/formats.md section 5). A count step of more than one is
-/// skipped here (evaluate finds missed and doubled counts and corrects the later counts),
-/// so on a log with such anomalies the figure's edge errors may differ from evaluate's.
+/// estimate is interpolated to the edge's time and compared with the edge's angle, the
+/// edges and their counts (missed and doubled counts corrected) found as `spinroll
+/// evaluate` finds them (eval/encoder_edges.hpp, docs/formats.md section 5.2), so the
+/// figure's edge errors are evaluate's.
 struct ComplexFigure {
   TimeWindow run;           ///< first to last time stamp of the log and the estimates
   TimeWindow zoom;          ///< the window of the roll curves
@@ -188,7 +188,7 @@ struct ComplexFigure {
   bool has_truth{false};                     ///< the log has roll_true
   bool has_encoder{false};                   ///< the log has encoder counts
   std::size_t encoder_edges{0};              ///< edges inside the complex sensor's estimate
-  std::size_t encoder_anomalies{0};          ///< count steps other than +-1 (no edge angle)
+  std::size_t encoder_anomalies{0};          ///< missed + doubled counts (as evaluate's)
   std::vector<std::string> unknown_columns;  ///< of the log
 
   // Zoom window, degrees wrapped to (-180, 180], moved onto the complex sensor's zero by
