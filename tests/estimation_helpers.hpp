@@ -87,7 +87,8 @@ struct EstimatorRun {
 };
 
 /// estimate_rows() over a log in memory.
-inline EstimatorRun run_estimator(const std::vector<io::LogRow>& log, const EstimatorSettings& settings = {},
+inline EstimatorRun run_estimator(const std::vector<io::LogRow>& log,
+                                  const EstimatorSettings& settings = {},
                                   bool has_magnetometer = true) {
   VectorSource src(log, has_magnetometer);
   CollectSink sink;
@@ -128,7 +129,8 @@ inline ErrorStats error_stats(const std::vector<double>& err) {
     sq += x * x;
     e.max_deg = std::max(e.max_deg, std::fabs(x) * 180.0 / kPi<double>);
   }
-  e.rms_deg = std::sqrt(sq / static_cast<double>(std::max<std::size_t>(err.size(), 1))) * 180.0 / kPi<double>;
+  e.rms_deg = std::sqrt(sq / static_cast<double>(std::max<std::size_t>(err.size(), 1))) * 180.0 /
+              kPi<double>;
   return e;
 }
 

@@ -33,7 +33,8 @@ TEST(AccelerometerSource, GyroPlusAccelerometersMeetTheTarget) {
   const sim::Scenario s = test::accelerometers_at(60.0);
   const auto log = test::simulate(s, 11);
   double lo = 1e9, hi = 0;
-  for (const auto& r : log) lo = std::min(lo, r[Channel::rate_true]), hi = std::max(hi, r[Channel::rate_true]);
+  for (const auto& r : log)
+    lo = std::min(lo, r[Channel::rate_true]), hi = std::max(hi, r[Channel::rate_true]);
   EXPECT_GT(lo, 38.0);
   EXPECT_LT(hi, 82.0);
   EstimatorSettings settings;

@@ -8,13 +8,13 @@
 #include <numbers>
 #include <vector>
 
+#include "estimation_helpers.hpp"
 #include "spinroll/core/angle.hpp"
 #include "spinroll/core/circular_mean.hpp"
 #include "spinroll/estimation/estimate_log.hpp"
 #include "spinroll/io/scenario_file.hpp"
 #include "spinroll/sim/simulator.hpp"
 #include "spinroll/sources/optical.hpp"
-#include "estimation_helpers.hpp"
 
 namespace spinroll {
 namespace {
@@ -25,7 +25,9 @@ constexpr double kDeg = 180.0 / std::numbers::pi;
 
 using test::simulate;
 
-sim::Scenario optical_scenario() { return test::load_scenario("paper-fig4-optical.toml"); }
+sim::Scenario optical_scenario() {
+  return test::load_scenario("paper-fig4-optical.toml");
+}
 
 struct OpticalRun {
   std::vector<EstimateRow> est;
@@ -89,10 +91,10 @@ TEST_P(EventTiming, PeaksAreFoundWithinTheirPredictedSigma) {
   RecordProperty("timing_rms_us", std::to_string(rms / tc.rate_rad_s * 1e6));
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    RatesAndNoise, EventTiming,
-    ::testing::Values(TimingCase{50.0, 0.01}, TimingCase{150.0, 0.005}, TimingCase{150.0, 0.01},
-                      TimingCase{150.0, 0.05}, TimingCase{175.0, 0.01}));
+INSTANTIATE_TEST_SUITE_P(RatesAndNoise, EventTiming,
+                         ::testing::Values(TimingCase{50.0, 0.01}, TimingCase{150.0, 0.005},
+                                           TimingCase{150.0, 0.01}, TimingCase{150.0, 0.05},
+                                           TimingCase{175.0, 0.01}));
 
 TEST(OpticalEvents, TimingAtThePaperRateIsThirtyMicroseconds) {
   // 150 rad/s, 1 kHz, 1 % noise: sigma ~ 0.01 / (0.5 sqrt(42 / 2)) = 4.4 mrad = 29 us.
@@ -140,7 +142,8 @@ TEST(OpticalResolver, AngleIsUnbiased) {
 }
 
 TEST(OpticalResolver, SinusoidsAreAdequatePulsesAreNot) {
-  for (const auto response : {sim::LightModel::Response::sinusoid, sim::LightModel::Response::pulse}) {
+  for (const auto response :
+       {sim::LightModel::Response::sinusoid, sim::LightModel::Response::pulse}) {
     sim::Scenario s = optical_scenario();
     s.duration_s = 10.0;
     s.light.response = response;
@@ -189,23 +192,26 @@ TEST_P(PaperOptical, MeetsTheAccuracyTargetAndConverges) {
   RecordProperty("max_deg", std::to_string(mx));
   EXPECT_LT(rms, tg.max_rms_deg) << tg.name;
   const auto& P = run.summary.final_covariance;
-  EXPECT_LT(std::fabs(run.summary.final_errors.bias_rad_s - s.gyro.bias_rad_s), 3.5 * std::sqrt(P(2, 2)));
-  EXPECT_LT(std::fabs(run.summary.final_errors.scale_error - s.gyro.scale_error), 3.5 * std::sqrt(P(1, 1)));
+  EXPECT_LT(std::fabs(run.summary.final_errors.bias_rad_s - s.gyro.bias_rad_s),
+            3.5 * std::sqrt(P(2, 2)));
+  EXPECT_LT(std::fabs(run.summary.final_errors.scale_error - s.gyro.scale_error),
+            3.5 * std::sqrt(P(1, 1)));
   EXPECT_NEAR(run.summary.final_errors.scale_error, s.gyro.scale_error, 1e-3);
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    Fig4, PaperOptical,
-    ::testing::Values(Target{"one_sensor_events", false, "events", 0.25},
-                      Target{"two_sensor_events", true, "events", 0.1},
-                      Target{"two_sensors_auto", true, "auto", 0.1}),
-    [](const ::testing::TestParamInfo<Target>& p) { return std::string(p.param.name); });
+INSTANTIATE_TEST_SUITE_P(Fig4, PaperOptical,
+                         ::testing::Values(Target{"one_sensor_events", false, "events", 0.25},
+                                           Target{"two_sensor_events", true, "events", 0.1},
+                                           Target{"two_sensors_auto", true, "auto", 0.1}),
+                         [](const ::testing::TestParamInfo<Target>& p) {
+                           return std::string(p.param.name);
+                         });
 
 TEST(OpticalRobustness, OcclusionAndGlareAreRiddenThrough) {
   sim::Scenario s = optical_scenario();
   s.duration_s = 40.0;
-  s.light.occlusions = {{20.0, 21.0}};    // the source hidden for one second
-  s.light.glare = {{30.0, 30.3, 0.8}};    // a burst of glare
+  s.light.occlusions = {{20.0, 21.0}};  // the source hidden for one second
+  s.light.glare = {{30.0, 30.3, 0.8}};  // a burst of glare
   const auto log = simulate(s, 8);
   const OpticalRun run = estimate(log);
   const auto [rms, mx] = roll_error(log, run.est, 10.0);
@@ -270,7 +276,8 @@ TEST(OpticalMonteCarlo, RollNeesOfTheOpticalOnlyFilter) {
     inside += (m > lo && m < hi) ? 1 : 0;
   }
   RecordProperty("optical_roll_nees_mean", std::to_string(grand / static_cast<double>(instants)));
-  EXPECT_GE(inside, 0.85 * static_cast<double>(instants)) << "mean NEES " << grand / static_cast<double>(instants);
+  EXPECT_GE(inside, 0.85 * static_cast<double>(instants))
+      << "mean NEES " << grand / static_cast<double>(instants);
 }
 
 }  // namespace

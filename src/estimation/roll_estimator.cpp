@@ -13,9 +13,12 @@ using io::Channel;
 
 const char* to_string(TuningSource s) noexcept {
   switch (s) {
-    case TuningSource::configured: return "configured";
-    case TuningSource::measured: return "measured";
-    case TuningSource::fallback: return "fallback";
+    case TuningSource::configured:
+      return "configured";
+    case TuningSource::measured:
+      return "measured";
+    case TuningSource::fallback:
+      return "fallback";
   }
   return "unknown";
 }
@@ -67,7 +70,8 @@ Tuning resolve_tuning(const EstimatorSettings& s, const NoiseLevels& m) {
     t.acc_sigma_m_s2 = *s.accelerometer.noise_sigma_m_s2;
     t.acc_sigma_source = TuningSource::configured;
   } else if (m.acc_sigma[0] && m.acc_sigma[1]) {
-    t.acc_sigma_m_s2 = std::sqrt(0.5 * (*m.acc_sigma[0] * *m.acc_sigma[0] + *m.acc_sigma[1] * *m.acc_sigma[1]));
+    t.acc_sigma_m_s2 =
+        std::sqrt(0.5 * (*m.acc_sigma[0] * *m.acc_sigma[0] + *m.acc_sigma[1] * *m.acc_sigma[1]));
     t.acc_sigma_source = TuningSource::measured;
   }
   if (s.accelerometer.delay_s) {
@@ -113,7 +117,7 @@ RollEstimator::RollEstimator(const EstimatorSettings& settings, const Tuning& tu
     source_rad_ = *settings.geometry.light_source_angle_deg * kDeg;
 
   accelerometers_ = settings.accelerometer.enabled && settings.mode == EstimatorMode::filter &&
-                   settings.geometry.accelerometer_radius_m > 0.0;
+                    settings.geometry.accelerometer_radius_m > 0.0;
   GyroSaturationDetector<double>::Settings as;
   as.range_rad_s = settings.accelerometer.range_m_s2.value_or(0.0);  // the detector is unit-free
   as.noise_sigma_rad_s = tuning.acc_sigma_m_s2;
@@ -161,8 +165,10 @@ bool RollEstimator::process(const io::LogRow& row, EstimateRow& out) {
     bool saturated = false;
     const double gyro = gyro_input(row.t_s, row[Channel::gyro_x], dt, saturated);
     const double raw_before = filter_.last_gyro();
-    if (interval_mean_ && !saturated) filter_.predict_interval_mean(gyro, dt);
-    else filter_.predict(gyro, dt);
+    if (interval_mean_ && !saturated)
+      filter_.predict_interval_mean(gyro, dt);
+    else
+      filter_.predict(gyro, dt);
     if (dt > 0.0) raw_angle_ += (interval_mean_ ? gyro : 0.5 * (raw_before + gyro)) * dt;
     // The held rate is no gyro angle, and the filter behind a clipping gyro lags otherwise
     // than its delay: the fit is of the stretch before the first saturation (as the
@@ -196,7 +202,8 @@ bool RollEstimator::process(const io::LogRow& row, EstimateRow& out) {
     // (the updates' corrections of the rate are no acceleration), smoothed over ~20 ms.
     const double gyro = filter_.last_gyro();
     const double c = 1.0 / (1.0 + filter_.errors().scale_error);
-    if (have_rate_dot_gyro_) rate_dot_ += std::min(1.0, dt / 0.02) * (c * (gyro - rate_dot_gyro_) / dt - rate_dot_);
+    if (have_rate_dot_gyro_)
+      rate_dot_ += std::min(1.0, dt / 0.02) * (c * (gyro - rate_dot_gyro_) / dt - rate_dot_);
     rate_dot_gyro_ = gyro;
     have_rate_dot_gyro_ = true;
   }
@@ -256,7 +263,7 @@ constexpr double kDriftWindowS = 30.0;
 constexpr double kDriftEveryS = 2.0;
 constexpr double kDriftSignificance = 10.0;  // the delay in its standard errors
 constexpr double kDriftTrendS = 0.2;         // the residual's recent trend, s
-constexpr double kDriftOutlierRad = 0.1;    // a sample this far off it is not used
+constexpr double kDriftOutlierRad = 0.1;     // a sample this far off it is not used
 constexpr double kDriftGapS = 0.5;           // a longer gap starts the fit afresh
 constexpr double kDriftMinStretchS = 10.0;   // a fit over a shorter stretch is not taken
 
@@ -292,7 +299,9 @@ void RollEstimator::track_gyro_delay(double t_s, double measured_rad, double var
   // others the most precise so far.
   if (t_s - drift_start_t_ < kDriftMinStretchS) return;
   const auto f = optical_drift_.fit();
-  if (!f || !(std::fabs(f->delay_s) > kDriftSignificance * f->sigma_s) || !(std::fabs(f->delay_s) < 0.05)) return;
+  if (!f || !(std::fabs(f->delay_s) > kDriftSignificance * f->sigma_s) ||
+      !(std::fabs(f->delay_s) < 0.05))
+    return;
   if (!(f->sigma_s < drift_best_sigma_s_)) return;
   drift_best_sigma_s_ = f->sigma_s;
   gyro_delay_s_ = settings_.optical.delay_s - f->delay_s;
@@ -322,8 +331,8 @@ double RollEstimator::gyro_input(double t_s, double gyro_rad_s, double dt_s, boo
   return input;
 }
 
-UpdateDiagnostics<double> RollEstimator::delayed_roll_update(double measured_rad, double variance_rad2,
-                                                             double delay_s) {
+UpdateDiagnostics<double> RollEstimator::delayed_roll_update(double measured_rad,
+                                                             double variance_rad2, double delay_s) {
   return spinroll::delayed_roll_update(filter_, offset_s(delay_s), measured_rad, variance_rad2,
                                        settings_.gate.sigma);
 }
@@ -370,11 +379,14 @@ void RollEstimator::handle_magnetometer(const io::LogRow& row, EstimateRow& out)
       break;
   }
   if (accelerometers_)
-    align_accelerometers(row.t_s, wrap_pi(m.roll_rad - filter_.rate() * offset_s(tuning_.mag_delay_s)));
+    align_accelerometers(row.t_s,
+                         wrap_pi(m.roll_rad - filter_.rate() * offset_s(tuning_.mag_delay_s)));
   if (row.t_s - last_optical_t_ < kOpticalRecentS)
     refine_delay(row.t_s, wrap_pi(roll_at(ahead_s_) - m.roll_rad), filter_.rate());
-  out.mag = delayed_roll_update(m.roll_rad, m.variance_rad2 * mag_correlation_.scale(), tuning_.mag_delay_s);
-  if (std::isfinite(out.mag.innovation) && out.mag.innovation_variance > 0.0) mag_correlation_.add(out.mag);
+  out.mag = delayed_roll_update(m.roll_rad, m.variance_rad2 * mag_correlation_.scale(),
+                                tuning_.mag_delay_s);
+  if (std::isfinite(out.mag.innovation) && out.mag.innovation_variance > 0.0)
+    mag_correlation_.add(out.mag);
   if (out.mag.accepted()) {
     ++counts_.mag_accepted;
     absolute_set_by_source_ = true;
@@ -383,12 +395,15 @@ void RollEstimator::handle_magnetometer(const io::LogRow& row, EstimateRow& out)
     return;
   }
   ++counts_.mag_rejected;
-  if (out.mag.status != UpdateStatus::rejected_gate || !(settings_.gate.reacquire_after_s > 0.0)) return;
+  if (out.mag.status != UpdateStatus::rejected_gate || !(settings_.gate.reacquire_after_s > 0.0))
+    return;
   // Lost lock, or a field turned for good? Re-acquire when the magnetometer has disagreed
   // with the filter for a while, steadily (a disturbance makes the disagreement wander).
-  if (reacquisition_.rejected(row.t_s, out.mag.innovation, m.variance_rad2, settings_.gate.reacquire_after_s)) {
+  if (reacquisition_.rejected(row.t_s, out.mag.innovation, m.variance_rad2,
+                              settings_.gate.reacquire_after_s)) {
     // The sample's roll brought to the state's instant (its delay and its row's offset).
-    filter_.reset_roll(wrap_pi(m.roll_rad - filter_.rate() * offset_s(tuning_.mag_delay_s)), m.variance_rad2);
+    filter_.reset_roll(wrap_pi(m.roll_rad - filter_.rate() * offset_s(tuning_.mag_delay_s)),
+                       m.variance_rad2);
     ++counts_.reacquisitions;
   }
 }
@@ -473,14 +488,17 @@ void RollEstimator::handle_accelerometer(const io::LogRow& row, EstimateRow& out
         // orthogonal over the revolution, a0 takes its mean, -g dw / w (docs/accelerometer.md).
         const double var_w = c * c * (w_mean * w_mean * P(1, 1) + 2.0 * w_mean * P(1, 2) + P(2, 2));
         const double stretch_rad = std::sqrt(std::max(0.0, var_w)) / std::fabs(w_mean);
-        const double sigma_a0 = std::hypot(tuning_.acc_sigma_m_s2 * std::sqrt(std::max(inv(0, 0), 0.0)),
-                                           kStandardGravity * stretch_rad);
+        const double sigma_a0 =
+            std::hypot(tuning_.acc_sigma_m_s2 * std::sqrt(std::max(inv(0, 0), 0.0)),
+                       kStandardGravity * stretch_rad);
         const double sigma_w = sigma_a0 / (2.0 * std::fabs(w_acc) * r);
         // The filter's mean rate over the revolution holds the gyro's white noise, which is
         // not in the error state: its mean over the revolution's samples adds to R.
-        const double gyro_mean_var = c * c * tuning_.gyro_sigma_rad_s * tuning_.gyro_sigma_rad_s / n;
+        const double gyro_mean_var =
+            c * c * tuning_.gyro_sigma_rad_s * tuning_.gyro_sigma_rad_s / n;
         const RollFilter<double>::Row3 H(0.0, c * w_mean, c);
-        const auto d = filter_.update(H, w_filter - w_acc, sigma_w * sigma_w + gyro_mean_var, settings_.gate.sigma);
+        const auto d = filter_.update(H, w_filter - w_acc, sigma_w * sigma_w + gyro_mean_var,
+                                      settings_.gate.sigma);
         if (d.accepted()) ++counts_.acc_rate_updates;
       }
       acc_rev_started_ = false;
@@ -491,14 +509,17 @@ void RollEstimator::handle_accelerometer(const io::LogRow& row, EstimateRow& out
   // adds 2 |omega| r sigma_rate to the radial axis.
   const double var_rate = c * c * (rate * rate * P(1, 1) + 2.0 * rate * P(1, 2) + P(2, 2));
   // The rate of this row holds the gyro sample's white noise too (not in the error state).
-  const double var_rate_sample = var_rate + c * c * tuning_.gyro_sigma_rad_s * tuning_.gyro_sigma_rad_s;
-  const double sigma_centripetal = 2.0 * std::fabs(rate) * r * std::sqrt(std::max(0.0, var_rate_sample));
+  const double var_rate_sample =
+      var_rate + c * c * tuning_.gyro_sigma_rad_s * tuning_.gyro_sigma_rad_s;
+  const double sigma_centripetal =
+      2.0 * std::fabs(rate) * r * std::sqrt(std::max(0.0, var_rate_sample));
   const double sigma = std::hypot(tuning_.acc_sigma_m_s2, sigma_centripetal);
   const auto m = gravity_roll(row[Channel::acc_y], row[Channel::acc_z], rate, rate_dot_, r, sigma);
   if (!m) return;  // gravity does not stand clear of the noise (a vertical axis, or no rate yet)
   // The rate's error is common to all samples (not noise that averages out): the gravity
   // roll waits until it moves the radial axis less than the accelerometers' own noise.
-  if (2.0 * std::fabs(rate) * r * std::sqrt(std::max(0.0, var_rate)) > tuning_.acc_sigma_m_s2) return;
+  if (2.0 * std::fabs(rate) * r * std::sqrt(std::max(0.0, var_rate)) > tuning_.acc_sigma_m_s2)
+    return;
   // Gravity is the zero ("up") unless another absolute source references the roll (the
   // magnetometer's zero is the field's direction, the optical one the light source's):
   // then the accelerometers' zero is measured against that source's own samples (see
@@ -533,7 +554,6 @@ void RollEstimator::handle_accelerometer(const io::LogRow& row, EstimateRow& out
     ++counts_.acc_rejected;
   }
 }
-
 
 void RollEstimator::refine_delay(double t_s, double residual_rad, double rate_rad_s) {
   // With the filter's roll held by the optical source (light sensors see the source
@@ -595,7 +615,8 @@ constexpr std::uint64_t kRefineStride = 8;
 
 void RollEstimator::refine_calibration(const io::LogRow& row) {
   const auto& ms = settings_.magnetometer;
-  if (ms.calibration != MagnetometerSettings::Calibration::automatic || !(ms.refine_every_s > 0.0)) return;
+  if (ms.calibration != MagnetometerSettings::Calibration::automatic || !(ms.refine_every_s > 0.0))
+    return;
   const auto& cal = mag_.settings().calibration;
   if (!refine_started_) {
     refine_started_ = true;
@@ -614,7 +635,8 @@ void RollEstimator::refine_calibration(const io::LogRow& row) {
   if (row.t_s < refine_next_t_) return;
   refine_next_t_ = row.t_s + ms.refine_every_s;
   const auto fit = refinement_.fit();
-  if (!fit.calibration || refinement_.coverage() < 0.9 || fit.calibration->axis_ratio() > 2.0) return;
+  if (!fit.calibration || refinement_.coverage() < 0.9 || fit.calibration->axis_ratio() > 2.0)
+    return;
   auto s = mag_.settings();
   s.calibration.offset = fit.calibration->offset;
   s.calibration.soft_iron = fit.calibration->soft_iron;
@@ -667,7 +689,9 @@ void RollEstimator::handle_optical(const io::LogRow& row, double dt_s, EstimateR
   if (both && mode != Mode::events) {
     // Offsets and amplitudes average over ten revolutions, half a second at least.
     const double rate = std::fabs(filter_.rate());
-    const double window_s = std::max(kResolverWindowS, rate > 0.0 ? kResolverWindowRevs * kTwoPi<double> / rate : kResolverWindowS);
+    const double window_s =
+        std::max(kResolverWindowS,
+                 rate > 0.0 ? kResolverWindowRevs * kTwoPi<double> / rate : kResolverWindowS);
     const double weight = std::clamp(dt_s / window_s, 1e-6, 1.0);
     const auto r = resolver_.add(row[Channel::light_1], row[Channel::light_2], weight,
                                  tuning_.light_sigma[0], tuning_.light_sigma[1]);
@@ -677,10 +701,12 @@ void RollEstimator::handle_optical(const io::LogRow& row, double dt_s, EstimateR
       // now: the first resolver sample keeps the roll where it is (a standard angle).
       if (!optical_source_rad_)
         optical_source_rad_ =
-            source_rad_ ? *source_rad_ : wrap_pi(roll_at(offset_s(settings_.optical.delay_s)) - r->theta);
+            source_rad_ ? *source_rad_
+                        : wrap_pi(roll_at(offset_s(settings_.optical.delay_s)) - r->theta);
       if (accelerometers_)
-        align_accelerometers(row.t_s, wrap_pi(r->theta + *optical_source_rad_ -
-                                              filter_.rate() * offset_s(settings_.optical.delay_s)));
+        align_accelerometers(row.t_s,
+                             wrap_pi(r->theta + *optical_source_rad_ -
+                                     filter_.rate() * offset_s(settings_.optical.delay_s)));
       out.optical = delayed_roll_update(wrap_pi(r->theta + *optical_source_rad_), r->variance,
                                         settings_.optical.delay_s);
       ++counts_.resolver_updates;

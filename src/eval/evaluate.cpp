@@ -77,7 +77,8 @@ std::optional<io::Error> truth_pass(const std::string& est_path, const std::stri
     }
     if (s.t_s < *t0 + settle_s) continue;
     ++out.samples;
-    visit({wrap_pi(s.roll_rad - row[Channel::roll_true]), s.sigma_rad.value_or(0.0), s.sigma_rad.has_value()});
+    visit({wrap_pi(s.roll_rad - row[Channel::roll_true]), s.sigma_rad.value_or(0.0),
+           s.sigma_rad.has_value()});
   }
   return error;
 }
@@ -137,7 +138,8 @@ std::optional<io::Error> evaluate(const std::string& estimate_path, const std::s
         e.file = log_path;
         e.line = probe.line();
         e.column = 1;
-        e.message = std::string("no ") + (want_truth ? "roll_true" : "encoder") + " column to evaluate against";
+        e.message = std::string("no ") + (want_truth ? "roll_true" : "encoder") +
+                    " column to evaluate against";
         return e;
       }
       truth = want_truth;
