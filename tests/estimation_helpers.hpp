@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "spinroll/core/angle.hpp"
+#include "spinroll/core/circular_mean.hpp"
 #include "spinroll/estimation/estimate_log.hpp"
 #include "spinroll/io/scenario_file.hpp"
 #include "spinroll/sim/simulator.hpp"
@@ -86,7 +87,8 @@ struct EstimatorRun {
 };
 
 /// estimate_rows() over a log in memory.
-inline EstimatorRun run_estimator(const std::vector<io::LogRow>& log, const EstimatorSettings& settings = {},
+inline EstimatorRun run_estimator(const std::vector<io::LogRow>& log,
+                                  const EstimatorSettings& settings = {},
                                   bool has_magnetometer = true) {
   VectorSource src(log, has_magnetometer);
   CollectSink sink;
@@ -108,9 +110,9 @@ inline std::vector<double> roll_errors(const std::vector<io::LogRow>& log,
       raw.push_back(wrap_pi(est[j].roll_rad - log[i][io::Channel::roll_true]));
     ++j;
   }
-  double s = 0, c = 0;
-  for (const double x : raw) s += std::sin(x), c += std::cos(x);
-  const double offset = std::atan2(s, c);
+  CircularMean mean;
+  for (const double x : raw) mean.add(x);
+  const double offset = mean.mean_rad();
   for (double& x : raw) x = wrap_pi(x - offset);
   return raw;
 }
@@ -127,7 +129,8 @@ inline ErrorStats error_stats(const std::vector<double>& err) {
     sq += x * x;
     e.max_deg = std::max(e.max_deg, std::fabs(x) * 180.0 / kPi<double>);
   }
-  e.rms_deg = std::sqrt(sq / static_cast<double>(std::max<std::size_t>(err.size(), 1))) * 180.0 / kPi<double>;
+  e.rms_deg = std::sqrt(sq / static_cast<double>(std::max<std::size_t>(err.size(), 1))) * 180.0 /
+              kPi<double>;
   return e;
 }
 

@@ -63,9 +63,8 @@ SourceUpdate MagnetometerFusion::update(const MagSample& sample, const FusionVie
   if (aligning_ > 0) {
     // After a fresh calibration: the new zero is where the filter's roll is.
     const double d = wrap_pi(view.roll_at(view.offset_s(delay_s_)) - m.roll_rad);
-    align_sin_ += std::sin(d);
-    align_cos_ += std::cos(d);
-    if (--aligning_ == 0) zero_rad_ = wrap_pi(zero_rad_ + std::atan2(align_sin_, align_cos_));
+    align_.add(d);
+    if (--aligning_ == 0) zero_rad_ = wrap_pi(zero_rad_ + align_.mean_rad());
     return {};
   }
   switch (role_) {
@@ -198,7 +197,7 @@ void MagnetometerFusion::follow_disturbance(const MagSample& sample) {
   refine_started_ = false;
   disturbed_ = false;
   aligning_ = 256;
-  align_sin_ = align_cos_ = 0.0;
+  align_ = {};
   zero_rad_ = 0.0;
 }
 

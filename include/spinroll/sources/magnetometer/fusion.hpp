@@ -10,6 +10,7 @@
 
 #include "spinroll/calibration/ellipse_fit.hpp"
 #include "spinroll/core/angle.hpp"
+#include "spinroll/core/circular_mean.hpp"
 #include "spinroll/estimation/delay_tracker.hpp"
 #include "spinroll/estimation/realtime_core.hpp"
 #include "spinroll/estimation/settings.hpp"
@@ -87,7 +88,7 @@ class MagnetometerFusion {
   bool refine_started_{false};
   std::uint64_t refine_count_{0};
   int aligning_{0};
-  double align_sin_{0}, align_cos_{0};
+  CircularMean align_;  // of the filter's roll minus the magnetometer's, after a recalibration
   // Re-acquisition: a run of consecutive gate rejections of undisturbed samples.
   Reacquisition<double, double> reacquisition_;
   // The delay against the optical roll: the residual's regression on the rate.
