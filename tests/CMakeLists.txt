@@ -1,7 +1,8 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-file(GLOB SPINROLL_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+file(GLOB SPINROLL_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp
+     ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/import/test_*.cpp)
 add_executable(spinroll_tests ${SPINROLL_TEST_SOURCES} ${PROJECT_SOURCE_DIR}/fuzz/targets.cpp)
 target_link_libraries(spinroll_tests PRIVATE spinroll::spinroll spinroll_fw GTest::gtest_main spinroll_warnings)
 target_include_directories(spinroll_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
