@@ -62,10 +62,14 @@ void simulate_rows(benchmark::State& state, const Scenario& s) {
   state.SetItemsProcessed(rows);
 }
 
-void BM_SimulatorRows(benchmark::State& state) { simulate_rows(state, paper_scenario()); }
+void BM_SimulatorRows(benchmark::State& state) {
+  simulate_rows(state, paper_scenario());
+}
 BENCHMARK(BM_SimulatorRows)->Unit(benchmark::kMillisecond);
 
-void BM_SimulatorBenchScenario(benchmark::State& state) { simulate_rows(state, bench_scenario()); }
+void BM_SimulatorBenchScenario(benchmark::State& state) {
+  simulate_rows(state, bench_scenario());
+}
 BENCHMARK(BM_SimulatorBenchScenario)->Unit(benchmark::kMillisecond);
 
 void BM_SimulatorRowsFormatted(benchmark::State& state) {

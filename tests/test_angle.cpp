@@ -55,7 +55,8 @@ TYPED_TEST(AngleTest, UnwrappedAngleCountsRevolutionsExactly) {
     // A plain float accumulator loses the steps altogether once the sum is large.
     float naive = 0.0f;
     for (int i = 0; i < steps; ++i) naive += static_cast<float>(step);
-    EXPECT_GT(std::fabs(static_cast<double>(naive) - expected), 100.0 * std::fabs(a.unwrapped() - expected));
+    EXPECT_GT(std::fabs(static_cast<double>(naive) - expected),
+              100.0 * std::fabs(a.unwrapped() - expected));
   }
   EXPECT_GT(a.wrapped(), -kPi<T>);
   EXPECT_LE(a.wrapped(), kPi<T>);

@@ -7,13 +7,13 @@
 #include <numbers>
 #include <vector>
 
+#include "estimation_helpers.hpp"
 #include "spinroll/calibration/ellipse_fit.hpp"
 #include "spinroll/core/angle.hpp"
 #include "spinroll/estimation/estimate_log.hpp"
 #include "spinroll/io/scenario_file.hpp"
 #include "spinroll/sim/random.hpp"
 #include "spinroll/sim/simulator.hpp"
-#include "estimation_helpers.hpp"
 
 namespace spinroll {
 namespace {
@@ -22,8 +22,8 @@ using io::Channel;
 constexpr double kPiD = std::numbers::pi;
 
 struct Distortion {
-  double hy, hz;        // hard iron
-  double a, b, tilt;    // semi-axes (soft iron scaling) and tilt, rad
+  double hy, hz;      // hard iron
+  double a, b, tilt;  // semi-axes (soft iron scaling) and tilt, rad
 };
 
 // Samples of a field of unit strength turned through `arc` radians, distorted and noisy.
@@ -71,17 +71,17 @@ TEST_P(EllipseRecovery, RecoversOffsetAxesAndTilt) {
     EXPECT_NEAR(std::remainder(c.tilt_deg - major_tilt, 180.0), 0.0, 0.5);
   }
   EXPECT_LT(max_radius_error(c, d), 3e-3);
-  EXPECT_EQ(p.adequacy.verdict, d.a / d.b > 2.0 || d.b / d.a > 2.0 ? MagVerdict::degraded
-                                                                     : MagVerdict::adequate);
+  EXPECT_EQ(p.adequacy.verdict,
+            d.a / d.b > 2.0 || d.b / d.a > 2.0 ? MagVerdict::degraded : MagVerdict::adequate);
 }
 
 INSTANTIATE_TEST_SUITE_P(
     Distortions, EllipseRecovery,
-    ::testing::Values(Distortion{0.0, 0.0, 1.0, 1.0, 0.0},       // calibrated already
-                      Distortion{0.3, -0.2, 1.15, 0.885, 0.52},  // hard 0.3, ratio 1.3, tilt
-                      Distortion{6.0, -4.0, 23.0, 17.7, -1.0},   // microtesla
-                      Distortion{500.0, 800.0, 40.0, 35.0, 0.3}, // far from the origin
-                      Distortion{0.1, 0.1, 1.6, 0.55, 1.2}));    // elongated (ratio 2.9)
+    ::testing::Values(Distortion{0.0, 0.0, 1.0, 1.0, 0.0},        // calibrated already
+                      Distortion{0.3, -0.2, 1.15, 0.885, 0.52},   // hard 0.3, ratio 1.3, tilt
+                      Distortion{6.0, -4.0, 23.0, 17.7, -1.0},    // microtesla
+                      Distortion{500.0, 800.0, 40.0, 35.0, 0.3},  // far from the origin
+                      Distortion{0.1, 0.1, 1.6, 0.55, 1.2}));     // elongated (ratio 2.9)
 
 TEST(EllipseFit, PartialArcsAndNoise) {
   const Distortion d{0.3, -0.2, 1.15, 0.885, 0.52};
@@ -122,7 +122,8 @@ TEST(Adequacy, DistortedPictureIsNotUsable) {
   for (int i = 0; i < 4000; ++i) {
     const double t = 2 * kPiD * i / 400.0;
     const double r = 1.0 + 0.3 * std::sin(3.0 * t) * (i % 800 < 400 ? 1.0 : -1.0);
-    s.push_back({r * std::cos(t) + 0.005 * rng.gaussian(), r * std::sin(t) + 0.005 * rng.gaussian()});
+    s.push_back(
+        {r * std::cos(t) + 0.005 * rng.gaussian(), r * std::sin(t) + 0.005 * rng.gaussian()});
   }
   const auto p = calibrate(s, 0.005);
   EXPECT_EQ(p.adequacy.verdict, MagVerdict::not_usable) << p.adequacy.reason;
@@ -130,9 +131,13 @@ TEST(Adequacy, DistortedPictureIsNotUsable) {
 
 // --- the estimator with raw magnetometers -----------------------------------------------
 
-sim::Scenario scenario(const char* name) { return test::load_scenario(name); }
+sim::Scenario scenario(const char* name) {
+  return test::load_scenario(name);
+}
 
-std::vector<io::LogRow> simulate(const sim::Scenario& s) { return test::simulate(s, s.seed); }
+std::vector<io::LogRow> simulate(const sim::Scenario& s) {
+  return test::simulate(s, s.seed);
+}
 
 struct Errors {
   std::vector<double> err;  // offset removed, rad
@@ -178,7 +183,8 @@ TEST(Disturbance, TwiceTheFieldForSixSecondsIsRiddenThrough) {
   RecordProperty("max_deg", std::to_string(e.max_deg));
   EXPECT_LT(e.max_deg, 2.0);  // throughout, the disturbance included
   // Detected: every sample of the 6 s (1 kHz) flagged, none used.
-  EXPECT_GE(e.summary.counts.mag_disturbed, static_cast<std::uint64_t>((dist.end_s - dist.start_s) * 1000.0) - 5);
+  EXPECT_GE(e.summary.counts.mag_disturbed,
+            static_cast<std::uint64_t>((dist.end_s - dist.start_s) * 1000.0) - 5);
   EXPECT_EQ(e.summary.counts.reacquisitions, 0u);
 }
 

@@ -21,8 +21,8 @@ TEST(CliCalibrate, RawLogGivesAnAdequateCalibrationThatEstimateTakes) {
   EXPECT_NE(r.out.find("verdict              adequate"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("hard-iron offset     [4.8"), std::string::npos) << r.out;
   ASSERT_TRUE(file_exists(dir.file("cal.toml")));
-  const RunResult e = run_spinroll({"estimate", dir.file("log.csv"), "-o", dir.file("est.csv"), "--config",
-                                    dir.file("cal.toml"), "-v"});
+  const RunResult e = run_spinroll({"estimate", dir.file("log.csv"), "-o", dir.file("est.csv"),
+                                    "--config", dir.file("cal.toml"), "-v"});
   ASSERT_EQ(e.status, 0) << e;
   EXPECT_NE(e.err.find("magnetometer adequate"), std::string::npos) << e.err;
 }
@@ -31,7 +31,8 @@ TEST(CliCalibrate, DegenerateLogIsNotUsableAndWritesNothing) {
   TempDir dir;
   std::string log = "t,gyro_x,mag_y,mag_z\n";
   for (int i = 0; i < 2000; ++i)
-    log += std::to_string(i * 1e-3) + ",100," + std::to_string(0.001 * i) + "," + std::to_string(2.0 + 0.002 * i) + "\n";
+    log += std::to_string(i * 1e-3) + ",100," + std::to_string(0.001 * i) + "," +
+           std::to_string(2.0 + 0.002 * i) + "\n";
   write_file(dir.file("line.csv"), log);
   const RunResult r = run_spinroll({"calibrate", dir.file("line.csv"), "-o", dir.file("cal.toml")});
   EXPECT_EQ(r.status, 1) << r;

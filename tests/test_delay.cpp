@@ -32,7 +32,8 @@ TEST(MagnetometerDelay, MeasuredWithinTenPercentAndCompensated) {
   // The target: no worse than the same magnetometer without delay, plus 10 %.
   sim::Scenario prompt = test::load_scenario("paper-fig3-magnetometer.toml");
   const auto prompt_log = test::simulate(prompt, prompt.seed);
-  const auto undelayed = test::error_stats(test::roll_errors(prompt_log, test::run_estimator(prompt_log).est, 10.0));
+  const auto undelayed =
+      test::error_stats(test::roll_errors(prompt_log, test::run_estimator(prompt_log).est, 10.0));
   RecordProperty("undelayed_rms_deg", std::to_string(undelayed.rms_deg));
   EXPECT_LT(compensated.rms_deg, 1.1 * undelayed.rms_deg);
 }
@@ -91,7 +92,8 @@ TEST(SensorDelay, ConfiguredLightAndAccelerometerDelaysAreCompensated) {
   settings.geometry.accelerometer_radius_m = 0.01;
   settings.geometry.light_source_angle_deg = 30.0;
   const auto rms = [](const std::vector<io::LogRow>& log, const EstimatorSettings& st) {
-    return test::error_stats(test::roll_errors(log, test::run_estimator(log, st, false).est, 10.0)).rms_deg;
+    return test::error_stats(test::roll_errors(log, test::run_estimator(log, st, false).est, 10.0))
+        .rms_deg;
   };
   const double reference = rms(undelayed, settings);
   const double ignored = rms(delayed, settings);

@@ -42,7 +42,8 @@ class EncoderEvaluation : public ::testing::Test {
     replace("duration_s = 60.0", "duration_s = 20.0");
     if (!edges) replace("mode = \"edges\"", "mode = \"sampled\"\nrate_hz = 10000.0");
     write_file(dir_.file("bench.toml"), scenario);
-    const auto sim = run_spinroll({"simulate", dir_.file("bench.toml"), "-o", dir_.file("log.csv")});
+    const auto sim =
+        run_spinroll({"simulate", dir_.file("bench.toml"), "-o", dir_.file("log.csv")});
     ASSERT_EQ(sim.status, 0) << sim;
     const auto est = run_spinroll({"estimate", dir_.file("log.csv"), "-o", dir_.file("est.csv")});
     ASSERT_EQ(est.status, 0) << est;

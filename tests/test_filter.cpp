@@ -69,7 +69,9 @@ TEST(RollFilterModel, ProcessNoiseMatchesVanLoan) {
         const Eigen::Matrix3d Q = f.process_noise(omega, dt);
         const double scale = Q_ref.cwiseAbs().maxCoeff();
         EXPECT_LT((Q - Q_ref).cwiseAbs().maxCoeff(), 1e-9 * scale)
-            << "omega " << omega << " dt " << dt << "\nQ\n" << Q << "\nVan Loan\n" << Q_ref;
+            << "omega " << omega << " dt " << dt << "\nQ\n"
+            << Q << "\nVan Loan\n"
+            << Q_ref;
         EXPECT_LT((Q - Q.transpose()).cwiseAbs().maxCoeff(), 1e-15 * scale);
       }
     }
@@ -221,7 +223,8 @@ TEST(RollFilterModel, PredictEqualsTheDenseCovarianceProduct) {
     const Eigen::Matrix3d F = f.transition(rate_mid, dt);
     const Eigen::Matrix3d expected = F * P * F.transpose() + f.process_noise(rate_mid, dt);
     f.predict(160.0, dt);
-    EXPECT_LT((f.covariance() - expected).cwiseAbs().maxCoeff(), 1e-14 * expected.cwiseAbs().maxCoeff());
+    EXPECT_LT((f.covariance() - expected).cwiseAbs().maxCoeff(),
+              1e-14 * expected.cwiseAbs().maxCoeff());
     EXPECT_EQ(f.covariance(), f.covariance().transpose());
   }
 }
@@ -243,7 +246,8 @@ TEST(RollFilterUpdate, StructuredJosephEqualsTheDenseProducts) {
   (void)a.update_roll(0.25, 1e-4, 0.0);
   const double z = wrap_pi(b.roll() - 0.25);
   (void)b.update(RollFilter<double>::Row3(1.0, 1e-300, 0.0), z, 1e-4, 0.0);
-  EXPECT_LT((a.covariance() - b.covariance()).cwiseAbs().maxCoeff(), 1e-15 * b.covariance().cwiseAbs().maxCoeff());
+  EXPECT_LT((a.covariance() - b.covariance()).cwiseAbs().maxCoeff(),
+            1e-15 * b.covariance().cwiseAbs().maxCoeff());
   EXPECT_NEAR(a.roll(), b.roll(), 1e-15);
 }
 

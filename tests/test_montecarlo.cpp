@@ -31,7 +31,9 @@ using test::CollectSink;
 using test::simulate;
 using test::VectorSource;
 
-sim::Scenario paper_scenario() { return test::load_scenario("paper-fig3-magnetometer.toml"); }
+sim::Scenario paper_scenario() {
+  return test::load_scenario("paper-fig3-magnetometer.toml");
+}
 
 struct Run {
   std::vector<EstimateRow> est;
@@ -248,14 +250,15 @@ TEST_P(SelfTuning, WithinTenPercentOfTheTrueNoiseFilter) {
     // The truth is the per-sample sigma; with rows dropped at random the gyro is still
     // sampled at the true instants, so the per-sample sigma is unchanged.
     told.gyro.noise_sigma_rad_s = v.gyro_sigma;
-    told.magnetometer.noise_sigma = v.mag_noise * std::hypot(s.magnetometer.field[1], s.magnetometer.field[2]);
+    told.magnetometer.noise_sigma =
+        v.mag_noise * std::hypot(s.magnetometer.field[1], s.magnetometer.field[2]);
     auto_sum += rms_after(log, estimate(log).est, 10.0);
     true_sum += rms_after(log, estimate(log, told).est, 10.0);
   }
   RecordProperty("auto_rms_deg", std::to_string(auto_sum / 6));
   RecordProperty("true_rms_deg", std::to_string(true_sum / 6));
-  EXPECT_LT(auto_sum, 1.10 * true_sum) << v.name << ": auto " << auto_sum / 6 << " deg, told "
-                                       << true_sum / 6 << " deg";
+  EXPECT_LT(auto_sum, 1.10 * true_sum)
+      << v.name << ": auto " << auto_sum / 6 << " deg, told " << true_sum / 6 << " deg";
 }
 
 INSTANTIATE_TEST_SUITE_P(

@@ -34,7 +34,7 @@ TEST(GyroSaturationDetector, LearnsTheLimitFromAFlatTop) {
   EXPECT_TRUE(d.saturated(120.0));
   EXPECT_DOUBLE_EQ(d.level(0), 120.0);
   EXPECT_FALSE(d.saturated(119.0));
-  EXPECT_TRUE(d.saturated(120.0));  // once learned, a single sample at the limit
+  EXPECT_TRUE(d.saturated(120.0));    // once learned, a single sample at the limit
   EXPECT_FALSE(d.saturated(-120.0));  // the other side has its own limit
   // A sample beyond the level shows it was none.
   EXPECT_FALSE(d.saturated(121.0));

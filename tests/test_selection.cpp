@@ -22,8 +22,9 @@ sim::Scenario magnetometer_and_light() {
 }
 
 /// How many gyro rows in [t0, t1) had the correction `bit` applied, and how many rows there were.
-std::pair<int, int> rows_with(const std::vector<io::LogRow>& log, const std::vector<EstimateRow>& est,
-                              unsigned bit, double t0, double t1) {
+std::pair<int, int> rows_with(const std::vector<io::LogRow>& log,
+                              const std::vector<EstimateRow>& est, unsigned bit, double t0,
+                              double t1) {
   int with = 0, all = 0;
   std::size_t j = 0;
   for (const auto& row : log) {
@@ -47,8 +48,8 @@ TEST(SourceSelection, HiddenLightIsDroppedAndPickedUpWhileTheMagnetometerCarries
   const auto after = rows_with(log, run.est, io::kSourceOptical, 27.0, 32.0);
   const auto mag_during = rows_with(log, run.est, io::kSourceMagnetometer, 20.1, 24.9);
   EXPECT_GT(before.first, before.second / 2);  // the resolver, every light sample
-  EXPECT_EQ(during.first, 0);                   // nothing from a hidden source
-  EXPECT_GT(after.first, after.second / 2);     // back
+  EXPECT_EQ(during.first, 0);                  // nothing from a hidden source
+  EXPECT_GT(after.first, after.second / 2);    // back
   EXPECT_GT(mag_during.first, mag_during.second / 3);
   const auto e = test::error_stats(test::roll_errors(log, run.est, 10.0));
   RecordProperty("rms_deg", std::to_string(e.rms_deg));

@@ -6,9 +6,9 @@
 #include <numbers>
 #include <vector>
 
+#include "estimation_helpers.hpp"
 #include "spinroll/core/angle.hpp"
 #include "spinroll/sim/simulator.hpp"
-#include "estimation_helpers.hpp"
 
 namespace spinroll {
 namespace {
@@ -47,7 +47,9 @@ TEST(RigidBody, TorqueFreeMotionConservesEnergyAndAngularMomentum) {
   const Eigen::Vector3d J(1e-3, 2.5e-3, 3e-3);
   const double e0 = sim::kinetic_energy(x, J);
   const Eigen::Vector3d h0 = sim::angular_momentum(x, J);
-  const auto no_torque = [](double, const sim::RigidBodyState&) { return Eigen::Vector3d::Zero().eval(); };
+  const auto no_torque = [](double, const sim::RigidBodyState&) {
+    return Eigen::Vector3d::Zero().eval();
+  };
   const double h = 1e-4;  // 0.015 rad per step
   for (int i = 0; i < 100000; ++i) x = sim::rk4_step(x, i * h, h, J, no_torque);
   EXPECT_NEAR(sim::kinetic_energy(x, J) / e0, 1.0, 1e-9);
@@ -153,7 +155,8 @@ TEST(SensorModels, LatencyDelaysTheSignal) {
     const double tq = t - 2.5e-3;
     const std::size_t j = static_cast<std::size_t>(std::floor(tq * 1000.0));
     const double w = tq * 1000.0 - static_cast<double>(j);
-    const double expected = (1 - w) * rows[j][Channel::rate_true] + w * rows[j + 1][Channel::rate_true];
+    const double expected =
+        (1 - w) * rows[j][Channel::rate_true] + w * rows[j + 1][Channel::rate_true];
     ASSERT_NEAR(rows[i][Channel::gyro_x], expected, 1e-6);
   }
 }
@@ -178,7 +181,8 @@ TEST(SensorModels, GyroAngleRandomWalkHasTheAllanSlopeMinusOneHalf) {
   for (const int m : {10, 100, 1000}) {
     // Non-overlapping Allan variance of cluster means of m samples.
     std::vector<double> means;
-    for (std::size_t i = 0; i + static_cast<std::size_t>(m) <= err.size(); i += static_cast<std::size_t>(m)) {
+    for (std::size_t i = 0; i + static_cast<std::size_t>(m) <= err.size();
+         i += static_cast<std::size_t>(m)) {
       double sum = 0;
       for (int k = 0; k < m; ++k) sum += err[i + static_cast<std::size_t>(k)];
       means.push_back(sum / m);
@@ -215,7 +219,8 @@ TEST(SensorModels, MagnetometerSeesHardAndSoftIronAndDisturbances) {
   for (const auto& r : run(s)) {
     const double a = r[Channel::roll_true];
     const bool on = r.t_s >= 1.0 && r.t_s < 1.5;
-    // Reference field seen in the body: v_y' = cos a v_y + sin a v_z, v_z' = -sin a v_y + cos a v_z.
+    // Reference field seen in the body: v_y' = cos a v_y + sin a v_z, v_z' = -sin a v_y + cos a
+    // v_z.
     const double vy = 20.0, vz = on ? 40.0 : 0.0;
     const double by = std::cos(a) * vy + std::sin(a) * vz;
     const double bz = -std::sin(a) * vy + std::cos(a) * vz;

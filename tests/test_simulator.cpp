@@ -5,18 +5,20 @@
 #include <cmath>
 #include <vector>
 
+#include "estimation_helpers.hpp"
 #include "spinroll/core/angle.hpp"
 #include "spinroll/io/scenario_file.hpp"
 #include "spinroll/sim/simulator.hpp"
 #include "spinroll/sources/magnetometer/model.hpp"
-#include "estimation_helpers.hpp"
 
 namespace spinroll {
 namespace {
 
 using io::Channel;
 
-sim::Scenario paper_scenario() { return test::load_scenario("paper-fig3-magnetometer.toml"); }
+sim::Scenario paper_scenario() {
+  return test::load_scenario("paper-fig3-magnetometer.toml");
+}
 
 TEST(Simulator, ConstantTorqueSpinUpMatchesTheClosedForm) {
   sim::Scenario s;

@@ -96,10 +96,13 @@ class DirectSink final : public EstimateSink {
 /// rows are written.
 class FileSink final : public EstimateSink {
  public:
-  FileSink(io::AtomicFile& file, std::string log, bool diagnostics,
-           io::EstimateEncoding encoding, bool show_progress)
-      : log_(std::move(log)), format_(diagnostics, encoding), show_progress_(show_progress),
-        start_(Clock::now()), last_shown_(start_),
+  FileSink(io::AtomicFile& file, std::string log, bool diagnostics, io::EstimateEncoding encoding,
+           bool show_progress)
+      : log_(std::move(log)),
+        format_(diagnostics, encoding),
+        show_progress_(show_progress),
+        start_(Clock::now()),
+        last_shown_(start_),
         writer_(
             [this, &file](const std::vector<EstimateRow>& rows) {
               for (const EstimateRow& r : rows) {

@@ -29,7 +29,8 @@ std::string default_wmm_file() {
   const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
   if (!ec) {
     const auto installed = exe.parent_path().parent_path() / "share" / "spinroll";
-    if (std::filesystem::exists(installed / "wmm2025" / "WMM.COF", ec)) return installed.string() + rel;
+    if (std::filesystem::exists(installed / "wmm2025" / "WMM.COF", ec))
+      return installed.string() + rel;
   }
   return std::string(SPINROLL_DATA_DIR) + rel;
 }
@@ -54,9 +55,8 @@ int run(const SimulateOptions& o) {
 
   io::AtomicFile file;
   if (auto e = file.open(o.output)) return report(*e);
-  file.write("# spinroll simulate " +
-             (o.scenario == "-" ? std::string(kStdinName) : o.scenario) + " seed " +
-             std::to_string(seed) + "\n");
+  file.write("# spinroll simulate " + (o.scenario == "-" ? std::string(kStdinName) : o.scenario) +
+             " seed " + std::to_string(seed) + "\n");
   io::append_log_header(file.buffer(), columns);
   {
     // The rows are formatted and written on a thread of their own while the next are made.

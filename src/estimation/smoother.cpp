@@ -121,8 +121,8 @@ Mat3 load(const double* in) noexcept {
 }
 
 enum StepFlags : std::uint8_t {
-  kBreak = 1,   ///< the state has no link to the step before (a restart)
-  kOutput = 2,  ///< the state after this step is a gyro row's estimate
+  kBreak = 1,    ///< the state has no link to the step before (a restart)
+  kOutput = 2,   ///< the state after this step is a gyro row's estimate
   kRetimed = 4,  ///< the row's instant was rebuilt from arrival stamps
 };
 

@@ -63,7 +63,9 @@ std::string resolve_links(const std::string& path, int& err) {
   return p;
 }
 
-AtomicFile::~AtomicFile() { discard(); }
+AtomicFile::~AtomicFile() {
+  discard();
+}
 
 std::optional<Error> AtomicFile::open(const std::string& path) {
   path_ = path;

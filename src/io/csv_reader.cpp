@@ -21,7 +21,9 @@ constexpr std::size_t kChunk = std::size_t{1} << 20;
 // count_cells() can load whole words.
 constexpr std::size_t kPadding = 8;
 
-constexpr bool is_blank(char c) noexcept { return c == ' ' || c == '\t'; }
+constexpr bool is_blank(char c) noexcept {
+  return c == ' ' || c == '\t';
+}
 
 std::string_view trim(std::string_view s) noexcept {
   while (!s.empty() && is_blank(s.front())) s.remove_prefix(1);
@@ -34,8 +36,9 @@ bool is_comment_or_blank(std::string_view line) noexcept {
   return s.empty() || s.front() == '#';
 }
 
-
-constexpr bool is_digit(char c) noexcept { return c >= '0' && c <= '9'; }
+constexpr bool is_digit(char c) noexcept {
+  return c >= '0' && c <= '9';
+}
 
 constexpr std::array<double, 23> kPow10 = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,
                                            1e8,  1e9,  1e10, 1e11, 1e12, 1e13, 1e14, 1e15,
@@ -98,8 +101,7 @@ const char* parse_plain_decimal(const char* p, const char* end, double& value) n
   }
   if (p != end && *p != ',') return nullptr;
   // 19 digits cannot wrap m around; the bounds are those of the exact division.
-  if ((p - first) - (decimals > 0 ? 1 : 0) > 19 || m > (std::uint64_t{1} << 53) ||
-      decimals > 22)
+  if ((p - first) - (decimals > 0 ? 1 : 0) > 19 || m > (std::uint64_t{1} << 53) || decimals > 22)
     return nullptr;
   const double v = static_cast<double>(m) / kPow10[static_cast<std::size_t>(decimals)];
   // v >= 0: setting the sign bit negates it (-0 included).
@@ -172,8 +174,8 @@ std::optional<double> parse_number(std::string_view cell, bool& bad) noexcept {
     return std::nullopt;
   }
   double v = 0.0;
-  const auto r = fast_float::from_chars(s.data(), s.data() + s.size(), v,
-                                        fast_float::chars_format::general);
+  const auto r =
+      fast_float::from_chars(s.data(), s.data() + s.size(), v, fast_float::chars_format::general);
   if (r.ec != std::errc() || r.ptr != s.data() + s.size() || !std::isfinite(v)) {
     bad = true;
     return std::nullopt;
@@ -255,7 +257,8 @@ std::optional<Error> CsvReader::open(const std::string& path) {
   return open(fd, input_name(path), {});
 }
 
-std::optional<Error> CsvReader::open(int fd, std::string display_name, std::string_view already_read) {
+std::optional<Error> CsvReader::open(int fd, std::string display_name,
+                                     std::string_view already_read) {
   path_ = std::move(display_name);
   fd_ = fd;
   // A file smaller than a read chunk gets a buffer of its size (at least 4 KiB): opening
@@ -268,8 +271,7 @@ std::optional<Error> CsvReader::open(int fd, std::string display_name, std::stri
   chunk = std::max(chunk, already_read.size());
   buffer_.resize(chunk + kPadding);
   data_ = buffer_.data();
-  if (!already_read.empty())
-    std::memcpy(buffer_.data(), already_read.data(), already_read.size());
+  if (!already_read.empty()) std::memcpy(buffer_.data(), already_read.data(), already_read.size());
   end_ = already_read.size();
   bytes_total_ = already_read.size();
 
@@ -299,8 +301,8 @@ std::optional<Error> CsvReader::open(int fd, std::string display_name, std::stri
   std::size_t pos = 0;
   for (std::size_t col = 0;; ++col) {
     const std::size_t comma = line.find(',', pos);
-    const std::string_view name =
-        trim(line.substr(pos, comma == std::string_view::npos ? std::string_view::npos : comma - pos));
+    const std::string_view name = trim(
+        line.substr(pos, comma == std::string_view::npos ? std::string_view::npos : comma - pos));
     if (name.empty()) {
       fail(col, "empty column name in the header");
       return error_;
@@ -414,9 +416,12 @@ ReadStatus CsvReader::next() {
   std::string_view line;
   for (;;) {
     switch (next_line(line)) {
-      case LineStatus::error: return ReadStatus::error;
-      case LineStatus::end: return ReadStatus::end;
-      case LineStatus::line: break;
+      case LineStatus::error:
+        return ReadStatus::error;
+      case LineStatus::end:
+        return ReadStatus::end;
+      case LineStatus::line:
+        break;
     }
     if (is_comment_or_blank(line)) {
       if (has_nul(line)) return ReadStatus::error;
@@ -442,12 +447,14 @@ bool CsvReader::parse_row(std::string_view line) {
   const char* p = line.data();
   const char* const end = p + line.size();
   const auto truncated = [&](std::size_t cells) {
-    return fail_row(line, cells, "truncated row: " + std::to_string(cells) +
-                                     " cells, the header has " + std::to_string(n));
+    return fail_row(
+        line, cells,
+        "truncated row: " + std::to_string(cells) + " cells, the header has " + std::to_string(n));
   };
   const auto too_many = [&](std::size_t cells) {
-    return fail_row(line, n, "too many cells: " + std::to_string(cells) + ", the header has " +
-                                 std::to_string(n));
+    return fail_row(
+        line, n,
+        "too many cells: " + std::to_string(cells) + ", the header has " + std::to_string(n));
   };
   bool nul = false;
   for (std::size_t col = 0; col < tail_; ++col) {

@@ -21,9 +21,15 @@ void append_log_row(std::string& out, const LogRow& row, const std::vector<Chann
     out += ',';
     if (!row.has(c)) continue;
     switch (c) {
-      case Channel::encoder: append_fixed(out, std::round(row[c]), 0); break;
-      case Channel::roll_true: append_fixed(out, row[c], 12); break;
-      default: append_fixed(out, row[c], 9); break;
+      case Channel::encoder:
+        append_fixed(out, std::round(row[c]), 0);
+        break;
+      case Channel::roll_true:
+        append_fixed(out, row[c], 12);
+        break;
+      default:
+        append_fixed(out, row[c], 9);
+        break;
     }
   }
   out += '\n';

@@ -37,7 +37,9 @@ std::string out_of_limits(Channel c, double v, double limit) {
 
 }  // namespace
 
-std::string_view channel_name(Channel c) noexcept { return kNames[static_cast<std::size_t>(c)]; }
+std::string_view channel_name(Channel c) noexcept {
+  return kNames[static_cast<std::size_t>(c)];
+}
 
 std::optional<Channel> channel_from_name(std::string_view name) noexcept {
   for (std::size_t i = 0; i < kChannelCount; ++i)

@@ -10,9 +10,11 @@ namespace spinroll::sim {
 
 double TorqueProfile::at(double t_s) const noexcept {
   switch (kind) {
-    case Kind::constant: return mean_n_m;
+    case Kind::constant:
+      return mean_n_m;
     case Kind::sine:
-      return mean_n_m + amplitude_n_m * std::sin(2.0 * std::numbers::pi * frequency_hz * t_s + phase_rad);
+      return mean_n_m +
+             amplitude_n_m * std::sin(2.0 * std::numbers::pi * frequency_hz * t_s + phase_rad);
     case Kind::steps: {
       double torque = mean_n_m;
       for (const auto& [t, value] : points) {
@@ -270,7 +272,8 @@ std::optional<std::string> Scenario::validate() const {
 }
 
 std::optional<std::string> Scenario::validate_basic() const {
-  if (!(duration_s > 0.0) || !std::isfinite(duration_s)) return "simulation.duration_s must be positive";
+  if (!(duration_s > 0.0) || !std::isfinite(duration_s))
+    return "simulation.duration_s must be positive";
   if (!(rate_hz > 0.0) || !std::isfinite(rate_hz)) return "simulation.rate_hz must be positive";
   if (duration_s * rate_hz > 1e9) return "simulation.duration_s * rate_hz exceeds 1e9 rows";
   if (!(timestamp_jitter_s >= 0.0) || timestamp_jitter_s > 0.1 / rate_hz)
@@ -278,18 +281,23 @@ std::optional<std::string> Scenario::validate_basic() const {
   for (const double j : body.inertia_kg_m2)
     if (!(j > 0.0)) return "body.inertia_kg_m2 must be positive";
   if (!(body.friction_n_m_s >= 0.0)) return "body.friction_n_m_s must be non-negative";
-  if (!(body.transverse_damping_n_m_s >= 0.0)) return "body.transverse_damping_n_m_s must be non-negative";
-  if (!(body.max_step_rad > 0.0) || body.max_step_rad > 0.5) return "body.max_step_rad must be in (0, 0.5]";
+  if (!(body.transverse_damping_n_m_s >= 0.0))
+    return "body.transverse_damping_n_m_s must be non-negative";
+  if (!(body.max_step_rad > 0.0) || body.max_step_rad > 0.5)
+    return "body.max_step_rad must be in (0, 0.5]";
   const auto& p = torque.spin.points;
   for (std::size_t i = 1; i < p.size(); ++i)
     if (!(p[i][0] > p[i - 1][0])) return "torque.points times must increase";
-  if ((torque.spin.kind == TorqueProfile::Kind::ramp || torque.spin.kind == TorqueProfile::Kind::table ||
-       torque.spin.kind == TorqueProfile::Kind::steps) && p.empty())
+  if ((torque.spin.kind == TorqueProfile::Kind::ramp ||
+       torque.spin.kind == TorqueProfile::Kind::table ||
+       torque.spin.kind == TorqueProfile::Kind::steps) &&
+      p.empty())
     return "torque.points are needed for kind \"steps\", \"ramp\" or \"table\"";
   if (!(torque.noise_n_m >= 0.0)) return "torque.noise_n_m must be non-negative";
   if (!(torque.noise_corner_hz > 0.0)) return "torque.noise_corner_hz must be positive";
   if (std::fabs(site.latitude_deg) > 90.0) return "site.latitude_deg must be in [-90, 90]";
-  if (std::fabs(site.axis_elevation_deg) > 90.0) return "site.axis_elevation_deg must be in [-90, 90]";
+  if (std::fabs(site.axis_elevation_deg) > 90.0)
+    return "site.axis_elevation_deg must be in [-90, 90]";
 
   if (auto e = check_chain(gyro.chain, "gyro")) return e;
   if (!(gyro.scale_error > -1.0)) return "gyro.scale_error must be above -1";
@@ -297,9 +305,11 @@ std::optional<std::string> Scenario::validate_basic() const {
   if (!(gyro.bias_correlation_s > 0.0)) return "gyro.bias_correlation_s must be positive";
   if (!(gyro.digital_lowpass_hz >= 0.0)) return "gyro.digital_lowpass_hz must be non-negative";
   if (auto e = check_chain(accelerometer.chain, "accelerometer")) return e;
-  if (!(accelerometer.noise_sigma_m_s2 >= 0.0)) return "accelerometer.noise_sigma_m_s2 must be non-negative";
+  if (!(accelerometer.noise_sigma_m_s2 >= 0.0))
+    return "accelerometer.noise_sigma_m_s2 must be non-negative";
   if (auto e = check_chain(magnetometer.chain, "magnetometer")) return e;
-  if (!(magnetometer.noise_relative >= 0.0)) return "magnetometer.noise_relative must be non-negative";
+  if (!(magnetometer.noise_relative >= 0.0))
+    return "magnetometer.noise_relative must be non-negative";
   for (const auto& d : magnetometer.disturbances) {
     if (!(d.end_s > d.start_s)) return "magnetometer.disturbances: end_s must be after start_s";
     if (!(d.period_s >= 0.0) || !(d.duty >= 0.0 && d.duty <= 1.0))

@@ -91,11 +91,13 @@ Simulator::Simulator(const Scenario& scenario, std::uint64_t seed, const Referen
       encoder_noise_(seed, kEncoder),
       stamp_noise_(seed, kStamps),
       host_rng_(seed, kHost) {
-  inertia_ = Eigen::Vector3d(s_.body.inertia_kg_m2[0], s_.body.inertia_kg_m2[1],
-                             s_.body.inertia_kg_m2[2]);
-  body_.attitude = Eigen::Quaterniond(Eigen::AngleAxisd(s_.body.initial_roll_rad, Eigen::Vector3d::UnitX()));
-  body_.rate_rad_s = Eigen::Vector3d(s_.body.initial_rate_rad_s, s_.body.initial_transverse_rate_rad_s[0],
-                                     s_.body.initial_transverse_rate_rad_s[1]);
+  inertia_ =
+      Eigen::Vector3d(s_.body.inertia_kg_m2[0], s_.body.inertia_kg_m2[1], s_.body.inertia_kg_m2[2]);
+  body_.attitude =
+      Eigen::Quaterniond(Eigen::AngleAxisd(s_.body.initial_roll_rad, Eigen::Vector3d::UnitX()));
+  body_.rate_rad_s =
+      Eigen::Vector3d(s_.body.initial_rate_rad_s, s_.body.initial_transverse_rate_rad_s[0],
+                      s_.body.initial_transverse_rate_rad_s[1]);
   roll_unwrapped_ = s_.body.initial_roll_rad;
   last_twist_ = twist_about_x(body_.attitude);
 
@@ -103,7 +105,8 @@ Simulator::Simulator(const Scenario& scenario, std::uint64_t seed, const Referen
   Random params(scenario.parameter_seed.value_or(seed), kParameters);
   gyro_bias_ = s_.gyro.bias_rad_s + s_.gyro.bias_sigma_rad_s * params.gaussian();
   gyro_scale_ = s_.gyro.scale_error + s_.gyro.scale_sigma * params.gaussian();
-  if (s_.gyro.bias_instability_rad_s > 0.0) gyro_gm_ = s_.gyro.bias_instability_rad_s * params.gaussian();
+  if (s_.gyro.bias_instability_rad_s > 0.0)
+    gyro_gm_ = s_.gyro.bias_instability_rad_s * params.gaussian();
 
   const bool interval_mean = s_.gyro.output == GyroModel::Output::interval_mean;
   gyro_chain_.configure(s_.gyro.chain, interval_mean ? 1.0 / s_.gyro.chain.rate_hz : 0.0);
@@ -134,7 +137,8 @@ Simulator::Simulator(const Scenario& scenario, std::uint64_t seed, const Referen
 
   const double step = 2.0 * std::numbers::pi / s_.encoder.counts_per_rev;
   encoder_prev_roll_ = roll_unwrapped_;
-  encoder_count_ = static_cast<std::int64_t>(std::floor((roll_unwrapped_ - s_.encoder.zero_deg * kDeg) / step));
+  encoder_count_ =
+      static_cast<std::int64_t>(std::floor((roll_unwrapped_ - s_.encoder.zero_deg * kDeg) / step));
 
   // The analogue chains are in their steady state at t = 0: before the run the body spun
   // on at its initial rates, so the chains are fed that motion for as long as their
@@ -144,9 +148,11 @@ Simulator::Simulator(const Scenario& scenario, std::uint64_t seed, const Referen
   truth.rate_dot_rad_s2 = Eigen::Vector3d::Zero();
   truth.spin_torque_n_m = spin_torque(0.0);
   double memory_s = 0.0;
-  for (const SensorChain* c : {&s_.gyro.chain, &s_.accelerometer.chain, &s_.magnetometer.chain, &s_.light.chain}) {
+  for (const SensorChain* c :
+       {&s_.gyro.chain, &s_.accelerometer.chain, &s_.magnetometer.chain, &s_.light.chain}) {
     if (!c->enabled) continue;
-    const double lowpass_s = c->lowpass_hz > 0.0 ? 8.0 / (2.0 * std::numbers::pi * c->lowpass_hz) : 0.0;
+    const double lowpass_s =
+        c->lowpass_hz > 0.0 ? 8.0 / (2.0 * std::numbers::pi * c->lowpass_hz) : 0.0;
     memory_s = std::max(memory_s, c->latency_s + lowpass_s);
   }
   if (s_.gyro.chain.enabled && interval_mean) memory_s += 1.0 / s_.gyro.chain.rate_hz;
@@ -158,7 +164,8 @@ Simulator::Simulator(const Scenario& scenario, std::uint64_t seed, const Referen
           ? std::max(2, static_cast<int>(std::min(
                             1e6, std::ceil(memory_s * std::max(w, 1.0) / s_.body.max_step_rad))))
           : 0;
-  const Eigen::Vector3d axis = w > 0.0 ? Eigen::Vector3d(body_.rate_rad_s / w) : Eigen::Vector3d::UnitX();
+  const Eigen::Vector3d axis =
+      w > 0.0 ? Eigen::Vector3d(body_.rate_rad_s / w) : Eigen::Vector3d::UnitX();
   for (int i = steps; i >= 0; --i) {
     const double t = -memory_s * i / std::max(steps, 1);
     truth.t_s = t;
@@ -182,7 +189,9 @@ const SensorChain& Simulator::chain(std::size_t sensor) const noexcept {
   }
 }
 
-double Simulator::spin_torque(double t) const { return s_.torque.spin.at(t) + torque_noise_; }
+double Simulator::spin_torque(double t) const {
+  return s_.torque.spin.at(t) + torque_noise_;
+}
 
 Eigen::Vector3d Simulator::body_torque(double t, const RigidBodyState& x) const {
   const auto& w = x.rate_rad_s;
@@ -252,8 +261,8 @@ void Simulator::sense(const TruthSample& x, double h) {
   if (s_.magnetometer.chain.enabled) {
     const auto& mm = s_.magnetometer;
     Eigen::Vector3d ref = fields_.magnetic;
-    ref += x.spin_torque_n_m *
-           Eigen::Vector3d(mm.motor_field_per_n_m[0], mm.motor_field_per_n_m[1], mm.motor_field_per_n_m[2]);
+    ref += x.spin_torque_n_m * Eigen::Vector3d(mm.motor_field_per_n_m[0], mm.motor_field_per_n_m[1],
+                                               mm.motor_field_per_n_m[2]);
     Eigen::Vector3d body = Eigen::Vector3d::Zero();
     for (const auto& d : mm.disturbances) {
       if (!disturbance_on(d, x.t_s)) continue;
@@ -261,7 +270,8 @@ void Simulator::sense(const TruthSample& x, double h) {
       (d.body_fixed ? body : ref) += v;
     }
     body += R.transpose() * ref;
-    const Eigen::Matrix3d soft = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(mm.soft_iron.data());
+    const Eigen::Matrix3d soft =
+        Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(mm.soft_iron.data());
     const Eigen::Vector3d measured =
         soft * body + Eigen::Vector3d(mm.hard_iron[0], mm.hard_iron[1], mm.hard_iron[2]);
     mag_chain_.push(x.t_s, measured, h);
@@ -271,7 +281,8 @@ void Simulator::sense(const TruthSample& x, double h) {
     const double el = lm.source_elevation_deg * kDeg;
     const double az = lm.source_angle_deg * kDeg;
     const Eigen::Vector3d source_b =
-        R.transpose() * Eigen::Vector3d(std::sin(el), std::cos(el) * std::cos(az), std::cos(el) * std::sin(az));
+        R.transpose() *
+        Eigen::Vector3d(std::sin(el), std::cos(el) * std::cos(az), std::cos(el) * std::sin(az));
     bool occluded = false;
     for (const auto& o : lm.occlusions) occluded = occluded || (x.t_s >= o[0] && x.t_s < o[1]);
     double glare = 0.0;
@@ -293,7 +304,8 @@ void Simulator::advance_to(double t_end) {
   // Random torque: first-order low-passed white noise, held over the tick (truth seed).
   if (s_.torque.noise_n_m > 0.0) {
     const double a = std::exp(-2.0 * std::numbers::pi * s_.torque.noise_corner_hz * dt);
-    torque_noise_ = a * torque_noise_ + std::sqrt(1.0 - a * a) * s_.torque.noise_n_m * truth_rng_.gaussian();
+    torque_noise_ =
+        a * torque_noise_ + std::sqrt(1.0 - a * a) * s_.torque.noise_n_m * truth_rng_.gaussian();
   }
   // Sub-steps: a rotation of at most max_step_rad each, and shorter than the inverse of
   // the stiffness (friction or damping over inertia: RK4 is stable for h lambda < 2.78).
@@ -331,7 +343,8 @@ void Simulator::advance_to(double t_end) {
       const auto count = static_cast<std::int64_t>(std::floor((roll_unwrapped_ - zero) / step));
       while (count != encoder_count_) {
         const bool up = count > encoder_count_;
-        const double edge_angle = zero + static_cast<double>(up ? encoder_count_ + 1 : encoder_count_) * step;
+        const double edge_angle =
+            zero + static_cast<double>(up ? encoder_count_ + 1 : encoder_count_) * step;
         encoder_count_ += up ? 1 : -1;
         if (!s_.encoder.edges) continue;
         const double f = (edge_angle - roll_prev) / (roll_unwrapped_ - roll_prev);

@@ -20,11 +20,11 @@ namespace spinroll {
 
 /// A fitted 2-D calibration and its picture.
 struct EllipseCalibration {
-  std::array<double, 2> offset{0.0, 0.0};                 ///< hard iron h, raw units
-  std::array<double, 4> soft_iron{1.0, 0.0, 0.0, 1.0};    ///< W, row-major, raw -> unit circle
-  double semi_major{1.0};   ///< ellipse semi-axes, raw units
+  std::array<double, 2> offset{0.0, 0.0};               ///< hard iron h, raw units
+  std::array<double, 4> soft_iron{1.0, 0.0, 0.0, 1.0};  ///< W, row-major, raw -> unit circle
+  double semi_major{1.0};                               ///< ellipse semi-axes, raw units
   double semi_minor{1.0};
-  double tilt_deg{0.0};     ///< major axis from +y toward +z
+  double tilt_deg{0.0};  ///< major axis from +y toward +z
   [[nodiscard]] double axis_ratio() const noexcept { return semi_major / semi_minor; }
   /// Transverse field strength, raw units: the geometric mean of the semi-axes.
   [[nodiscard]] double field_strength() const noexcept;
@@ -89,7 +89,7 @@ struct MagAdequacy {
   double axis_ratio{1.0};
   /// Field strength relative to the expected one, when that is known.
   std::optional<double> strength_ratio;
-  std::string reason;            ///< what decided the verdict
+  std::string reason;  ///< what decided the verdict
 };
 
 struct AdequacyThresholds {
@@ -99,7 +99,7 @@ struct AdequacyThresholds {
   double min_coverage_degraded{0.5};
   double max_axis_ratio_adequate{2.0};
   double max_axis_ratio_degraded{4.0};
-  double max_strength_error{0.3};        ///< |strength ratio - 1| beyond this: degraded
+  double max_strength_error{0.3};  ///< |strength ratio - 1| beyond this: degraded
 };
 
 /// The verdict from the calibration picture. `radius_rms` is measured on calibrated

@@ -16,11 +16,16 @@ enum class UpdateStatus : std::uint8_t {
 
 [[nodiscard]] constexpr std::string_view to_string(UpdateStatus s) noexcept {
   switch (s) {
-    case UpdateStatus::accepted: return "accepted";
-    case UpdateStatus::rejected_gate: return "rejected_gate";
-    case UpdateStatus::rejected_non_finite: return "rejected_non_finite";
-    case UpdateStatus::rejected_variance: return "rejected_variance";
-    case UpdateStatus::skipped: return "skipped";
+    case UpdateStatus::accepted:
+      return "accepted";
+    case UpdateStatus::rejected_gate:
+      return "rejected_gate";
+    case UpdateStatus::rejected_non_finite:
+      return "rejected_non_finite";
+    case UpdateStatus::rejected_variance:
+      return "rejected_variance";
+    case UpdateStatus::skipped:
+      return "skipped";
   }
   return "unknown";
 }

@@ -25,8 +25,8 @@ struct Evaluation {
   double settle_s{0};
   bool shorter_than_settle{false};
   std::size_t samples{0};
-  double offset_deg{0};   ///< circular mean of the error
-  double rms_deg{0};      ///< with the offset removed
+  double offset_deg{0};  ///< circular mean of the error
+  double rms_deg{0};     ///< with the offset removed
   double max_deg{0};
   double raw_rms_deg{0};  ///< without removing it
   double raw_max_deg{0};
@@ -59,6 +59,7 @@ struct Evaluation {
 
 [[nodiscard]] std::optional<io::Error> evaluate(const std::string& estimate_path,
                                                 const std::string& log_path,
-                                                const EvaluationOptions& options, Evaluation& result);
+                                                const EvaluationOptions& options,
+                                                Evaluation& result);
 
 }  // namespace spinroll::eval

@@ -6,10 +6,10 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <optional>
 #include <string>
 #include <string_view>
-#include <cstring>
 #include <vector>
 
 #include "spinroll/io/csv_reader.hpp"
@@ -55,9 +55,7 @@ struct LogRow {
   [[nodiscard]] bool has(Channel c) const noexcept {
     return (mask >> static_cast<unsigned>(c)) & 1u;
   }
-  [[nodiscard]] std::string_view t_string() const noexcept {
-    return {t_text.data(), t_text_size};
-  }
+  [[nodiscard]] std::string_view t_string() const noexcept { return {t_text.data(), t_text_size}; }
   [[nodiscard]] double operator[](Channel c) const noexcept {
     return value[static_cast<std::size_t>(c)];
   }

@@ -46,7 +46,8 @@ template <typename TorqueFn>
   const RigidBodyState x4 = add(x, k3, h);
   const RigidBodyDerivative k4 = rigid_body_derivative(x4, inertia, torque(t + h, x4));
   RigidBodyDerivative sum;
-  sum.attitude_dot = k1.attitude_dot + 2.0 * k2.attitude_dot + 2.0 * k3.attitude_dot + k4.attitude_dot;
+  sum.attitude_dot =
+      k1.attitude_dot + 2.0 * k2.attitude_dot + 2.0 * k3.attitude_dot + k4.attitude_dot;
   sum.rate_dot = k1.rate_dot + 2.0 * k2.rate_dot + 2.0 * k3.rate_dot + k4.rate_dot;
   RigidBodyState out = add(x, sum, h / 6.0);
   out.attitude.normalize();
@@ -58,7 +59,8 @@ template <typename TorqueFn>
 [[nodiscard]] double twist_about_x(const Eigen::Quaterniond& body_to_reference) noexcept;
 
 /// Kinetic energy and angular momentum (reference frame), for conservation checks.
-[[nodiscard]] double kinetic_energy(const RigidBodyState& x, const Eigen::Vector3d& inertia) noexcept;
+[[nodiscard]] double kinetic_energy(const RigidBodyState& x,
+                                    const Eigen::Vector3d& inertia) noexcept;
 [[nodiscard]] Eigen::Vector3d angular_momentum(const RigidBodyState& x,
                                                const Eigen::Vector3d& inertia) noexcept;
 

@@ -61,8 +61,8 @@ struct Site {
   double longitude_deg{11.0};
   double height_m{500.0};
   double decimal_year{2026.5};
-  double axis_azimuth_deg{0.0};     ///< spin axis direction, clockwise from north
-  double axis_elevation_deg{0.0};   ///< up from the horizon (0: horizontal axis)
+  double axis_azimuth_deg{0.0};    ///< spin axis direction, clockwise from north
+  double axis_elevation_deg{0.0};  ///< up from the horizon (0: horizontal axis)
 };
 
 /// What every sensor shares: sampling and the analogue/digital chain.
@@ -73,10 +73,10 @@ struct SensorChain {
   double rate_hz{1000.0};
   /// Sample instants `phase_s + n / rate_hz`, n = 0, 1, ... (0 <= phase_s < 1 / rate_hz).
   double phase_s{0.0};
-  double latency_s{0.0};    ///< the sample reports the signal this long before its time stamp
-  double lowpass_hz{0.0};   ///< first-order anti-alias filter corner, 0: none
-  double range{kInf};       ///< saturation at +-range (sensor units: rad/s, m/s^2, ...)
-  double lsb{0.0};          ///< quantisation step (sensor units), 0: none
+  double latency_s{0.0};   ///< the sample reports the signal this long before its time stamp
+  double lowpass_hz{0.0};  ///< first-order anti-alias filter corner, 0: none
+  double range{kInf};      ///< saturation at +-range (sensor units: rad/s, m/s^2, ...)
+  double lsb{0.0};         ///< quantisation step (sensor units), 0: none
 };
 
 struct GyroModel {
@@ -90,14 +90,14 @@ struct GyroModel {
   /// 0: none. Its group delay at low frequencies is (1 - a) / a samples with
   /// a = 1 - exp(-2 pi f_c / rate_hz).
   double digital_lowpass_hz{0.0};
-  double bias_rad_s{0.01};           ///< zero bias b
-  double bias_sigma_rad_s{0.0};      ///< parameter perturbation of b (parameter seed)
-  double scale_error{-0.05};         ///< scale-factor error k
-  double scale_sigma{0.0};           ///< parameter perturbation of k
+  double bias_rad_s{0.01};                       ///< zero bias b
+  double bias_sigma_rad_s{0.0};                  ///< parameter perturbation of b (parameter seed)
+  double scale_error{-0.05};                     ///< scale-factor error k
+  double scale_sigma{0.0};                       ///< parameter perturbation of k
   double noise_sigma_rad_s{0.0316227766016838};  ///< per-sample white noise (angle random walk)
   double rate_random_walk{0.0};  ///< bias random walk, rad/s/sqrt(s) (key bias_rw_rad_s_sqrt_s)
-  double bias_instability_rad_s{0.0};  ///< first-order Gauss-Markov bias, 1-sigma
-  double bias_correlation_s{100.0};  ///< ... and its correlation time
+  double bias_instability_rad_s{0.0};                ///< first-order Gauss-Markov bias, 1-sigma
+  double bias_correlation_s{100.0};                  ///< ... and its correlation time
   std::array<double, 2> misalignment_rad{0.0, 0.0};  ///< sensitivity to w_y, w_z
   /// g-sensitivity (MATLAB gyroparams "AccelerationBias"): the rate error per specific force
   /// [f_x, f_y, f_z] at the gyro, body axes, added to the bias: rad/s per m/s^2.
@@ -137,7 +137,7 @@ struct AccelerometerModel {
   std::array<double, 3> position_m{0.0, 0.01, 0.0};  ///< sensitive point in body axes
   std::array<double, 2> bias_m_s2{0.0, 0.0};         ///< [y, z]
   std::array<double, 2> scale_error{0.0, 0.0};
-  double noise_sigma_m_s2{0.05};                     ///< per-sample white noise
+  double noise_sigma_m_s2{0.05};  ///< per-sample white noise
 };
 
 /// A field added to the magnetometer's, fixed in the reference or the body frame,
@@ -153,15 +153,15 @@ struct FieldDisturbance {
 
 struct MagnetometerModel {
   SensorChain chain{};
-  bool axial{false};            ///< also write mag_x
+  bool axial{false};  ///< also write mag_x
   /// "explicit": the field below, in the reference frame; "wmm": the Earth's field
   /// from the WMM coefficients at the site, rotated into the reference frame.
   enum class FieldSource { explicit_vector, wmm };
   FieldSource field_source{FieldSource::explicit_vector};
   std::array<double, 3> field{0.0, 1.0, 0.0};  ///< explicit field [x, y, z], reference frame
-  std::string wmm_file{};       ///< WMM.COF path for "wmm" (default: data/wmm2025/WMM.COF)
-  double unit_per_nT{1e-3};     ///< "wmm": output unit per nT (1e-3: microtesla)
-  std::array<double, 3> hard_iron{0.0, 0.0, 0.0};             ///< body-fixed offset
+  std::string wmm_file{};    ///< WMM.COF path for "wmm" (default: data/wmm2025/WMM.COF)
+  double unit_per_nT{1e-3};  ///< "wmm": output unit per nT (1e-3: microtesla)
+  std::array<double, 3> hard_iron{0.0, 0.0, 0.0};              ///< body-fixed offset
   std::array<double, 9> soft_iron{1, 0, 0, 0, 1, 0, 0, 0, 1};  ///< body-frame map, row-major
   double noise_relative{0.01};  ///< per-component noise, fraction of the transverse field
   std::vector<FieldDisturbance> disturbances;
@@ -179,10 +179,10 @@ struct LightModel {
   enum class Response { sinusoid, cosine, pulse };
   Response response{Response::sinusoid};
   double amplitude{1.0};
-  double ambient{0.1};               ///< constant light level added to both sensors
+  double ambient{0.1};  ///< constant light level added to both sensors
   double fov_deg{180.0};
   double pulse_width_deg{10.0};
-  double noise_relative{0.01};       ///< per-sample noise, fraction of the amplitude
+  double noise_relative{0.01};                    ///< per-sample noise, fraction of the amplitude
   std::vector<std::array<double, 2>> occlusions;  ///< [start_s, end_s]: the source is hidden
   std::vector<std::array<double, 3>> glare;       ///< [start_s, end_s, level]: extra light
 };
@@ -190,10 +190,10 @@ struct LightModel {
 struct EncoderModel {
   bool enabled{false};
   int counts_per_rev{24};
-  double zero_deg{0.0};        ///< the encoder's zero relative to the roll zero
-  bool edges{false};           ///< false: count sampled at `rate_hz`; true: a row at each edge
+  double zero_deg{0.0};  ///< the encoder's zero relative to the roll zero
+  bool edges{false};     ///< false: count sampled at `rate_hz`; true: a row at each edge
   double rate_hz{1000.0};
-  double edge_jitter_s{0.0};   ///< edge time-stamp noise (edge rows)
+  double edge_jitter_s{0.0};  ///< edge time-stamp noise (edge rows)
 };
 
 /// A host logger that reads the sensors' FIFOs in bursts and stamps every sample with
@@ -234,7 +234,7 @@ struct Scenario {
   EncoderModel encoder;
   HostModel host;
   Temperature temperature;
-  bool gravity{true};      ///< accelerometers see gravity (WGS84 normal gravity at the site)
+  bool gravity{true};  ///< accelerometers see gravity (WGS84 normal gravity at the site)
   bool write_truth{true};
   /// Write the truth column `t_true` (the instant each row's samples were taken, on the
   /// log's time base); default: with the truth when the host stamps arrivals.
