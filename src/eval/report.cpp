@@ -5,10 +5,13 @@
 #include <cmath>
 #include <cstdio>
 #include <string_view>
+#include <type_traits>
+#include <variant>
 
 #include "spinroll/estimation/smoother.hpp"
 #include "spinroll/io/atomic_file.hpp"
 #include "spinroll/io/estimate_file.hpp"
+#include "spinroll/io/estimator_keys.hpp"
 #include "spinroll/io/number_format.hpp"
 #include "spinroll/io/sensor_log.hpp"
 
@@ -92,35 +95,82 @@ std::string toml_quoted(const char* v) {
   return std::string("\"") + v + "\"";
 }
 
-const char* calibration_name(MagnetometerSettings::Calibration c) {
-  switch (c) {
-    case MagnetometerSettings::Calibration::fixed:
-      return "fixed";
-    case MagnetometerSettings::Calibration::none:
-      return "none";
-    case MagnetometerSettings::Calibration::automatic:
-      break;
-  }
-  return "auto";
-}
-
-const char* optical_mode_name(OpticalSourceSettings::Mode m) {
-  switch (m) {
-    case OpticalSourceSettings::Mode::events:
-      return "events";
-    case OpticalSourceSettings::Mode::resolver:
-      return "resolver";
-    case OpticalSourceSettings::Mode::automatic:
-      break;
-  }
-  return "auto";
-}
-
 std::string sensors_list(const std::array<bool, 2>& use) {
   std::string s = "[";
   for (std::size_t i = 0; i < use.size(); ++i)
     if (use[i]) s += (s.size() > 1 ? ", " : "") + std::to_string(i + 1);
   return s + "]";
+}
+
+/// A key's value as a TOML literal; "" for an optional key that is not set.
+std::string key_text(const io::KeyValue& v) {
+  return std::visit(
+      [](const auto& x) -> std::string {
+        using T = std::remove_cvref_t<decltype(x)>;
+        if constexpr (std::is_same_v<T, double>) {
+          return toml_float(x);
+        } else if constexpr (std::is_same_v<T, std::optional<double>>) {
+          return x ? toml_float(*x) : std::string();
+        } else if constexpr (std::is_same_v<T, int>) {
+          return std::to_string(x);
+        } else if constexpr (std::is_same_v<T, bool>) {
+          return toml_bool(x);
+        } else if constexpr (std::is_same_v<T, std::string>) {
+          return toml_quoted(x.c_str());
+        } else if constexpr (std::is_same_v<T, std::array<bool, 2>>) {
+          return sensors_list(x);
+        } else {
+          return toml_floats(x);
+        }
+      },
+      v);
+}
+
+/// The line of a key that the estimator determines from the log when it is not
+/// configured (the noise levels, the delays, a fitted magnetometer calibration); nothing
+/// for the other keys and for a configured value.
+std::optional<SettingLine> determined_line(const io::EstimatorKey& k, const EstimatorSettings& s,
+                                           const Tuning& t) {
+  const auto line = [&](std::string value, std::string origin) {
+    return SettingLine{std::string(k.section), std::string(k.name), std::move(value),
+                       std::move(origin)};
+  };
+  const auto from_log = [&](const std::optional<double>& configured, std::string measured,
+                            TuningSource source) -> std::optional<SettingLine> {
+    if (configured) return std::nullopt;
+    return line(std::move(measured), to_string(source));
+  };
+  const std::string key = k.dotted();
+  if (key == "gyro.delay_s")
+    return from_log(s.gyro.delay_s, measured_float(t.gyro_delay_s), t.gyro_delay_source);
+  if (key == "gyro.noise_sigma_rad_s") {
+    // The configured angle random walk, and the per-sample sigma it gave as a comment.
+    if (s.gyro.arw_rad_s_sqrt_hz)
+      return line(measured_float(t.gyro_sigma_rad_s), "from arw_rad_s_sqrt_hz");
+    return from_log(s.gyro.noise_sigma_rad_s, measured_float(t.gyro_sigma_rad_s),
+                    t.gyro_sigma_source);
+  }
+  const MagnetometerSettings& m = s.magnetometer;
+  if ((key == "magnetometer.offset" || key == "magnetometer.soft_iron") &&
+      m.calibration == MagnetometerSettings::Calibration::automatic && t.mag_picture) {
+    // Fitted on the first rows: what the estimator started with.
+    return line(key == "magnetometer.offset" ? measured_floats(t.mag_calibration.offset)
+                                             : measured_floats(t.mag_calibration.soft_iron),
+                "measured");
+  }
+  if (key == "magnetometer.noise_sigma")
+    return from_log(m.noise_sigma, measured_float(t.mag_sigma), t.mag_sigma_source);
+  if (key == "magnetometer.delay_s")
+    return from_log(m.delay_s, measured_float(t.mag_delay_s), t.mag_delay_source);
+  // The configuration takes one noise level for both sensors; the estimator measures each.
+  if (key == "optical.noise_sigma")
+    return from_log(s.optical.noise_sigma, measured_floats(t.light_sigma), t.light_sigma_source);
+  if (key == "accelerometer.noise_sigma_m_s2")
+    return from_log(s.accelerometer.noise_sigma_m_s2, measured_float(t.acc_sigma_m_s2),
+                    t.acc_sigma_source);
+  if (key == "accelerometer.delay_s")
+    return from_log(s.accelerometer.delay_s, measured_float(t.acc_delay_s), t.acc_delay_source);
+  return std::nullopt;
 }
 
 // ---------------------------------------------------------------------------------------
@@ -582,138 +632,22 @@ std::optional<io::Error> build_log_report(const std::string& log_path,
 
 std::vector<SettingLine> effective_settings(const EstimatorSettings& s, const Tuning& t) {
   const EstimatorSettings d;  // the defaults
+  // The keys of the table that the report lists, in its order.
+  std::vector<const io::EstimatorKey*> keys;
+  for (const io::EstimatorKey& k : io::estimator_keys())
+    if (k.report_order > 0) keys.push_back(&k);
+  std::sort(keys.begin(), keys.end(), [](const io::EstimatorKey* a, const io::EstimatorKey* b) {
+    return a->report_order < b->report_order;
+  });
   std::vector<SettingLine> lines;
-  const auto add = [&](const char* section, const char* key, const std::string& value,
-                       const std::string& default_value) {
-    lines.push_back({section, key, value, value == default_value ? "default" : "configured"});
-  };
-  // A key the estimator determines from the log when it is not configured.
-  const auto derived = [&](const char* section, const char* key, const std::optional<double>& v,
-                           const std::string& measured, TuningSource source) {
-    if (v)
-      lines.push_back({section, key, toml_float(*v), "configured"});
-    else
-      lines.push_back({section, key, measured, to_string(source)});
-  };
-  // An optional key without a measured counterpart.
-  const auto optional = [&](const char* section, const char* key, const std::optional<double>& v) {
-    lines.push_back(
-        {section, key, v ? toml_float(*v) : std::string(), v ? "configured" : "default"});
-  };
-
-  add("gyro", "output",
-      toml_quoted(s.gyro.output == GyroSettings::Output::interval_mean ? "interval_mean" : "rate"),
-      toml_quoted("rate"));
-  derived("gyro", "delay_s", s.gyro.delay_s, measured_float(t.gyro_delay_s), t.gyro_delay_source);
-  if (s.gyro.arw_rad_s_sqrt_hz) {
-    // The configured angle random walk, and the per-sample sigma it gave as a comment.
-    lines.push_back({"gyro", "noise_sigma_rad_s", measured_float(t.gyro_sigma_rad_s),
-                     "from arw_rad_s_sqrt_hz"});
-    optional("gyro", "arw_rad_s_sqrt_hz", s.gyro.arw_rad_s_sqrt_hz);
-  } else {
-    derived("gyro", "noise_sigma_rad_s", s.gyro.noise_sigma_rad_s,
-            measured_float(t.gyro_sigma_rad_s), t.gyro_sigma_source);
-    optional("gyro", "arw_rad_s_sqrt_hz", s.gyro.arw_rad_s_sqrt_hz);
-  }
-  add("gyro", "scale_rw_per_sqrt_s", toml_float(s.gyro.scale_rw), toml_float(d.gyro.scale_rw));
-  add("gyro", "bias_rw_rad_s_sqrt_s", toml_float(s.gyro.bias_rw_rad_s),
-      toml_float(d.gyro.bias_rw_rad_s));
-  add("gyro", "initial_bias_rad_s", toml_float(s.gyro.initial_bias_rad_s),
-      toml_float(d.gyro.initial_bias_rad_s));
-  add("gyro", "initial_scale_error", toml_float(s.gyro.initial_scale_error),
-      toml_float(d.gyro.initial_scale_error));
-  add("gyro", "initial_bias_sigma_rad_s", toml_float(s.gyro.initial_bias_sigma_rad_s),
-      toml_float(d.gyro.initial_bias_sigma_rad_s));
-  add("gyro", "initial_scale_sigma", toml_float(s.gyro.initial_scale_sigma),
-      toml_float(d.gyro.initial_scale_sigma));
-  optional("gyro", "range_rad_s", s.gyro.range_rad_s);
-  add("gyro", "detect_saturation", toml_bool(s.gyro.detect_saturation),
-      toml_bool(d.gyro.detect_saturation));
-  optional("gyro", "saturated_rate_rw_rad_s_sqrt_s", s.gyro.saturated_rate_rw);
-
-  const MagnetometerSettings& m = s.magnetometer;
-  add("magnetometer", "enabled", toml_bool(m.enabled), toml_bool(d.magnetometer.enabled));
-  add("magnetometer", "calibration", toml_quoted(calibration_name(m.calibration)),
-      toml_quoted(calibration_name(d.magnetometer.calibration)));
-  if (m.calibration == MagnetometerSettings::Calibration::automatic && t.mag_picture) {
-    // Fitted on the first rows: what the estimator started with.
-    lines.push_back(
-        {"magnetometer", "offset", measured_floats(t.mag_calibration.offset), "measured"});
-    lines.push_back(
-        {"magnetometer", "soft_iron", measured_floats(t.mag_calibration.soft_iron), "measured"});
-  } else {
-    add("magnetometer", "offset", toml_floats(m.offset), toml_floats(d.magnetometer.offset));
-    add("magnetometer", "soft_iron", toml_floats(m.soft_iron),
-        toml_floats(d.magnetometer.soft_iron));
-  }
-  derived("magnetometer", "noise_sigma", m.noise_sigma, measured_float(t.mag_sigma),
-          t.mag_sigma_source);
-  optional("magnetometer", "expected_strength", m.expected_strength);
-  add("magnetometer", "min_field_fraction", toml_float(m.min_field_fraction),
-      toml_float(d.magnetometer.min_field_fraction));
-  add("magnetometer", "disturbance_fraction", toml_float(m.disturbance_fraction),
-      toml_float(d.magnetometer.disturbance_fraction));
-  add("magnetometer", "recalibrate_after_s", toml_float(m.recalibrate_after_s),
-      toml_float(d.magnetometer.recalibrate_after_s));
-  add("magnetometer", "refine_every_s", toml_float(m.refine_every_s),
-      toml_float(d.magnetometer.refine_every_s));
-  add("magnetometer", "refine_window_s", toml_float(m.refine_window_s),
-      toml_float(d.magnetometer.refine_window_s));
-  derived("magnetometer", "delay_s", m.delay_s, measured_float(t.mag_delay_s), t.mag_delay_source);
-
-  const OpticalSourceSettings& o = s.optical;
-  add("optical", "enabled", toml_bool(o.enabled), toml_bool(d.optical.enabled));
-  add("optical", "mode", toml_quoted(optical_mode_name(o.mode)),
-      toml_quoted(optical_mode_name(d.optical.mode)));
-  add("optical", "sensors", sensors_list(o.use_sensor), sensors_list(d.optical.use_sensor));
-  // The configuration takes one noise level for both sensors; the estimator measures each.
-  derived("optical", "noise_sigma", o.noise_sigma, measured_floats(t.light_sigma),
-          t.light_sigma_source);
-  add("optical", "max_offset_rad", toml_float(o.max_offset_rad),
-      toml_float(d.optical.max_offset_rad));
-  add("optical", "delay_s", toml_float(o.delay_s), toml_float(d.optical.delay_s));
-  add("optical", "sensor_angles_deg", toml_floats(s.geometry.light_sensor_angles_deg),
-      toml_floats(d.geometry.light_sensor_angles_deg));
-  optional("optical", "source_angle_deg", s.geometry.light_source_angle_deg);
-
-  add("accelerometer", "enabled", toml_bool(s.accelerometer.enabled),
-      toml_bool(d.accelerometer.enabled));
-  add("accelerometer", "radius_m", toml_float(s.geometry.accelerometer_radius_m),
-      toml_float(d.geometry.accelerometer_radius_m));
-  derived("accelerometer", "noise_sigma_m_s2", s.accelerometer.noise_sigma_m_s2,
-          measured_float(t.acc_sigma_m_s2), t.acc_sigma_source);
-  derived("accelerometer", "delay_s", s.accelerometer.delay_s, measured_float(t.acc_delay_s),
-          t.acc_delay_source);
-  optional("accelerometer", "range_m_s2", s.accelerometer.range_m_s2);
-
-  add("gate", "sigma", toml_float(s.gate.sigma), toml_float(d.gate.sigma));
-  add("gate", "reacquire_after_s", toml_float(s.gate.reacquire_after_s),
-      toml_float(d.gate.reacquire_after_s));
-
-  add("warmup", "gyro_samples", std::to_string(s.warmup.gyro_samples),
-      std::to_string(d.warmup.gyro_samples));
-  add("warmup", "mag_samples", std::to_string(s.warmup.mag_samples),
-      std::to_string(d.warmup.mag_samples));
-  add("warmup", "max_rows", std::to_string(s.warmup.max_rows), std::to_string(d.warmup.max_rows));
-
-  add("encoder", "counts_per_rev", std::to_string(s.geometry.encoder_counts_per_rev),
-      std::to_string(d.geometry.encoder_counts_per_rev));
-
-  add("timing", "restamp",
-      toml_quoted(std::string(timing::restamp_mode_name(s.timing.mode)).c_str()),
-      toml_quoted(std::string(timing::restamp_mode_name(d.timing.mode)).c_str()));
-  add("timing", "lookahead_s", toml_float(s.timing.lookahead_s), toml_float(d.timing.lookahead_s));
-  add("timing", "lookahead_reads", std::to_string(s.timing.lookahead_bursts),
-      std::to_string(d.timing.lookahead_bursts));
-  add("timing", "detect_s", toml_float(s.timing.detect_s), toml_float(d.timing.detect_s));
-  for (std::size_t i = 0; i < timing::kSensorCount; ++i) {
-    static const std::array<std::string, timing::kSensorCount> keys = [] {
-      std::array<std::string, timing::kSensorCount> k;
-      for (std::size_t j = 0; j < timing::kSensorCount; ++j)
-        k[j] = std::string(timing::sensor_name(static_cast<timing::Sensor>(j))) + "_rate_hz";
-      return k;
-    }();
-    optional("timing", keys[i].c_str(), s.timing.nominal_rate_hz[i]);
+  for (const io::EstimatorKey* k : keys) {
+    if (auto line = determined_line(*k, s, t)) {
+      lines.push_back(std::move(*line));
+      continue;
+    }
+    std::string value = key_text(k->get(s));
+    const char* origin = value == key_text(k->get(d)) ? "default" : "configured";
+    lines.push_back({std::string(k->section), std::string(k->name), std::move(value), origin});
   }
   return lines;
 }

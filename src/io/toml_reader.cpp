@@ -176,7 +176,7 @@ std::string TomlReader::written(std::string_view section, std::string_view key) 
   return std::string(section) + "." + std::string(a != nullptr ? a->old_key : key);
 }
 
-void TomlReader::sections(std::initializer_list<std::string_view> names) {
+void TomlReader::sections(std::span<const std::string_view> names) {
   for (auto n : names) sections_.emplace_back(n);
   for (const auto& [k, v] : root_) {
     bool known = false;
@@ -355,7 +355,7 @@ void TomlReader::get(std::string_view section, std::string_view key, bool& v) {
 }
 
 void TomlReader::get(std::string_view section, std::string_view key, std::string& v,
-                     std::initializer_list<std::string_view> allowed) {
+                     std::span<const std::string_view> allowed) {
   const toml::node* n = node(section, key);
   if (n == nullptr) return;
   const std::string name = written(section, key);

@@ -59,7 +59,10 @@ class TomlReader {
   };
 
   /// Known sections: any other top-level key is an error.
-  void sections(std::initializer_list<std::string_view> names);
+  void sections(std::span<const std::string_view> names);
+  void sections(std::initializer_list<std::string_view> names) {
+    sections(std::span<const std::string_view>(names.begin(), names.size()));
+  }
   [[nodiscard]] bool has(std::string_view section) const;
   [[nodiscard]] bool has(std::string_view section, std::string_view key) const;
 
@@ -77,7 +80,11 @@ class TomlReader {
   void get(std::string_view section, std::string_view key, std::uint64_t& v);
   void get(std::string_view section, std::string_view key, bool& v);
   void get(std::string_view section, std::string_view key, std::string& v,
-           std::initializer_list<std::string_view> allowed = {});
+           std::span<const std::string_view> allowed);
+  void get(std::string_view section, std::string_view key, std::string& v,
+           std::initializer_list<std::string_view> allowed = {}) {
+    get(section, key, v, std::span<const std::string_view>(allowed.begin(), allowed.size()));
+  }
   template <std::size_t N>
   void get(std::string_view section, std::string_view key, std::array<double, N>& v, In unit = {});
   void get(std::string_view section, std::string_view key, std::vector<double>& v, In unit = {});
@@ -151,7 +158,8 @@ void TomlReader::get(std::string_view section, std::string_view key,
   const std::string name = written(section, key);
   const auto* outer = n->as_array();
   if (outer == nullptr) {
-    fail_at(n->source(), "'" + name + "' must be an array of arrays of " + std::to_string(N) + " numbers");
+    fail_at(n->source(),
+            "'" + name + "' must be an array of arrays of " + std::to_string(N) + " numbers");
     return;
   }
   std::vector<std::array<double, N>> out;
