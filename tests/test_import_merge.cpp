@@ -9,8 +9,8 @@
 #include <string>
 #include <vector>
 
-#include "cli_helpers.hpp"
 #include "estimation_helpers.hpp"
+#include "import/import_helpers.hpp"
 #include "spinroll/io/import.hpp"
 #include "spinroll/io/number_format.hpp"
 #include "spinroll/io/sensor_log.hpp"
@@ -18,31 +18,10 @@
 namespace spinroll::test {
 namespace {
 
+using import::kDeg;
+using import::read_log;
+using import::shortest;
 using io::Channel;
-constexpr double kDeg = std::numbers::pi / 180.0;
-
-std::string shortest(double v) {
-  std::string s;
-  io::append_shortest(s, v);
-  return s;
-}
-
-std::vector<io::LogRow> read_log(const std::string& path) {
-  io::SensorLogReader reader;
-  std::vector<io::LogRow> rows;
-  if (auto e = reader.open(path)) {
-    ADD_FAILURE() << e->to_string();
-    return rows;
-  }
-  io::LogRow row;
-  for (;;) {
-    const io::ReadStatus s = reader.next(row);
-    if (s == io::ReadStatus::error) ADD_FAILURE() << reader.error().to_string();
-    if (s != io::ReadStatus::row) break;
-    rows.push_back(row);
-  }
-  return rows;
-}
 
 constexpr const char* kMergedMap = R"([merge]
 files = ["imu", "mag"]

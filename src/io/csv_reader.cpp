@@ -13,6 +13,8 @@
 #include <cstring>
 #include <unordered_set>
 
+#include "io/text.hpp"
+
 namespace spinroll::io {
 namespace {
 
@@ -21,15 +23,8 @@ constexpr std::size_t kChunk = std::size_t{1} << 20;
 // count_cells() can load whole words.
 constexpr std::size_t kPadding = 8;
 
-constexpr bool is_blank(char c) noexcept {
-  return c == ' ' || c == '\t';
-}
-
-std::string_view trim(std::string_view s) noexcept {
-  while (!s.empty() && is_blank(s.front())) s.remove_prefix(1);
-  while (!s.empty() && is_blank(s.back())) s.remove_suffix(1);
-  return s;
-}
+using detail::is_blank;
+using detail::trim;
 
 bool is_comment_or_blank(std::string_view line) noexcept {
   const std::string_view s = trim(line);

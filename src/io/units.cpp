@@ -8,6 +8,8 @@
 #include <cmath>
 #include <numbers>
 
+#include "io/text.hpp"
+
 namespace spinroll::io::units {
 namespace {
 
@@ -119,11 +121,7 @@ constexpr std::array kUnits{
     Unit{"°C", D::temperature, 1.0, kZeroCelsius},
 };
 
-std::string_view trim(std::string_view s) {
-  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
-  while (!s.empty() && (s.back() == ' ' || s.back() == '\t')) s.remove_suffix(1);
-  return s;
-}
+using detail::trim;
 
 }  // namespace
 

@@ -4,18 +4,10 @@
 #include <cmath>
 #include <cstring>
 
+#include "io/text.hpp"
+
 namespace spinroll::io::detail {
 namespace {
-
-constexpr bool is_blank(char c) noexcept {
-  return c == ' ' || c == '\t';
-}
-
-std::string_view trim(std::string_view s) noexcept {
-  while (!s.empty() && is_blank(s.front())) s.remove_prefix(1);
-  while (!s.empty() && is_blank(s.back())) s.remove_suffix(1);
-  return s;
-}
 
 bool is_nan_text(std::string_view s) noexcept {
   if (!s.empty() && (s.front() == '-' || s.front() == '+')) s.remove_prefix(1);
