@@ -75,7 +75,7 @@ check-format: setup
 	clang-format --dry-run -Werror $$(git ls-files '*.hpp' '*.cpp')
 
 # Every "docs/formats.md section N" and "docs/model.md eq. (N)" names a section or an
-# equation that exists, and every configuration key is documented.
+# equation that exists (the configuration keys: tests/test_estimator_keys.cpp).
 check-docs:
 	./scripts/check-doc-refs
 
