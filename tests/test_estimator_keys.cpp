@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cstdio>
 #include <fstream>
 #include <map>
@@ -320,6 +321,42 @@ TEST(EstimatorKeys, DocsListEveryKeyWithItsUnitAndNoOther) {
           << k.dotted() << ": its other name " << a.name << " is not listed";
   }
   EXPECT_EQ(rows.size(), io::estimator_keys().size());
+}
+
+TEST(EstimatorKeys, ReadmeListsOnlyKeysOfTheTable) {
+  // README's "Estimator configuration": TOML blocks (indented four spaces) of sections and
+  // keys, a key commented out when it is measured by default. Each is a key of the table or
+  // another name of one.
+  std::ifstream in(std::string(SPINROLL_SOURCE_DIR) + "/README.md");
+  ASSERT_TRUE(in);
+  std::string line, section;
+  bool in_chapter = false;
+  int listed = 0;
+  while (std::getline(in, line)) {
+    if (line.rfind("## ", 0) == 0) in_chapter = line == "## Estimator configuration";
+    if (!in_chapter || line.rfind("    ", 0) != 0) continue;
+    std::string_view l = std::string_view(line).substr(4);
+    if (l.size() > 2 && l.front() == '[' && l.back() == ']') {
+      section = std::string(l.substr(1, l.size() - 2));
+      continue;
+    }
+    if (l.rfind("# ", 0) == 0) l.remove_prefix(2);
+    const std::size_t eq = l.find(" = ");
+    if (section.empty() || eq == std::string_view::npos || eq == 0 ||
+        !std::islower(static_cast<unsigned char>(l[0])))
+      continue;
+    const std::string_view name = l.substr(0, eq);
+    if (name.find_first_not_of("abcdefghijklmnopqrstuvwxyz0123456789_") != std::string_view::npos)
+      continue;
+    ++listed;
+    bool known = io::find_estimator_key(section, name) != nullptr;
+    for (const EstimatorKey& k : io::estimator_keys())
+      if (k.section == section)
+        for (const io::KeyAlias& a : k.aliases) known = known || a.name == name;
+    EXPECT_TRUE(known) << "README.md lists " << section << "." << name
+                       << ", which is no key of the configuration";
+  }
+  EXPECT_GT(listed, 40);  // the chapter was found and read
 }
 
 }  // namespace
