@@ -12,11 +12,11 @@
 #include <string>
 #include <vector>
 
+#include "spinroll/config/scenario_file.hpp"
 #include "spinroll/estimation/noise_survey.hpp"
 #include "spinroll/estimation/roll_estimator.hpp"
 #include "spinroll/estimation/settings.hpp"
 #include "spinroll/io/log_writer.hpp"
-#include "spinroll/io/scenario_file.hpp"
 #include "spinroll/sim/simulator.hpp"
 
 namespace {
@@ -27,7 +27,7 @@ using spinroll::sim::Simulator;
 Scenario load(const std::string& name) {
   Scenario sc;
   const std::string path = SPINROLL_SOURCE_DIR "/scenarios/" + name;
-  if (auto e = spinroll::io::load_scenario(path, sc)) {
+  if (auto e = spinroll::config::load_scenario(path, sc)) {
     std::cerr << "bench_simulator: " << e->to_string() << '\n';
     std::exit(1);
   }

@@ -6,10 +6,10 @@
 #include <cmath>
 #include <cstring>
 
+#include "spinroll/config/estimator_config.hpp"
+#include "spinroll/config/scenario_file.hpp"
 #include "spinroll/estimation/estimate_log.hpp"
-#include "spinroll/io/estimator_config.hpp"
 #include "spinroll/io/import.hpp"
-#include "spinroll/io/scenario_file.hpp"
 #include "spinroll/io/sensor_log.hpp"
 #include "spinroll/sim/simulator.hpp"
 
@@ -107,7 +107,7 @@ Finding estimator(const std::uint8_t* data, std::size_t size) {
 Finding estimator_config(const std::uint8_t* data, std::size_t size) {
   MemoryFile file(data, size);
   EstimatorSettings settings;
-  if (auto e = io::load_estimator_config(file.path(), settings)) return check_error(*e);
+  if (auto e = config::load_estimator_config(file.path(), settings)) return check_error(*e);
   if (auto msg = settings.validate()) return "a loaded configuration does not validate: " + *msg;
   if (auto msg = settings.limits.validate()) return "loaded limits do not validate: " + *msg;
   return std::nullopt;
@@ -116,7 +116,7 @@ Finding estimator_config(const std::uint8_t* data, std::size_t size) {
 Finding scenario(const std::uint8_t* data, std::size_t size) {
   MemoryFile file(data, size);
   sim::Scenario s;
-  if (auto e = io::load_scenario(file.path(), s)) return check_error(*e);
+  if (auto e = config::load_scenario(file.path(), s)) return check_error(*e);
   if (auto msg = s.validate()) return "a loaded scenario does not validate: " + *msg;
   if (!(s.integration_steps() <= sim::kMaxIntegrationSteps))
     return "a loaded scenario exceeds the step bound";

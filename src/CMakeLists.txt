@@ -1,5 +1,6 @@
 # One library per stage of the data flow:
-#   core (filter, header-only) -> io (formats) -> estimation / sim / eval.
+#   core (filter, header-only) -> io (formats) -> config (configuration files)
+#   -> estimation / sim / eval.
 
 add_library(spinroll_core INTERFACE)
 target_include_directories(spinroll_core INTERFACE
@@ -18,19 +19,24 @@ endfunction()
 
 spinroll_library(spinroll_io
   io/error.cpp io/temporary_files.cpp io/csv_reader.cpp io/sensor_log.cpp io/number_format.cpp io/atomic_file.cpp
-  io/binary_estimate.cpp io/estimate_file.cpp io/estimate_reader.cpp io/log_writer.cpp io/toml_reader.cpp io/units.cpp io/estimator_keys.cpp io/estimator_config.cpp
-  io/scenario_file.cpp)
+  io/binary_estimate.cpp io/estimate_file.cpp io/estimate_reader.cpp io/log_writer.cpp io/toml_reader.cpp io/units.cpp)
 # spinroll import (docs/import.md): the map, the CSV and binary record sources, the driver.
 target_sources(spinroll_io PRIVATE io/import/map.cpp io/import/csv_source.cpp
                                    io/import/binary_source.cpp io/import/import.cpp)
-target_link_libraries(spinroll_io PRIVATE FastFloat::fast_float tomlplusplus::tomlplusplus
-                                           spinroll_estimation_settings spinroll_sim_model)
+target_link_libraries(spinroll_io PRIVATE FastFloat::fast_float tomlplusplus::tomlplusplus)
 # Sample instants rebuilt from arrival stamps (timing/restamp.hpp), on the log's rows.
 target_sources(spinroll_io PRIVATE timing/restamp.cpp)
 
-# Settings and scenario structs have small implementations (validate) shared by io.
+# Settings and scenario structs have small implementations (validate) shared by their loaders.
 spinroll_library(spinroll_estimation_settings estimation/settings.cpp)
 spinroll_library(spinroll_sim_model sim/scenario.cpp)
+
+# The configuration files: the estimator's (one table of its keys) and the scenario, read
+# with io's TOML reader and units into the settings and scenario structs.
+spinroll_library(spinroll_config config/estimator_keys.cpp config/estimator_config.cpp
+  config/scenario_file.cpp)
+target_link_libraries(spinroll_config PUBLIC spinroll_io spinroll_estimation_settings spinroll_sim_model
+                                      PRIVATE tomlplusplus::tomlplusplus)
 
 spinroll_library(spinroll_estimation
   estimation/robust_noise.cpp estimation/noise_survey.cpp estimation/tuning.cpp estimation/roll_estimator.cpp
@@ -48,21 +54,21 @@ spinroll_library(spinroll_eval eval/encoder_edges.cpp eval/estimate_cursor.cpp e
   eval/plot_data.cpp eval/calibration_data.cpp eval/consistency_data.cpp
   eval/allan.cpp
   eval/report.cpp)
-target_link_libraries(spinroll_eval PUBLIC spinroll_io spinroll_estimation)
+target_link_libraries(spinroll_eval PUBLIC spinroll_io spinroll_config spinroll_estimation)
 
 # Monte Carlo campaigns: runs simulated, estimated and scored in memory, on threads.
 find_package(Threads REQUIRED)
 spinroll_library(spinroll_campaign campaign/campaign.cpp campaign/run.cpp campaign/results.cpp
   campaign/runner.cpp)
-target_link_libraries(spinroll_campaign PUBLIC spinroll_sim spinroll_estimation spinroll_io
+target_link_libraries(spinroll_campaign PUBLIC spinroll_sim spinroll_estimation spinroll_io spinroll_config
                                         PRIVATE tomlplusplus::tomlplusplus Threads::Threads)
 
 add_library(spinroll INTERFACE)
-target_link_libraries(spinroll INTERFACE spinroll_core spinroll_io spinroll_estimation spinroll_sim
+target_link_libraries(spinroll INTERFACE spinroll_core spinroll_io spinroll_config spinroll_estimation spinroll_sim
                                          spinroll_eval spinroll_campaign)
 add_library(spinroll::spinroll ALIAS spinroll)
 
-install(TARGETS spinroll spinroll_core spinroll_io spinroll_estimation_settings spinroll_sim_model
+install(TARGETS spinroll spinroll_core spinroll_io spinroll_config spinroll_estimation_settings spinroll_sim_model
                 spinroll_estimation spinroll_sim spinroll_eval spinroll_campaign
         EXPORT spinrollTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}

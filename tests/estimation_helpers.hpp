@@ -8,10 +8,10 @@
 #include <string>
 #include <vector>
 
+#include "spinroll/config/scenario_file.hpp"
 #include "spinroll/core/angle.hpp"
 #include "spinroll/core/circular_mean.hpp"
 #include "spinroll/estimation/estimate_log.hpp"
-#include "spinroll/io/scenario_file.hpp"
 #include "spinroll/sim/simulator.hpp"
 
 namespace spinroll::test {
@@ -19,7 +19,7 @@ namespace spinroll::test {
 /// A scenario of scenarios/ by file name, e.g. "paper-fig3-magnetometer.toml".
 inline sim::Scenario load_scenario(const std::string& name) {
   sim::Scenario s;
-  const auto e = io::load_scenario(std::string(SPINROLL_SOURCE_DIR "/scenarios/") + name, s);
+  const auto e = config::load_scenario(std::string(SPINROLL_SOURCE_DIR "/scenarios/") + name, s);
   EXPECT_FALSE(e) << (e ? e->to_string() : "");
   return s;
 }

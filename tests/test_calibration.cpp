@@ -9,9 +9,9 @@
 
 #include "estimation_helpers.hpp"
 #include "spinroll/calibration/ellipse_fit.hpp"
+#include "spinroll/config/scenario_file.hpp"
 #include "spinroll/core/angle.hpp"
 #include "spinroll/estimation/estimate_log.hpp"
-#include "spinroll/io/scenario_file.hpp"
 #include "spinroll/sim/random.hpp"
 #include "spinroll/sim/simulator.hpp"
 

@@ -13,9 +13,9 @@
 #include <string_view>
 
 #include "cli_helpers.hpp"
+#include "spinroll/config/scenario_file.hpp"
 #include "spinroll/eval/calibration_data.hpp"
 #include "spinroll/io/log_writer.hpp"
-#include "spinroll/io/scenario_file.hpp"
 #include "spinroll/sim/simulator.hpp"
 
 namespace spinroll {
@@ -27,7 +27,7 @@ using test::TempDir;
 /// Simulates the scenario for `duration_s` with its own seed and writes the log to `path`.
 void simulate(const std::string& scenario_path, double duration_s, const std::string& path) {
   sim::Scenario s;
-  const auto e = io::load_scenario(scenario_path, s);
+  const auto e = config::load_scenario(scenario_path, s);
   ASSERT_FALSE(e) << e->to_string();
   s.duration_s = duration_s;
   ASSERT_FALSE(s.validate());

@@ -1,7 +1,7 @@
-// The table of estimator configuration keys (io/estimator_keys.hpp): consistent in itself,
+// The table of estimator configuration keys (config/estimator_keys.hpp): consistent in itself,
 // read by the loader key by key and under every other name, and the key tables of
 // docs/formats.md section 4 list exactly its keys, other names, types and units.
-#include "spinroll/io/estimator_keys.hpp"
+#include "spinroll/config/estimator_keys.hpp"
 
 #include <gtest/gtest.h>
 
@@ -19,14 +19,14 @@
 #include <vector>
 
 #include "cli_helpers.hpp"
+#include "spinroll/config/estimator_config.hpp"
 #include "spinroll/eval/report.hpp"
-#include "spinroll/io/estimator_config.hpp"
 
 namespace spinroll {
 namespace {
 
-using io::EstimatorKey;
-using io::KeyValue;
+using config::EstimatorKey;
+using config::KeyValue;
 
 /// A value of the key's kind, in its range, that is not its default.
 KeyValue other_value(const EstimatorKey& k) {
@@ -120,17 +120,17 @@ std::string docs_type(const KeyValue& value) {
 }
 
 TEST(EstimatorKeys, TableIsConsistent) {
-  const auto sections = io::estimator_sections();
+  const auto sections = config::estimator_sections();
   std::set<std::string> names;
   std::set<int> orders;
   const EstimatorSettings defaults;
-  for (const EstimatorKey& k : io::estimator_keys()) {
+  for (const EstimatorKey& k : config::estimator_keys()) {
     SCOPED_TRACE(k.dotted());
     EXPECT_TRUE(names.insert(k.dotted()).second) << "listed twice";
-    for (const io::KeyAlias& a : k.aliases)
+    for (const config::KeyAlias& a : k.aliases)
       EXPECT_TRUE(names.insert(std::string(k.section) + "." + std::string(a.name)).second);
     EXPECT_NE(std::find(sections.begin(), sections.end(), k.section), sections.end());
-    EXPECT_EQ(io::find_estimator_key(k.section, k.name), &k);
+    EXPECT_EQ(config::find_estimator_key(k.section, k.name), &k);
     if (k.report_order > 0) {
       EXPECT_TRUE(orders.insert(k.report_order).second);
     }
@@ -149,7 +149,7 @@ TEST(EstimatorKeys, TableIsConsistent) {
     ASSERT_NE(v, d);
     k.set(s, v);
     EXPECT_EQ(k.get(s), v);
-    for (const EstimatorKey& other : io::estimator_keys()) {
+    for (const EstimatorKey& other : config::estimator_keys()) {
       if (&other != &k) {
         EXPECT_EQ(other.get(s), other.get(defaults)) << other.dotted();
       }
@@ -158,7 +158,7 @@ TEST(EstimatorKeys, TableIsConsistent) {
   for (std::size_t i = 0; i < timing::kSensorCount; ++i) {
     const std::string name =
         std::string(timing::sensor_name(static_cast<timing::Sensor>(i))) + "_rate_hz";
-    const EstimatorKey* k = io::find_estimator_key("timing", name);
+    const EstimatorKey* k = config::find_estimator_key("timing", name);
     ASSERT_NE(k, nullptr) << name;
     EstimatorSettings s;
     k->set(s, std::optional<double>(50.0));
@@ -169,11 +169,11 @@ TEST(EstimatorKeys, TableIsConsistent) {
 TEST(EstimatorKeys, LoaderReadsEveryKeyUnderEachName) {
   test::TempDir dir;
   const EstimatorSettings defaults;
-  for (const EstimatorKey& k : io::estimator_keys()) {
+  for (const EstimatorKey& k : config::estimator_keys()) {
     const KeyValue v = other_value(k);
     std::vector<std::pair<std::string, std::string>> spellings = {
         {std::string(k.name), toml_value(v)}};
-    for (const io::KeyAlias& a : k.aliases)
+    for (const config::KeyAlias& a : k.aliases)
       spellings.emplace_back(
           std::string(a.name),
           a.needs_unit ? "\"" + toml_value(v) + " " + std::string(k.unit) + "\"" : toml_value(v));
@@ -182,10 +182,10 @@ TEST(EstimatorKeys, LoaderReadsEveryKeyUnderEachName) {
       const std::string path = dir.file("key.toml");
       test::write_file(path, "[" + std::string(k.section) + "]\n" + name + " = " + text + "\n");
       EstimatorSettings s;
-      const auto e = io::load_estimator_config(path, s);
+      const auto e = config::load_estimator_config(path, s);
       ASSERT_FALSE(e) << e->to_string();
       EXPECT_EQ(k.get(s), v);
-      for (const EstimatorKey& other : io::estimator_keys()) {
+      for (const EstimatorKey& other : config::estimator_keys()) {
         if (&other == &k) continue;
         // Given offset or soft_iron, the calibration is "fixed".
         if (other.dotted() == "magnetometer.calibration" &&
@@ -203,7 +203,7 @@ TEST(EstimatorKeys, ReportListsTheTableKeysInItsOrder) {
   const std::vector<eval::SettingLine> lines =
       eval::effective_settings(EstimatorSettings{}, Tuning{});
   std::vector<const EstimatorKey*> listed;
-  for (const EstimatorKey& k : io::estimator_keys())
+  for (const EstimatorKey& k : config::estimator_keys())
     if (k.report_order > 0) listed.push_back(&k);
   std::sort(listed.begin(), listed.end(),
             [](const auto* a, const auto* b) { return a->report_order < b->report_order; });
@@ -290,12 +290,12 @@ TEST(EstimatorKeys, DocsListEveryKeyWithItsUnitAndNoOther) {
         sec = name.substr(0, dot);
         key = name.substr(dot + 1);
       }
-      const EstimatorKey* k = io::find_estimator_key(sec, key);
+      const EstimatorKey* k = config::find_estimator_key(sec, key);
       if (k == nullptr) {
         // Another name of the row's key.
         ASSERT_NE(first, nullptr) << sec << "." << key << " is no key of the table";
         const bool alias = std::any_of(first->aliases.begin(), first->aliases.end(),
-                                       [&](const io::KeyAlias& a) { return a.name == key; });
+                                       [&](const config::KeyAlias& a) { return a.name == key; });
         EXPECT_TRUE(alias) << sec << "." << key << " is neither a key nor another name of "
                            << first->dotted();
         aliases.insert(sec + "." + key);
@@ -314,13 +314,13 @@ TEST(EstimatorKeys, DocsListEveryKeyWithItsUnitAndNoOther) {
       }
     }
   }
-  for (const EstimatorKey& k : io::estimator_keys()) {
+  for (const EstimatorKey& k : config::estimator_keys()) {
     EXPECT_EQ(rows[k.dotted()], 1) << k.dotted() << ": rows of docs/formats.md section 4";
-    for (const io::KeyAlias& a : k.aliases)
+    for (const config::KeyAlias& a : k.aliases)
       EXPECT_EQ(aliases.count(std::string(k.section) + "." + std::string(a.name)), 1u)
           << k.dotted() << ": its other name " << a.name << " is not listed";
   }
-  EXPECT_EQ(rows.size(), io::estimator_keys().size());
+  EXPECT_EQ(rows.size(), config::estimator_keys().size());
 }
 
 TEST(EstimatorKeys, ReadmeListsOnlyKeysOfTheTable) {
@@ -349,10 +349,10 @@ TEST(EstimatorKeys, ReadmeListsOnlyKeysOfTheTable) {
     if (name.find_first_not_of("abcdefghijklmnopqrstuvwxyz0123456789_") != std::string_view::npos)
       continue;
     ++listed;
-    bool known = io::find_estimator_key(section, name) != nullptr;
-    for (const EstimatorKey& k : io::estimator_keys())
+    bool known = config::find_estimator_key(section, name) != nullptr;
+    for (const EstimatorKey& k : config::estimator_keys())
       if (k.section == section)
-        for (const io::KeyAlias& a : k.aliases) known = known || a.name == name;
+        for (const config::KeyAlias& a : k.aliases) known = known || a.name == name;
     EXPECT_TRUE(known) << "README.md lists " << section << "." << name
                        << ", which is no key of the configuration";
   }

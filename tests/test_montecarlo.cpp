@@ -16,9 +16,9 @@
 #include "spinroll/campaign/campaign.hpp"
 #include "spinroll/campaign/results.hpp"
 #include "spinroll/campaign/runner.hpp"
+#include "spinroll/config/scenario_file.hpp"
 #include "spinroll/core/angle.hpp"
 #include "spinroll/estimation/estimate_log.hpp"
-#include "spinroll/io/scenario_file.hpp"
 #include "spinroll/sim/simulator.hpp"
 
 namespace spinroll {

@@ -9,10 +9,10 @@
 #include <vector>
 
 #include "estimation_helpers.hpp"
+#include "spinroll/config/scenario_file.hpp"
 #include "spinroll/core/angle.hpp"
 #include "spinroll/core/circular_mean.hpp"
 #include "spinroll/estimation/estimate_log.hpp"
-#include "spinroll/io/scenario_file.hpp"
 #include "spinroll/sim/simulator.hpp"
 #include "spinroll/sources/optical/model.hpp"
 

@@ -14,9 +14,9 @@
 #include <vector>
 
 #include "cli_helpers.hpp"
+#include "spinroll/config/estimator_config.hpp"
 #include "spinroll/eval/evaluate.hpp"
 #include "spinroll/eval/plot_data.hpp"
-#include "spinroll/io/estimator_config.hpp"
 
 namespace spinroll::test {
 namespace {
@@ -164,7 +164,7 @@ TEST(ReportSettings, MarksOriginsAndGivesAConfigurationThatLoadsBack) {
   TempDir dir;
   write_file(dir.file("effective.toml"), toml);
   EstimatorSettings back;
-  const auto error = io::load_estimator_config(dir.file("effective.toml"), back);
+  const auto error = config::load_estimator_config(dir.file("effective.toml"), back);
   ASSERT_FALSE(error) << error->to_string() << "\n" << toml;
   EXPECT_EQ(back.gyro.scale_rw, 3e-6);
   EXPECT_FALSE(back.gyro.noise_sigma_rad_s);  // still measured from the log

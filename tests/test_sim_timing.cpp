@@ -11,8 +11,8 @@
 #include <vector>
 
 #include "estimation_helpers.hpp"
+#include "spinroll/config/scenario_file.hpp"
 #include "spinroll/core/angle.hpp"
-#include "spinroll/io/scenario_file.hpp"
 #include "spinroll/sim/simulator.hpp"
 
 namespace spinroll {
@@ -237,7 +237,7 @@ TEST(SimTiming, ScenarioFileReadsTheTimingKeys) {
     std::fclose(f);
   }
   sim::Scenario s;
-  ASSERT_FALSE(io::load_scenario(path, s));
+  ASSERT_FALSE(config::load_scenario(path, s));
   EXPECT_EQ(s.gyro.output, sim::GyroModel::Output::interval_mean);
   EXPECT_EQ(s.gyro.digital_lowpass_hz, 20.0);
   EXPECT_EQ(s.magnetometer.chain.phase_s, 0.002);
@@ -254,7 +254,7 @@ TEST(SimTiming, ScenarioFileReadsTheTimingKeys) {
                f);
     std::fclose(f);
   }
-  const auto e = io::load_scenario(path, s);
+  const auto e = config::load_scenario(path, s);
   ASSERT_TRUE(e);
   EXPECT_NE(e->message.find("magnetometer.phase_s"), std::string::npos) << e->message;
 }

@@ -6,8 +6,8 @@
 #include <vector>
 
 #include "estimation_helpers.hpp"
+#include "spinroll/config/scenario_file.hpp"
 #include "spinroll/core/angle.hpp"
-#include "spinroll/io/scenario_file.hpp"
 #include "spinroll/sim/simulator.hpp"
 #include "spinroll/sources/magnetometer/model.hpp"
 
@@ -141,7 +141,7 @@ TEST(ScenarioFile, RejectsUnknownKeysWithTheirLine) {
     std::fclose(f);
   }
   sim::Scenario s;
-  const auto e = io::load_scenario(path, s);
+  const auto e = config::load_scenario(path, s);
   ASSERT_TRUE(e);
   EXPECT_EQ(e->line, 5u);
   EXPECT_NE(e->message.find("gyro.bias_rads"), std::string::npos) << e->message;

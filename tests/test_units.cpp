@@ -8,11 +8,11 @@
 #include <string>
 #include <variant>
 
+#include "spinroll/config/estimator_config.hpp"
+#include "spinroll/config/scenario_file.hpp"
 #include "spinroll/estimation/roll_estimator.hpp"
 #include "spinroll/estimation/settings.hpp"
 #include "spinroll/eval/report.hpp"
-#include "spinroll/io/estimator_config.hpp"
-#include "spinroll/io/scenario_file.hpp"
 #include "spinroll/io/units.hpp"
 #include "spinroll/sim/scenario.hpp"
 
@@ -120,7 +120,7 @@ TEST(ScenarioUnits, DatasheetValuesBecomeTheSiKeys) {
                                  "[body]\n"
                                  "initial_rate_rad_s = \"1500 rpm\"\n");
   sim::Scenario s;
-  const auto e = io::load_scenario(path, s);
+  const auto e = config::load_scenario(path, s);
   ASSERT_FALSE(e) << e->to_string();
   constexpr double kDeg = kPi / 180.0;
   EXPECT_DOUBLE_EQ(s.gyro.noise_sigma_rad_s, 0.15 * kDeg / 60.0 * std::sqrt(400.0));
@@ -146,8 +146,8 @@ TEST(ScenarioUnits, OldAndNewNamesReadTheSame) {
             "noise_variance_rad2_s2 = 0.001\n"
             "[accelerometer]\nrange_m_s2 = 160.0\nlsb_m_s2 = 0.01\n");
   sim::Scenario a, b;
-  ASSERT_FALSE(io::load_scenario(old_names, a));
-  ASSERT_FALSE(io::load_scenario(new_names, b));
+  ASSERT_FALSE(config::load_scenario(old_names, a));
+  ASSERT_FALSE(config::load_scenario(new_names, b));
   EXPECT_EQ(a.gyro.chain.range, 30.0);
   EXPECT_EQ(a.gyro.chain.range, b.gyro.chain.range);
   EXPECT_EQ(a.gyro.chain.lsb, b.gyro.chain.lsb);
@@ -183,7 +183,7 @@ TEST(ScenarioUnits, ErrorsNameTheFileTheKeyAndTheProblem) {
   for (const Case& c : cases) {
     const std::string path = write("unit-error.toml", c.text);
     sim::Scenario s;
-    const auto e = io::load_scenario(path, s);
+    const auto e = config::load_scenario(path, s);
     ASSERT_TRUE(e) << c.text;
     EXPECT_EQ(e->kind, io::Error::Kind::data);
     EXPECT_EQ(e->file, path);
@@ -204,7 +204,7 @@ TEST(ScenarioUnits, LongTextInTheFileMakesNoLongMessage) {
   for (const std::string& text : texts) {
     const std::string path = write("long-text.toml", text);
     sim::Scenario s;
-    const auto e = io::load_scenario(path, s);
+    const auto e = config::load_scenario(path, s);
     ASSERT_TRUE(e) << text.substr(0, 40);
     EXPECT_EQ(e->kind, io::Error::Kind::data);
     EXPECT_EQ(e->line, 2u);
@@ -224,7 +224,7 @@ TEST(ConfigUnits, OneVocabularyWithTheScenario) {
                                  "[accelerometer]\n"
                                  "range_m_s2 = \"16 g\"\n");
   EstimatorSettings s;
-  const auto e = io::load_estimator_config(path, s);
+  const auto e = config::load_estimator_config(path, s);
   ASSERT_FALSE(e) << e->to_string();
   constexpr double kDeg = kPi / 180.0;
   ASSERT_TRUE(s.gyro.noise_sigma_rad_s);
@@ -240,10 +240,10 @@ TEST(ConfigUnits, OneVocabularyWithTheScenario) {
 
   // The first names keep working and mean the same; two names of one key are an error.
   EstimatorSettings a, b;
-  ASSERT_FALSE(io::load_estimator_config(
+  ASSERT_FALSE(config::load_estimator_config(
       write("old.toml", "[gyro]\nbias_rw_rad_s = 2e-5\nscale_rw = 3e-6\nsaturated_rate_rw = 0.5\n"),
       a));
-  ASSERT_FALSE(io::load_estimator_config(
+  ASSERT_FALSE(config::load_estimator_config(
       write("new.toml",
             "[gyro]\nbias_rw_rad_s_sqrt_s = 2e-5\nscale_rw_per_sqrt_s = 3e-6\n"
             "saturated_rate_rw_rad_s_sqrt_s = 0.5\n"),
@@ -254,14 +254,15 @@ TEST(ConfigUnits, OneVocabularyWithTheScenario) {
   EXPECT_EQ(a.gyro.saturated_rate_rw, b.gyro.saturated_rate_rw);
   const std::string both =
       write("both.toml", "[gyro]\nbias_rw_rad_s_sqrt_s = 2e-5\nbias_rw_rad_s = 2e-5\n");
-  const auto err = io::load_estimator_config(both, a);
+  const auto err = config::load_estimator_config(both, a);
   ASSERT_TRUE(err);
   EXPECT_EQ(err->line, 3u);
   EXPECT_NE(err->message.find("'gyro.bias_rw_rad_s' and 'gyro.bias_rw_rad_s_sqrt_s'"),
             std::string::npos)
       << err->to_string();
   // A range error names the key as the file writes it.
-  const auto range = io::load_estimator_config(write("range.toml", "[gyro]\nscale_rw = 20.0\n"), a);
+  const auto range =
+      config::load_estimator_config(write("range.toml", "[gyro]\nscale_rw = 20.0\n"), a);
   ASSERT_TRUE(range);
   EXPECT_NE(range->message.find("'gyro.scale_rw' = 20 is out of range"), std::string::npos)
       << range->to_string();
@@ -270,7 +271,7 @@ TEST(ConfigUnits, OneVocabularyWithTheScenario) {
 TEST(ConfigUnits, AnAngleRandomWalkSetsTheGyroNoiseAtTheLogsInterval) {
   EstimatorSettings s;
   const auto e =
-      io::load_estimator_config(write("arw.toml", "[gyro]\narw = \"0.15 deg/sqrt(h)\"\n"), s);
+      config::load_estimator_config(write("arw.toml", "[gyro]\narw = \"0.15 deg/sqrt(h)\"\n"), s);
   ASSERT_FALSE(e) << e->to_string();
   const double n = 0.15 * kPi / 180.0 / 60.0;
   ASSERT_TRUE(s.gyro.arw_rad_s_sqrt_hz);
@@ -286,13 +287,13 @@ TEST(ConfigUnits, AnAngleRandomWalkSetsTheGyroNoiseAtTheLogsInterval) {
   // The report's effective configuration gives it back, with the sigma as a comment.
   const std::string toml = eval::settings_toml(eval::effective_settings(s, t));
   EstimatorSettings back;
-  ASSERT_FALSE(io::load_estimator_config(write("arw-back.toml", toml), back)) << toml;
+  ASSERT_FALSE(config::load_estimator_config(write("arw-back.toml", toml), back)) << toml;
   ASSERT_TRUE(back.gyro.arw_rad_s_sqrt_hz) << toml;
   EXPECT_NEAR(*back.gyro.arw_rad_s_sqrt_hz, n, 1e-9 * n);
   EXPECT_FALSE(back.gyro.noise_sigma_rad_s) << toml;
 
   // One of the two noise keys.
-  const auto both = io::load_estimator_config(
+  const auto both = config::load_estimator_config(
       write("arw-both.toml", "[gyro]\nnoise_sigma_rad_s = 0.01\narw_rad_s_sqrt_hz = 1e-4\n"), s);
   ASSERT_TRUE(both);
   EXPECT_NE(both->message.find("exclusive"), std::string::npos) << both->to_string();
@@ -308,7 +309,7 @@ TEST(ScenarioUnits, TemperatureAndGSensitivityKeysReachTheModel) {
                                  "g_sensitivity_rad_s_per_m_s2 = [0.0, 1e-4, 0.0]\n"
                                  "position_m = [0.0, 0.01, 0.0]\n");
   sim::Scenario s;
-  const auto e = io::load_scenario(path, s);
+  const auto e = config::load_scenario(path, s);
   ASSERT_FALSE(e) << e->to_string();
   EXPECT_EQ(s.temperature.start_degc, -10.0);
   ASSERT_TRUE(s.temperature.end_degc);

@@ -16,12 +16,12 @@
 #include "common.hpp"
 #include "files.hpp"
 #include "json.hpp"
+#include "spinroll/config/estimator_config.hpp"
 #include "spinroll/estimation/estimate_log.hpp"
 #include "spinroll/estimation/smoother.hpp"
 #include "spinroll/estimation/stream_estimator.hpp"
 #include "spinroll/io/atomic_file.hpp"
 #include "spinroll/io/estimate_file.hpp"
-#include "spinroll/io/estimator_config.hpp"
 
 namespace spinroll::cli {
 namespace {
@@ -397,7 +397,7 @@ int run(const EstimateOptions& o) {
   if (const int status = check_files({o.log, o.config}, {o.output}); status != kOk) return status;
   EstimatorSettings settings;
   if (!o.config.empty())
-    if (auto e = io::load_estimator_config(o.config, settings)) return report(*e);
+    if (auto e = config::load_estimator_config(o.config, settings)) return report(*e);
   if (o.baseline == "gyro") settings.mode = EstimatorMode::gyro_only;
   if (o.baseline == "magnetometer") settings.mode = EstimatorMode::magnetometer_only;
 

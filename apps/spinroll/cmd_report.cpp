@@ -27,12 +27,12 @@
 #include "json.hpp"
 #include "plot_allan.hpp"
 #include "plot_consistency.hpp"
+#include "spinroll/config/estimator_config.hpp"
 #include "spinroll/eval/allan.hpp"
 #include "spinroll/eval/calibration_data.hpp"
 #include "spinroll/eval/consistency_data.hpp"
 #include "spinroll/eval/plot_data.hpp"
 #include "spinroll/eval/report.hpp"
-#include "spinroll/io/estimator_config.hpp"
 #include "spinroll/io/temporary_files.hpp"
 
 namespace spinroll::cli {
@@ -401,7 +401,7 @@ class MadeDirectories {
 int run_report(const ReportCommandOptions& o, const ReportCommandOptions& as_given) {
   EstimatorSettings settings;
   if (!o.config.empty())
-    if (auto e = io::load_estimator_config(o.config, settings)) return report(*e);
+    if (auto e = config::load_estimator_config(o.config, settings)) return report(*e);
 
   // The output directory: there already (a directory) or to be made.
   fs::path out = fs::path(o.output).lexically_normal();

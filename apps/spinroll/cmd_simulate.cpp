@@ -6,9 +6,9 @@
 #include "batch_writer.hpp"
 #include "common.hpp"
 #include "files.hpp"
+#include "spinroll/config/scenario_file.hpp"
 #include "spinroll/io/atomic_file.hpp"
 #include "spinroll/io/log_writer.hpp"
-#include "spinroll/io/scenario_file.hpp"
 #include "spinroll/sim/simulator.hpp"
 
 namespace spinroll::cli {
@@ -40,7 +40,7 @@ namespace {
 int run(const SimulateOptions& o) {
   if (const int status = check_files({o.scenario}, {o.output}); status != kOk) return status;
   sim::Scenario scenario;
-  if (auto e = io::load_scenario(o.scenario, scenario)) return report(*e);
+  if (auto e = config::load_scenario(o.scenario, scenario)) return report(*e);
   const std::string wmm =
       scenario.magnetometer.field_source == sim::MagnetometerModel::FieldSource::wmm
           ? (scenario.magnetometer.wmm_file.empty() ? default_wmm_file()

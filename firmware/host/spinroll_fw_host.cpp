@@ -17,10 +17,10 @@
 #include <vector>
 
 #include "replay.h"
+#include "spinroll/config/estimator_config.hpp"
 #include "spinroll/core/angle.hpp"
 #include "spinroll/estimation/estimate_log.hpp"
 #include "spinroll/io/estimate_file.hpp"
-#include "spinroll/io/estimator_config.hpp"
 #include "spinroll/io/sensor_log.hpp"
 #include "spinroll_fw.h"
 
@@ -116,7 +116,7 @@ std::optional<std::string> read_log(const std::string& path,
 int pack(const std::string& log, const std::string& stream, const std::string& config) {
   spinroll::EstimatorSettings settings;
   if (!config.empty()) {
-    if (const auto e = spinroll::io::load_estimator_config(config, settings))
+    if (const auto e = spinroll::config::load_estimator_config(config, settings))
       return fail(e->to_string());
   }
   if (settings.mode != spinroll::EstimatorMode::filter)

@@ -13,6 +13,8 @@
 #include <string>
 #include <vector>
 
+#include "spinroll/config/estimator_config.hpp"
+#include "spinroll/config/scenario_file.hpp"
 #include "spinroll/estimation/estimate_log.hpp"
 #include "spinroll/estimation/smoother.hpp"
 #include "spinroll/estimation/stream_estimator.hpp"
@@ -20,9 +22,7 @@
 #include "spinroll/eval/evaluate.hpp"
 #include "spinroll/io/atomic_file.hpp"
 #include "spinroll/io/estimate_file.hpp"
-#include "spinroll/io/estimator_config.hpp"
 #include "spinroll/io/log_writer.hpp"
-#include "spinroll/io/scenario_file.hpp"
 #include "spinroll/io/sensor_log.hpp"
 #include "spinroll/sim/simulator.hpp"
 
@@ -55,7 +55,7 @@ EstimatorSettings load_settings(const std::optional<std::string>& config_path) {
     std::optional<io::Error> e;
     {
       py::gil_scoped_release release;
-      e = io::load_estimator_config(*config_path, s);
+      e = config::load_estimator_config(*config_path, s);
     }
     if (e) raise(*e);
   }
@@ -427,7 +427,7 @@ py::dict simulate(const std::string& scenario_path, std::optional<std::uint64_t>
   std::vector<std::vector<double>> values;
   {
     py::gil_scoped_release release;
-    error = io::load_scenario(scenario_path, scenario);
+    error = config::load_scenario(scenario_path, scenario);
     sim::ReferenceFields fields;
     if (!error) error = sim::reference_fields(scenario, wmm_file, fields);
     if (!error) {

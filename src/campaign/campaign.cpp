@@ -7,9 +7,9 @@
 #include <sstream>
 #include <utility>
 
-#include "io/scenario_overrides.hpp"
+#include "config/scenario_overrides.hpp"
 #include "io/toml_reader.hpp"
-#include "spinroll/io/estimator_config.hpp"
+#include "spinroll/config/estimator_config.hpp"
 #include "spinroll/io/number_format.hpp"
 
 namespace spinroll::campaign {
@@ -188,7 +188,7 @@ std::optional<io::Error> load_campaign(const std::string& path, const std::strin
   c.scenario_file = relative_to(path, scenario);
   if (!config.empty()) {
     c.config_file = relative_to(path, config);
-    if (auto e = io::load_estimator_config(c.config_file, c.settings)) return e;
+    if (auto e = config::load_estimator_config(c.config_file, c.settings)) return e;
   }
 
   // The fingerprint: what a result depends on besides its grid values and seed.
@@ -227,7 +227,7 @@ std::optional<io::Error> load_campaign(const std::string& path, const std::strin
     } catch (const toml::parse_error& err) {
       return error_at(path, err.source(), "invalid TOML: " + std::string(err.description()));
     }
-    io::ScenarioOverrides overrides;
+    config::ScenarioOverrides overrides;
     GridPoint point;
     for (std::size_t k = 0; k < cells.size(); ++k) {
       const auto& [first, second] = paths[k];
@@ -242,7 +242,7 @@ std::optional<io::Error> load_campaign(const std::string& path, const std::strin
       overrides.emplace_back(c.grid_keys[k], std::move(value));
       point.cells.push_back(cells[k][index[k]]);
     }
-    if (auto e = io::load_scenario(c.scenario_file, std::move(overrides), point.scenario)) {
+    if (auto e = config::load_scenario(c.scenario_file, std::move(overrides), point.scenario)) {
       if (e->line == 0 && !c.grid_keys.empty()) {
         // An unknown key added by the grid has no line of its own: name the grid.
         std::string values;

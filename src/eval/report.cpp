@@ -8,10 +8,10 @@
 #include <type_traits>
 #include <variant>
 
+#include "spinroll/config/estimator_keys.hpp"
 #include "spinroll/estimation/smoother.hpp"
 #include "spinroll/io/atomic_file.hpp"
 #include "spinroll/io/estimate_file.hpp"
-#include "spinroll/io/estimator_keys.hpp"
 #include "spinroll/io/number_format.hpp"
 #include "spinroll/io/sensor_log.hpp"
 
@@ -103,7 +103,7 @@ std::string sensors_list(const std::array<bool, 2>& use) {
 }
 
 /// A key's value as a TOML literal; "" for an optional key that is not set.
-std::string key_text(const io::KeyValue& v) {
+std::string key_text(const config::KeyValue& v) {
   return std::visit(
       [](const auto& x) -> std::string {
         using T = std::remove_cvref_t<decltype(x)>;
@@ -129,8 +129,8 @@ std::string key_text(const io::KeyValue& v) {
 /// The line of a key that the estimator determines from the log when it is not
 /// configured (the noise levels, the delays, a fitted magnetometer calibration); nothing
 /// for the other keys and for a configured value.
-std::optional<SettingLine> determined_line(const io::EstimatorKey& k, const EstimatorSettings& s,
-                                           const Tuning& t) {
+std::optional<SettingLine> determined_line(const config::EstimatorKey& k,
+                                           const EstimatorSettings& s, const Tuning& t) {
   const auto line = [&](std::string value, std::string origin) {
     return SettingLine{std::string(k.section), std::string(k.name), std::move(value),
                        std::move(origin)};
@@ -633,14 +633,15 @@ std::optional<io::Error> build_log_report(const std::string& log_path,
 std::vector<SettingLine> effective_settings(const EstimatorSettings& s, const Tuning& t) {
   const EstimatorSettings d;  // the defaults
   // The keys of the table that the report lists, in its order.
-  std::vector<const io::EstimatorKey*> keys;
-  for (const io::EstimatorKey& k : io::estimator_keys())
+  std::vector<const config::EstimatorKey*> keys;
+  for (const config::EstimatorKey& k : config::estimator_keys())
     if (k.report_order > 0) keys.push_back(&k);
-  std::sort(keys.begin(), keys.end(), [](const io::EstimatorKey* a, const io::EstimatorKey* b) {
-    return a->report_order < b->report_order;
-  });
+  std::sort(keys.begin(), keys.end(),
+            [](const config::EstimatorKey* a, const config::EstimatorKey* b) {
+              return a->report_order < b->report_order;
+            });
   std::vector<SettingLine> lines;
-  for (const io::EstimatorKey* k : keys) {
+  for (const config::EstimatorKey* k : keys) {
     if (auto line = determined_line(*k, s, t)) {
       lines.push_back(std::move(*line));
       continue;

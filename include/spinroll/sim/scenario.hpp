@@ -1,7 +1,7 @@
 // A simulation scenario (the paper's "trajectory conditions builder"): the rigid body
 // and the torques that drive it, where it is on Earth and how its spin axis points,
 // the field it sits in, and the sensors with their error models. Read from TOML by
-// io/scenario_file.hpp; every key is documented in docs/scenario.md.
+// config/scenario_file.hpp; every key is documented in docs/scenario.md.
 #pragma once
 
 #include <array>

@@ -1,22 +1,22 @@
-#include "spinroll/io/estimator_config.hpp"
+#include "spinroll/config/estimator_config.hpp"
 
 #include <type_traits>
 #include <vector>
 
 #include "io/toml_reader.hpp"
-#include "spinroll/io/estimator_keys.hpp"
+#include "spinroll/config/estimator_keys.hpp"
 
-namespace spinroll::io {
+namespace spinroll::config {
 namespace {
 
-using In = detail::TomlReader::In;
+using In = io::detail::TomlReader::In;
 
-static_assert(kMaxKeyMagnitude == detail::TomlReader::kMaxMagnitude);
+static_assert(kMaxKeyMagnitude == io::detail::TomlReader::kMaxMagnitude);
 
 /// The other names of the keys (docs/formats.md section 6), from the table.
-const std::vector<detail::TomlReader::Alias>& aliases() {
-  static const std::vector<detail::TomlReader::Alias> list = [] {
-    std::vector<detail::TomlReader::Alias> a;
+const std::vector<io::detail::TomlReader::Alias>& aliases() {
+  static const std::vector<io::detail::TomlReader::Alias> list = [] {
+    std::vector<io::detail::TomlReader::Alias> a;
     for (const EstimatorKey& k : estimator_keys())
       for (const KeyAlias& other : k.aliases)
         a.push_back({k.section, other.name, k.name, other.needs_unit});
@@ -25,7 +25,7 @@ const std::vector<detail::TomlReader::Alias>& aliases() {
   return list;
 }
 
-void read_key(detail::TomlReader& r, const EstimatorKey& k, EstimatorSettings& s) {
+void read_key(io::detail::TomlReader& r, const EstimatorKey& k, EstimatorSettings& s) {
   KeyValue v = k.get(s);
   if (!k.reset_word.empty()) v = std::string(k.reset_word);
   // The calibration is "fixed" by default when the file gives offset or soft_iron.
@@ -65,8 +65,8 @@ void read_key(detail::TomlReader& r, const EstimatorKey& k, EstimatorSettings& s
 
 }  // namespace
 
-std::optional<Error> load_estimator_config(const std::string& path, EstimatorSettings& s) {
-  detail::TomlReader r(path);
+std::optional<io::Error> load_estimator_config(const std::string& path, EstimatorSettings& s) {
+  io::detail::TomlReader r(path);
   if (!r.ok()) return r.error();
   r.aliases(aliases());
   r.sections(estimator_sections());
@@ -85,4 +85,4 @@ std::optional<Error> load_estimator_config(const std::string& path, EstimatorSet
   return std::nullopt;
 }
 
-}  // namespace spinroll::io
+}  // namespace spinroll::config

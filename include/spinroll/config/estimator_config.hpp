@@ -8,9 +8,9 @@
 #include "spinroll/estimation/settings.hpp"
 #include "spinroll/io/error.hpp"
 
-namespace spinroll::io {
+namespace spinroll::config {
 
-[[nodiscard]] std::optional<Error> load_estimator_config(const std::string& path,
-                                                         EstimatorSettings& settings);
+[[nodiscard]] std::optional<io::Error> load_estimator_config(const std::string& path,
+                                                             EstimatorSettings& settings);
 
-}  // namespace spinroll::io
+}  // namespace spinroll::config

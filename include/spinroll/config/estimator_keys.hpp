@@ -13,7 +13,7 @@
 
 #include "spinroll/estimation/settings.hpp"
 
-namespace spinroll::io {
+namespace spinroll::config {
 
 /// A key's value as EstimatorSettings holds it: a number, an optional number (absent:
 /// measured or not used), an integer, a bool, a word (string keys), 2 or 4 numbers, or
@@ -68,4 +68,4 @@ struct EstimatorKey {
 [[nodiscard]] const EstimatorKey* find_estimator_key(std::string_view section,
                                                      std::string_view name) noexcept;
 
-}  // namespace spinroll::io
+}  // namespace spinroll::config

@@ -8,8 +8,9 @@
 #include "spinroll/io/error.hpp"
 #include "spinroll/sim/scenario.hpp"
 
-namespace spinroll::io {
+namespace spinroll::config {
 
-[[nodiscard]] std::optional<Error> load_scenario(const std::string& path, sim::Scenario& scenario);
+[[nodiscard]] std::optional<io::Error> load_scenario(const std::string& path,
+                                                     sim::Scenario& scenario);
 
-}  // namespace spinroll::io
+}  // namespace spinroll::config

@@ -1,13 +1,14 @@
-#include "spinroll/io/estimator_keys.hpp"
+#include "spinroll/config/estimator_keys.hpp"
 
 #include <algorithm>
 #include <cstddef>
 #include <type_traits>
 
-namespace spinroll::io {
+namespace spinroll::config {
 namespace {
 
 using S = EstimatorSettings;
+using io::LogLimits;
 
 /// get and set of the member `Member` of the part `Part` of the settings.
 template <auto Part, auto Member>
@@ -559,4 +560,4 @@ const EstimatorKey* find_estimator_key(std::string_view section, std::string_vie
   return nullptr;
 }
 
-}  // namespace spinroll::io
+}  // namespace spinroll::config

@@ -1,14 +1,14 @@
-#include "spinroll/io/scenario_file.hpp"
+#include "spinroll/config/scenario_file.hpp"
 
 #include <cmath>
 
-#include "io/scenario_overrides.hpp"
+#include "config/scenario_overrides.hpp"
 #include "io/toml_reader.hpp"
 
-namespace spinroll::io {
+namespace spinroll::config {
 namespace {
 
-using detail::TomlReader;
+using io::detail::TomlReader;
 
 // Other names of scenario keys (docs/formats.md section 6): the names without a unit that
 // the scenarios used first, and datasheet names that take a value with its unit.
@@ -59,12 +59,12 @@ void read_torque(TomlReader& r, sim::TorqueProfile& t) {
 
 }  // namespace
 
-std::optional<Error> load_scenario(const std::string& path, sim::Scenario& s) {
+std::optional<io::Error> load_scenario(const std::string& path, sim::Scenario& s) {
   return load_scenario(path, {}, s);
 }
 
-std::optional<Error> load_scenario(const std::string& path, ScenarioOverrides overrides,
-                                   sim::Scenario& s) {
+std::optional<io::Error> load_scenario(const std::string& path, ScenarioOverrides overrides,
+                                       sim::Scenario& s) {
   TomlReader r(path);
   if (!r.ok()) return r.error();
   r.aliases(kAliases);
@@ -248,4 +248,4 @@ std::optional<Error> load_scenario(const std::string& path, ScenarioOverrides ov
   return std::nullopt;
 }
 
-}  // namespace spinroll::io
+}  // namespace spinroll::config

@@ -1,5 +1,5 @@
 // Internal: a scenario read with some of its keys replaced, for the campaigns' grids
-// (the public reader is io/scenario_file.hpp).
+// (the public reader is config/scenario_file.hpp).
 #pragma once
 
 #include <toml++/toml.h>
@@ -13,7 +13,7 @@
 #include "spinroll/io/error.hpp"
 #include "spinroll/sim/scenario.hpp"
 
-namespace spinroll::io {
+namespace spinroll::config {
 
 /// Scenario keys "section.key" with the TOML values that replace (or add to) the file's.
 /// A value keeps its own source (file, line), so an error in it is reported where it was
@@ -22,8 +22,8 @@ namespace spinroll::io {
 using ScenarioOverrides = std::vector<std::pair<std::string, std::unique_ptr<toml::node>>>;
 
 /// load_scenario() with `overrides` applied before the keys are read and checked.
-[[nodiscard]] std::optional<Error> load_scenario(const std::string& path,
-                                                 ScenarioOverrides overrides,
-                                                 sim::Scenario& scenario);
+[[nodiscard]] std::optional<io::Error> load_scenario(const std::string& path,
+                                                     ScenarioOverrides overrides,
+                                                     sim::Scenario& scenario);
 
-}  // namespace spinroll::io
+}  // namespace spinroll::config
