@@ -311,17 +311,16 @@ std::optional<io::Error> estimate_timed_rows(RowSource& source, const EstimatorS
 
   summary.counts = estimator.counts();
   // The delays measured while filtering are the ones the run ended with.
-  const Tuning& ran = estimator.tuning();
+  const Tuning ran = estimator.tuning();
   summary.tuning.gyro_delay_s = ran.gyro_delay_s;
   summary.tuning.gyro_delay_source = ran.gyro_delay_source;
   summary.tuning.gyro_delay_refined = ran.gyro_delay_refined;
   summary.tuning.acc_delay_s = ran.acc_delay_s;
   summary.tuning.acc_delay_source = ran.acc_delay_source;
-  if (estimator.tuning().mag_delay_refined) {
-    const auto& t = estimator.tuning();
-    summary.tuning.mag_delay_s = t.mag_delay_s;
-    summary.tuning.mag_delay_sigma_s = t.mag_delay_sigma_s;
-    summary.tuning.mag_delay_source = t.mag_delay_source;
+  if (ran.mag_delay_refined) {
+    summary.tuning.mag_delay_s = ran.mag_delay_s;
+    summary.tuning.mag_delay_sigma_s = ran.mag_delay_sigma_s;
+    summary.tuning.mag_delay_source = ran.mag_delay_source;
     summary.tuning.mag_delay_refined = true;
   }
   summary.final_errors = estimator.filter().errors();
