@@ -99,7 +99,7 @@ class RollFilter {
   /// and the first raw gyro sample `gyro_rad_s`; the covariance takes the priors.
   void initialise(T roll_rad, const GyroErrors<T>& errors, T gyro_rad_s) noexcept {
     roll_ = UnwrappedAngle<T>(roll_rad);
-    errors_ = errors;
+    set_errors(errors);
     last_gyro_ = gyro_rad_s;
     P_.setZero();
     P_(kRoll, kRoll) = sq(settings_.initial_roll_sigma_rad);
@@ -141,14 +141,14 @@ class RollFilter {
   /// over it: H x = d_alpha + c (omega dk + db) offset_s, the row a measurement of that
   /// instant's roll has (eq. (9) over the offset; negative for an instant before the state).
   [[nodiscard]] Row3 roll_row_at(T offset_s) const noexcept {
-    const T c = T(1) / (T(1) + errors_.scale_error);
+    const T c = c_;
     return Row3(T(1), c * rate() * offset_s, c * offset_s);
   }
 
   /// The row of a measurement of the corrected rate at `rate_rad_s` (the centripetal
   /// rate, docs/accelerometer.md): H x = c (omega dk + db).
   [[nodiscard]] Row3 rate_row(T rate_rad_s) const noexcept {
-    const T c = T(1) / (T(1) + errors_.scale_error);
+    const T c = c_;
     return Row3(T(0), c * rate_rad_s, c);
   }
 
@@ -214,6 +214,7 @@ class RollFilter {
     if constexpr (kCompactJoseph) {
       return update_compact(PHt, HPHt, S, z, variance, d);
     }
+    if (roll_only) return update_roll_dense(PHt / S, z, variance, d);
     const Vec3 K = PHt / S;                     // eq. (16), a scalar division: nothing to invert
     const Mat3 P_new = joseph(K, H, variance);  // eq. (17)
     const Vec3 dx = K * z;                      // eq. (18)
@@ -228,7 +229,7 @@ class RollFilter {
   /// F = exp(A dt) for the error dynamics d_alpha' = (omega dk + db + nu) / (1 + k):
   /// A is nilpotent, so the first-order series is exact (eq. (9), with the 1/(1+k) factor).
   [[nodiscard]] Mat3 transition(T rate_rad_s, T dt_s) const noexcept {
-    const T c = T(1) / (T(1) + errors_.scale_error);
+    const T c = c_;
     Mat3 F = Mat3::Identity();
     F(kRoll, kScale) = rate_rad_s * c * dt_s;
     F(kRoll, kBias) = c * dt_s;
@@ -238,7 +239,7 @@ class RollFilter {
   /// Q = integral of F(s) G Qc G^T F(s)^T ds over the step (eq. (10)), exact for a rate
   /// constant over the step.
   [[nodiscard]] Mat3 process_noise(T rate_rad_s, T dt_s) const noexcept {
-    const T c = T(1) / (T(1) + errors_.scale_error);
+    const T c = c_;
     const T w = rate_rad_s * c;
     const T q = settings_.gyro_noise_psd;
     const T qB = settings_.scale_rw_psd;
@@ -246,7 +247,8 @@ class RollFilter {
     const T dt2 = dt_s * dt_s;
     const T dt3 = dt2 * dt_s;
     Mat3 Q;
-    Q(0, 0) = c * c * q * dt_s + qB * w * w * dt3 / T(3) + qO * c * c * dt3 / T(3);
+    const T third = T(1) / T(3);
+    Q(0, 0) = c * c * q * dt_s + qB * w * w * dt3 * third + qO * c * c * dt3 * third;
     Q(0, 1) = Q(1, 0) = qB * w * dt2 / T(2);
     Q(0, 2) = Q(2, 0) = qO * c * dt2 / T(2);
     Q(1, 1) = qB * dt_s;
@@ -283,7 +285,7 @@ class RollFilter {
   void restore_errors(const GyroErrors<T>& errors,
                       const Eigen::Matrix<T, 2, 2>& covariance) noexcept {
     const T rate_now = rate();
-    errors_ = errors;
+    set_errors(errors);
     last_gyro_ = rate_now * (T(1) + errors.scale_error) + errors.bias_rad_s;
     P_.template block<1, 2>(kRoll, kScale).setZero();
     P_.template block<2, 1>(kScale, kRoll).setZero();
@@ -298,6 +300,12 @@ class RollFilter {
  private:
   static constexpr T sq(T v) noexcept { return v * v; }
 
+  /// The gyro errors, and c = 1 / (1 + k) of eq. (9) formed once for them.
+  void set_errors(const GyroErrors<T>& errors) noexcept {
+    errors_ = errors;
+    c_ = T(1) / (T(1) + errors_.scale_error);
+  }
+
   /// Advances the roll by `rate_mid * dt_s` and the covariance by eq. (15).
   void propagate(T rate_mid, T dt_s) noexcept {
     roll_.add(rate_mid * dt_s);
@@ -305,7 +313,7 @@ class RollFilter {
     // stay, row and column 0 become f P. Equal to the dense product (tested).
     // F's two entries off the identity, as transition() forms them (the whole F only for
     // an observer).
-    const T c = T(1) / (T(1) + errors_.scale_error);
+    const T c = c_;
     const T f1 = rate_mid * c * dt_s;
     const T f2 = c * dt_s;
     const T p01 = P_(0, 1) + f1 * P_(1, 1) + f2 * P_(2, 1);
@@ -358,11 +366,41 @@ class RollFilter {
     return feed_back(dx, d);
   }
 
+  /// The end of update() for a roll measurement, H = [1, 0, 0], in double: joseph() and
+  /// assign_symmetric() written out for the fixed size, every entry formed by the same
+  /// operations in the same order (the same numbers), the finiteness of the nine entries
+  /// and of dx told by one NaN-propagating sum.
+  UpdateDiagnostics<T> update_roll_dense(const Vec3& K, T z, T R,
+                                         UpdateDiagnostics<T>& d) noexcept {
+    T A[3][3];  // (I - K H) P = P - K P_row0
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) A[i][j] = P_(i, j) - K(i) * P_(0, j);
+    T M[3][3];              // A - A_col0 K^T + (K R) K^T, eq. (17)
+    const Vec3 dx = K * z;  // eq. (18)
+    // x * 0 is 0 for a finite x and NaN otherwise: one sum tells whether all are finite.
+    T nan_unless_finite = dx(0) * T(0) + dx(1) * T(0) + dx(2) * T(0);
+    for (int i = 0; i < 3; ++i) {
+      const T KR = K(i) * R;
+      for (int j = 0; j < 3; ++j) {
+        M[i][j] = A[i][j] - A[i][0] * K(j) + KR * K(j);
+        nan_unless_finite += M[i][j] * T(0);
+      }
+    }
+    if (!(nan_unless_finite == T(0))) {
+      d.status = UpdateStatus::rejected_non_finite;
+      return d;
+    }
+    for (int i = 0; i < 3; ++i) {
+      P_(i, i) = M[i][i];
+      for (int j = i + 1; j < 3; ++j) P_(i, j) = P_(j, i) = T(0.5) * (M[i][j] + M[j][i]);
+    }
+    return feed_back(dx, d);
+  }
+
   /// Feedback of an accepted update (eqs. (20)-(23)); the error state is zero again.
   UpdateDiagnostics<T> feed_back(const Vec3& dx, UpdateDiagnostics<T>& d) noexcept {
     roll_.add(-dx(kRoll));
-    errors_.scale_error += dx(kScale);
-    errors_.bias_rad_s += dx(kBias);
+    set_errors({errors_.scale_error + dx(kScale), errors_.bias_rad_s + dx(kBias)});
     d.status = UpdateStatus::accepted;
     if (observer_ != nullptr) observer_->updated(*this);
     return d;
@@ -389,6 +427,7 @@ class RollFilter {
   RollFilterSettings<T> settings_;
   UnwrappedAngle<T> roll_;
   GyroErrors<T> errors_;
+  T c_{1};  ///< 1 / (1 + errors_.scale_error)
   T last_gyro_{0};
   Mat3 P_ = Mat3::Zero();
   RollFilterObserver<T>* observer_{nullptr};
