@@ -9,6 +9,7 @@
 #include "json.hpp"
 #include "spinroll/eval/calibration_data.hpp"
 #include "spinroll/io/atomic_file.hpp"
+#include "spinroll/io/number_text.hpp"
 
 namespace spinroll::cli {
 namespace {
@@ -21,9 +22,7 @@ struct CalibrateOptions {
 };
 
 std::string number(double v) {
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.10g", v);
-  return buf;
+  return io::significant_text(v, 10);
 }
 
 void print_text(const eval::MagnetometerCalibrationResult& r) {

@@ -8,6 +8,7 @@
 #include "files.hpp"
 #include "json.hpp"
 #include "spinroll/eval/evaluate.hpp"
+#include "spinroll/io/number_text.hpp"
 
 namespace spinroll::cli {
 namespace {
@@ -19,12 +20,6 @@ struct EvaluateOptions {
   bool json{false};
   eval::EvaluationOptions eval;
 };
-
-std::string plot_number(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%g", v);
-  return buf;
-}
 
 void print_json(const eval::Evaluation& r, const std::string* estimate) {
   JsonObject o;
@@ -42,12 +37,11 @@ void print_table(const std::vector<std::string>& labels, const std::vector<eval:
               "offset [deg]", "bias err", "scale err");
   for (std::size_t i = 0; i < rs.size(); ++i) {
     const auto& r = rs[i];
-    char bias[32] = "-", scale[32] = "-";
-    if (r.gyro_bias_error) std::snprintf(bias, sizeof bias, "%+.2e", *r.gyro_bias_error);
-    if (r.gyro_scale_error_error)
-      std::snprintf(scale, sizeof scale, "%+.2e", *r.gyro_scale_error_error);
+    const std::string bias = r.gyro_bias_error ? io::exponent_text(*r.gyro_bias_error, 2) : "-";
+    const std::string scale =
+        r.gyro_scale_error_error ? io::exponent_text(*r.gyro_scale_error_error, 2) : "-";
     std::printf("%-*s  %12.4f  %12.4f  %12.4f  %14s  %14s\n", iw, labels[i].c_str(), r.rms_deg,
-                r.max_deg, r.offset_deg, bias, scale);
+                r.max_deg, r.offset_deg, bias.c_str(), scale.c_str());
   }
 }
 
@@ -152,7 +146,7 @@ void add_evaluate(CLI::App& app, int& exit_code) {
       }
       if (r.shorter_than_settle)
         print_warning(est + ": the run is shorter than the settling time of " +
-                      plot_number(o->eval.settle_s) + " s: every " +
+                      io::significant_text(o->eval.settle_s, 6) + " s: every " +
                       (r.reference == "truth" ? "row" : "encoder edge") + " is scored");
       results.push_back(r);
     }

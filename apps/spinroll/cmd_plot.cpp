@@ -29,6 +29,7 @@
 #include "spinroll/core/angle.hpp"
 #include "spinroll/eval/calibration_data.hpp"
 #include "spinroll/eval/plot_data.hpp"
+#include "spinroll/io/number_text.hpp"
 
 namespace spinroll::cli::plot {
 namespace {
@@ -499,12 +500,14 @@ int draw_calibration(const eval::MagnetometerCalibrationResult& data, const std:
     const int dec = decimals_for(field);
     line("set title " +
          gp_lines({raw_title + " and the fitted ellipse",
-                   "centre h = (" + fixed(cal->offset[0], dec) + ", " + fixed(cal->offset[1], dec) +
-                       "), semi-axes " + fixed(cal->semi_major, dec) + " and " +
-                       fixed(cal->semi_minor, dec),
-                   "axis ratio " + fixed(cal->axis_ratio(), 3) + ", tilt " +
-                       fixed(cal->tilt_deg, 1) + (round ? "° (arbitrary: a circle)" : "° from +y") +
-                       ", field strength " + fixed(field, dec) + " (log units)"}) +
+                   "centre h = (" + io::fixed_text(cal->offset[0], dec) + ", " +
+                       io::fixed_text(cal->offset[1], dec) + "), semi-axes " +
+                       io::fixed_text(cal->semi_major, dec) + " and " +
+                       io::fixed_text(cal->semi_minor, dec),
+                   "axis ratio " + io::fixed_text(cal->axis_ratio(), 3) + ", tilt " +
+                       io::fixed_text(cal->tilt_deg, 1) +
+                       (round ? "° (arbitrary: a circle)" : "° from +y") + ", field strength " +
+                       io::fixed_text(field, dec) + " (log units)"}) +
          " font ',11'");
     if (auto f = files.add_xy("ellipse", ellipse))
       left.push_back({*f, "1:2", line_style(kSecond, 2.5), "fitted ellipse"});
@@ -517,7 +520,7 @@ int draw_calibration(const eval::MagnetometerCalibrationResult& data, const std:
   } else {
     const int dec = decimals_for(raw_view.half);
     const auto span = [&](double lo, double hi) {
-      return fixed(lo, dec) + " to " + fixed(hi, dec);
+      return io::fixed_text(lo, dec) + " to " + io::fixed_text(hi, dec);
     };
     line("set title " +
          gp_lines({raw_title, "no ellipse fitted",
@@ -571,8 +574,8 @@ int draw_calibration(const eval::MagnetometerCalibrationResult& data, const std:
                    percent(q.noise_radius_rms / q.radius_rms) + "), excess " + g(excess, 3);
     roughness += "; coverage " + percent(q.coverage);
     std::string verdict = std::string("verdict: ") + to_string(q.verdict) + " (" + q.reason +
-                          "), score " + fixed(q.score, 2);
-    if (q.strength_ratio) verdict += ", strength ratio " + fixed(*q.strength_ratio, 3);
+                          "), score " + io::fixed_text(q.score, 2);
+    if (q.strength_ratio) verdict += ", strength ratio " + io::fixed_text(*q.strength_ratio, 3);
     line(panel_margins(kCalLeft_px + kCalSquare_px + kCalGap_px));
     line("set title " +
          gp_lines({"Calibrated samples W (m − h) and the unit circle", verdict, roughness}) +
@@ -644,7 +647,7 @@ std::string score_title(const std::string& what, const std::optional<eval::Refer
 
 /// "+62.35°" for the offsets in titles.
 std::string signed_deg(double v) {
-  return (v >= 0 ? "+" : "−") + fixed(std::fabs(v), 2) + "°";
+  return (v >= 0 ? "+" : "−") + io::fixed_text(std::fabs(v), 2) + "°";
 }
 
 }  // namespace

@@ -23,6 +23,7 @@
 #include "spinroll/io/atomic_file.hpp"
 #include "spinroll/io/csv_reader.hpp"
 #include "spinroll/io/number_format.hpp"
+#include "spinroll/io/number_text.hpp"
 #include "spinroll/io/temporary_files.hpp"
 
 extern char** environ;
@@ -105,11 +106,8 @@ std::string number(double v) {
   return s;
 }
 
-/// `v` with at most `digits` significant digits (%g), for labels.
 std::string g(double v, int digits) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*g", digits, v);
-  return buf;
+  return io::significant_text(v, digits);
 }
 
 /// A gnuplot single-quoted string: no escapes inside except '' for a quote; control
@@ -635,15 +633,6 @@ std::string error_title(const std::string& what, const eval::ErrorSummary& e, do
 int decimals_for(double scale) {
   if (!(scale > 0) || !std::isfinite(scale)) return 3;
   return std::clamp(3 - static_cast<int>(std::floor(std::log10(scale))), 0, 9);
-}
-
-/// `v` with `decimals` decimals, no "-0.00".
-std::string fixed(double v, int decimals) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
-  std::string s = buf;
-  if (s[0] == '-' && s.find_first_not_of("-0.") == std::string::npos) s.erase(0, 1);
-  return s;
 }
 
 std::string percent(double fraction) {

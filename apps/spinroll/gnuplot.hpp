@@ -95,10 +95,8 @@ struct Figure {
 
 /// Shortest round-trip text of `v`.
 [[nodiscard]] std::string number(double v);
-/// `v` with at most `digits` significant digits (%g), for labels.
+/// `v` with at most `digits` significant digits (io::significant_text), for labels.
 [[nodiscard]] std::string g(double v, int digits = 6);
-/// `v` with `decimals` decimals, no "-0.00".
-[[nodiscard]] std::string fixed(double v, int decimals);
 /// "12 %".
 [[nodiscard]] std::string percent(double fraction);
 /// Decimals that resolve a thousandth of `scale` (3 for a unit field, 2 for 20 uT).

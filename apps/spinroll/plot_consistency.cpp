@@ -8,6 +8,7 @@
 #include "common.hpp"
 #include "gnuplot.hpp"
 #include "plot_consistency.hpp"
+#include "spinroll/io/number_text.hpp"
 
 namespace spinroll::cli::plot {
 
@@ -58,11 +59,11 @@ int draw_consistency(const eval::ConsistencyFigure& data, const std::string& tit
     }
     if (!c.nis_block_mean.empty()) {  // NIS against its chi-square bounds
       std::string t = "NIS ν²/S of the " + c.name + ", mean of " + std::to_string(c.block) +
-                      " samples, and its 99 % χ² bounds [" + fixed(c.block_lo, 2) + ", " +
-                      fixed(c.block_hi, 2) + "]";
+                      " samples, and its 99 % χ² bounds [" + io::fixed_text(c.block_lo, 2) + ", " +
+                      io::fixed_text(c.block_hi, 2) + "]";
       if (c.nis_mean)
-        t += "; whole run " + fixed(*c.nis_mean, 2) + " (bounds " + fixed(c.nis_lo, 3) + "–" +
-             fixed(c.nis_hi, 3) + ")";
+        t += "; whole run " + io::fixed_text(*c.nis_mean, 2) + " (bounds " +
+             io::fixed_text(c.nis_lo, 3) + "–" + io::fixed_text(c.nis_hi, 3) + ")";
       Panel p = panel(t, "NIS", data.run);
       // From 0 to the upper bound's double, or to the block means' largest (at most 10x
       // the bound: a wildly inconsistent source is clipped, the title gives its mean).

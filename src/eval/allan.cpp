@@ -3,8 +3,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 
+#include "spinroll/io/number_text.hpp"
 #include "spinroll/io/sensor_log.hpp"
 
 namespace spinroll::eval {
@@ -170,34 +170,31 @@ std::optional<GyroAllan> gyro_allan(const std::vector<double>& t_s, const std::v
 
 namespace {
 
-std::string g(double v, int digits) {
-  char buf[48];
-  std::snprintf(buf, sizeof buf, "%.*g", digits, v);
-  return buf;
-}
-
 constexpr double kDeg = 180.0 / M_PI;
 
 }  // namespace
 
 std::string part_text(const GyroAllan& a) {
   if (a.whole_log)
-    return "the whole log (steady throughout), " + g(a.end_s - a.begin_s, 4) + " s, " +
-           std::to_string(a.samples) + " samples at " + g(a.rate_hz, 4) + " Hz";
-  return "the steady part " + g(a.begin_s, 6) + "–" + g(a.end_s, 6) + " s (" +
-         std::to_string(a.samples) + " of the log's " + std::to_string(a.log_samples) +
-         " gyro samples at " + g(a.rate_hz, 4) + " Hz)";
+    return "the whole log (steady throughout), " + io::significant_text(a.end_s - a.begin_s, 4) +
+           " s, " + std::to_string(a.samples) + " samples at " +
+           io::significant_text(a.rate_hz, 4) + " Hz";
+  return "the steady part " + io::significant_text(a.begin_s, 6) + "–" +
+         io::significant_text(a.end_s, 6) + " s (" + std::to_string(a.samples) + " of the log's " +
+         std::to_string(a.log_samples) + " gyro samples at " + io::significant_text(a.rate_hz, 4) +
+         " Hz)";
 }
 
 std::string arw_text(const AllanNoise& n) {
-  return "ARW " + g(n.arw_rad_sqrt_s * kDeg * 60.0, 3) + " °/√h (" + g(n.arw_rad_sqrt_s, 3) +
-         " rad/√s)";
+  return "ARW " + io::significant_text(n.arw_rad_sqrt_s * kDeg * 60.0, 3) + " °/√h (" +
+         io::significant_text(n.arw_rad_sqrt_s, 3) + " rad/√s)";
 }
 
 std::string bias_instability_text(const AllanNoise& n) {
   return std::string("bias instability ") + (n.min_at_end ? "at most " : "") +
-         g(n.bias_instability_rad_s * kDeg * 3600.0, 3) + " °/h (" +
-         g(n.bias_instability_rad_s, 3) + " rad/s) at τ = " + g(n.min_tau_s, 3) + " s" +
+         io::significant_text(n.bias_instability_rad_s * kDeg * 3600.0, 3) + " °/h (" +
+         io::significant_text(n.bias_instability_rad_s, 3) +
+         " rad/s) at τ = " + io::significant_text(n.min_tau_s, 3) + " s" +
          (n.min_at_end ? ", the curve's end" : "");
 }
 

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <cstdio>
 #include <string_view>
 #include <type_traits>
 #include <variant>
@@ -13,6 +12,7 @@
 #include "spinroll/io/atomic_file.hpp"
 #include "spinroll/io/estimate_file.hpp"
 #include "spinroll/io/number_format.hpp"
+#include "spinroll/io/number_text.hpp"
 #include "spinroll/io/sensor_log.hpp"
 
 namespace spinroll::eval {
@@ -79,9 +79,7 @@ std::string toml_bool(bool v) {
 }
 /// A measured value: six significant digits say all the measurement does.
 std::string measured_float(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.6g", v);
-  std::string s = buf;
+  std::string s = io::significant_text(v, 6);
   if (s.find_first_of(".eEn") == std::string::npos) s += ".0";
   return s;
 }
@@ -176,23 +174,13 @@ std::optional<SettingLine> determined_line(const config::EstimatorKey& k,
 // ---------------------------------------------------------------------------------------
 // HTML
 
+/// A number of the page with `decimals` decimals; "–" where there is none (not finite).
 std::string fixed(double v, int decimals) {
-  if (!std::isfinite(v)) return "–";
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
-  std::string s = buf;
-  if (s[0] == '-' && s.find_first_not_of("-0.") == std::string::npos) s.erase(0, 1);
-  return s;
+  return std::isfinite(v) ? io::fixed_text(v, decimals) : "–";
 }
-std::string exponent(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%+.2e", v);
-  return buf;
-}
+/// The page's values to four significant digits, where no other precision is asked for.
 std::string general(double v, int digits = 4) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*g", digits, v);
-  return buf;
+  return io::significant_text(v, digits);
 }
 std::string count(std::uint64_t v) {
   return std::to_string(v);
@@ -326,9 +314,10 @@ void metrics_table(Html& h, const LogReport& log, std::size_t index) {
     if (encoder) reference_cells(s.encoder);
     if (truth) {
       std::string bias = "–", scale = "–";
-      if (s.truth && s.truth->gyro_bias_error) bias = exponent(*s.truth->gyro_bias_error);
+      if (s.truth && s.truth->gyro_bias_error)
+        bias = io::exponent_text(*s.truth->gyro_bias_error, 2);
       if (s.truth && s.truth->gyro_scale_error_error)
-        scale = exponent(*s.truth->gyro_scale_error_error);
+        scale = io::exponent_text(*s.truth->gyro_scale_error_error, 2);
       cell(bias);
       cell(scale);
     }
