@@ -53,7 +53,7 @@ target_link_libraries(spinroll_sim PRIVATE GeographicLib::GeographicLib)
 spinroll_library(spinroll_eval eval/encoder_edges.cpp eval/estimate_cursor.cpp eval/evaluate.cpp
   eval/plot_data.cpp eval/calibration_data.cpp eval/consistency_data.cpp
   eval/allan.cpp
-  eval/report.cpp)
+  eval/report_run.cpp eval/report_settings.cpp eval/report_html.cpp)
 target_link_libraries(spinroll_eval PUBLIC spinroll_io spinroll_config spinroll_estimation)
 
 # Monte Carlo campaigns: runs simulated, estimated and scored in memory, on threads.

@@ -1,178 +1,20 @@
-#include "spinroll/eval/report.hpp"
-
-#include <algorithm>
+// spinroll report, the page: HTML written by hand, every text escaped, the figures
+// embedded as data URIs (see report.hpp).
 #include <array>
 #include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <string>
 #include <string_view>
-#include <type_traits>
-#include <variant>
+#include <utility>
+#include <vector>
 
-#include "spinroll/config/estimator_keys.hpp"
-#include "spinroll/estimation/smoother.hpp"
-#include "spinroll/io/atomic_file.hpp"
-#include "spinroll/io/estimate_file.hpp"
-#include "spinroll/io/number_format.hpp"
+#include "spinroll/eval/report.hpp"
 #include "spinroll/io/number_text.hpp"
-#include "spinroll/io/sensor_log.hpp"
 
 namespace spinroll::eval {
 namespace {
-
-using io::Channel;
-
-/// Writes estimate rows to an output file, in order.
-class FileSink final : public EstimateSink {
- public:
-  FileSink(io::AtomicFile& file, std::function<void(double)> progress, bool diagnostics = false)
-      : file_(file), progress_(std::move(progress)), format_(diagnostics) {}
-  void progress(std::uint64_t rows, double fraction) override {
-    (void)rows;
-    if (progress_) progress_(fraction);
-  }
-  void begin(const std::vector<std::string>& unknown) override { unknown_ = unknown; }
-  void row(const EstimateRow& r) override {
-    format_.append_row(file_.buffer(), r);
-    file_.written();
-  }
-  /// The header, should no row have come.
-  void end() { format_.append_end(file_.buffer()); }
-  [[nodiscard]] const std::vector<std::string>& unknown_columns() const { return unknown_; }
-
- private:
-  io::AtomicFile& file_;
-  std::function<void(double)> progress_;
-  io::EstimateFormat format_;
-  std::vector<std::string> unknown_;
-};
-
-EstimatorMode mode_of(ReportSource s) noexcept {
-  switch (s) {
-    case ReportSource::magnetometer_only:
-      return EstimatorMode::magnetometer_only;
-    case ReportSource::gyro_only:
-      return EstimatorMode::gyro_only;
-    case ReportSource::filter:
-    case ReportSource::smoothed:
-      break;
-  }
-  return EstimatorMode::filter;
-}
-
-// ---------------------------------------------------------------------------------------
-// Settings as TOML literals
-
-std::string toml_float(double v) {
-  std::string s;
-  io::append_shortest(s, v);
-  // A TOML float needs a fraction or an exponent: 5 -> 5.0.
-  if (s.find_first_of(".eEn") == std::string::npos) s += ".0";
-  return s;
-}
-template <std::size_t N>
-std::string toml_floats(const std::array<double, N>& v) {
-  std::string s = "[";
-  for (std::size_t i = 0; i < N; ++i) s += (i > 0 ? ", " : "") + toml_float(v[i]);
-  return s + "]";
-}
-std::string toml_bool(bool v) {
-  return v ? "true" : "false";
-}
-/// A measured value: six significant digits say all the measurement does.
-std::string measured_float(double v) {
-  std::string s = io::significant_text(v, 6);
-  if (s.find_first_of(".eEn") == std::string::npos) s += ".0";
-  return s;
-}
-template <std::size_t N>
-std::string measured_floats(const std::array<double, N>& v) {
-  std::string s = "[";
-  for (std::size_t i = 0; i < N; ++i) s += (i > 0 ? ", " : "") + measured_float(v[i]);
-  return s + "]";
-}
-std::string toml_quoted(const char* v) {
-  return std::string("\"") + v + "\"";
-}
-
-std::string sensors_list(const std::array<bool, 2>& use) {
-  std::string s = "[";
-  for (std::size_t i = 0; i < use.size(); ++i)
-    if (use[i]) s += (s.size() > 1 ? ", " : "") + std::to_string(i + 1);
-  return s + "]";
-}
-
-/// A key's value as a TOML literal; "" for an optional key that is not set.
-std::string key_text(const config::KeyValue& v) {
-  return std::visit(
-      [](const auto& x) -> std::string {
-        using T = std::remove_cvref_t<decltype(x)>;
-        if constexpr (std::is_same_v<T, double>) {
-          return toml_float(x);
-        } else if constexpr (std::is_same_v<T, std::optional<double>>) {
-          return x ? toml_float(*x) : std::string();
-        } else if constexpr (std::is_same_v<T, int>) {
-          return std::to_string(x);
-        } else if constexpr (std::is_same_v<T, bool>) {
-          return toml_bool(x);
-        } else if constexpr (std::is_same_v<T, std::string>) {
-          return toml_quoted(x.c_str());
-        } else if constexpr (std::is_same_v<T, std::array<bool, 2>>) {
-          return sensors_list(x);
-        } else {
-          return toml_floats(x);
-        }
-      },
-      v);
-}
-
-/// The line of a key that the estimator determines from the log when it is not
-/// configured (the noise levels, the delays, a fitted magnetometer calibration); nothing
-/// for the other keys and for a configured value.
-std::optional<SettingLine> determined_line(const config::EstimatorKey& k,
-                                           const EstimatorSettings& s, const Tuning& t) {
-  const auto line = [&](std::string value, std::string origin) {
-    return SettingLine{std::string(k.section), std::string(k.name), std::move(value),
-                       std::move(origin)};
-  };
-  const auto from_log = [&](const std::optional<double>& configured, std::string measured,
-                            TuningSource source) -> std::optional<SettingLine> {
-    if (configured) return std::nullopt;
-    return line(std::move(measured), to_string(source));
-  };
-  const std::string key = k.dotted();
-  if (key == "gyro.delay_s")
-    return from_log(s.gyro.delay_s, measured_float(t.gyro_delay_s), t.gyro_delay_source);
-  if (key == "gyro.noise_sigma_rad_s") {
-    // The configured angle random walk, and the per-sample sigma it gave as a comment.
-    if (s.gyro.arw_rad_s_sqrt_hz)
-      return line(measured_float(t.gyro_sigma_rad_s), "from arw_rad_s_sqrt_hz");
-    return from_log(s.gyro.noise_sigma_rad_s, measured_float(t.gyro_sigma_rad_s),
-                    t.gyro_sigma_source);
-  }
-  const MagnetometerSettings& m = s.magnetometer;
-  if ((key == "magnetometer.offset" || key == "magnetometer.soft_iron") &&
-      m.calibration == MagnetometerSettings::Calibration::automatic && t.mag_picture) {
-    // Fitted on the first rows: what the estimator started with.
-    return line(key == "magnetometer.offset" ? measured_floats(t.mag_calibration.offset)
-                                             : measured_floats(t.mag_calibration.soft_iron),
-                "measured");
-  }
-  if (key == "magnetometer.noise_sigma")
-    return from_log(m.noise_sigma, measured_float(t.mag_sigma), t.mag_sigma_source);
-  if (key == "magnetometer.delay_s")
-    return from_log(m.delay_s, measured_float(t.mag_delay_s), t.mag_delay_source);
-  // The configuration takes one noise level for both sensors; the estimator measures each.
-  if (key == "optical.noise_sigma")
-    return from_log(s.optical.noise_sigma, measured_floats(t.light_sigma), t.light_sigma_source);
-  if (key == "accelerometer.noise_sigma_m_s2")
-    return from_log(s.accelerometer.noise_sigma_m_s2, measured_float(t.acc_sigma_m_s2),
-                    t.acc_sigma_source);
-  if (key == "accelerometer.delay_s")
-    return from_log(s.accelerometer.delay_s, measured_float(t.acc_delay_s), t.acc_delay_source);
-  return std::nullopt;
-}
-
-// ---------------------------------------------------------------------------------------
-// HTML
 
 /// A number of the page with `decimals` decimals; "–" where there is none (not finite).
 std::string fixed(double v, int decimals) {
@@ -505,162 +347,36 @@ void figure(Html& h, const ReportFigure& f) {
       .raw("</a>)</figcaption>\n</figure>\n");
 }
 
+/// Warnings on the full filter's scores against the truth: a roll NEES far from 1 (the
+/// filter's sigma does not describe its error: over 3 overconfident, under 1/3 too
+/// cautious; the rows are correlated, so the chi-square bounds of independent samples would
+/// be far too tight), and a final bias or scale-factor estimate further from the truth than
+/// no estimate (zero) is.
+void warnings(Html& h, const LogReport& log) {
+  const SourceScores* f = log.find(ReportSource::filter);
+  if (f == nullptr || !f->truth) return;
+  const Evaluation& t = *f->truth;
+  std::vector<std::string> lines;
+  if (t.roll_nees_mean && (*t.roll_nees_mean > 3.0 || *t.roll_nees_mean < 1.0 / 3.0))
+    lines.push_back("The full filter's roll NEES is " + fixed(*t.roll_nees_mean, 2) +
+                    " (1 for a consistent filter): its roll_sigma " +
+                    (*t.roll_nees_mean > 1.0 ? "understates" : "overstates") +
+                    " its error, and the 3-sigma band is not to be trusted.");
+  const auto worse = [&](const char* what, const std::optional<double>& final_value,
+                         const std::optional<double>& error, const char* unit) {
+    if (!final_value || !error) return;
+    const double truth = *final_value - *error;
+    if (std::fabs(*error) > std::fabs(truth))
+      lines.push_back(std::string("The final ") + what + " estimate " + general(*final_value, 3) +
+                      unit + " is further from the truth " + general(truth, 3) + unit +
+                      " than no estimate (0) would be.");
+  };
+  worse("gyro bias", t.final_gyro_bias, t.gyro_bias_error, " rad/s");
+  worse("scale-factor error", t.final_gyro_scale_error, t.gyro_scale_error_error, "");
+  for (const std::string& l : lines) h.raw("<p class=\"note warning\">").text(l).raw("</p>\n");
+}
+
 }  // namespace
-
-const char* to_string(ReportSource s) noexcept {
-  switch (s) {
-    case ReportSource::magnetometer_only:
-      return "magnetometer alone";
-    case ReportSource::gyro_only:
-      return "gyro alone";
-    case ReportSource::smoothed:
-      return "full filter, smoothed";
-    case ReportSource::filter:
-      break;
-  }
-  return "full filter";
-}
-
-const char* file_stem(ReportSource s) noexcept {
-  switch (s) {
-    case ReportSource::magnetometer_only:
-      return "magnetometer";
-    case ReportSource::gyro_only:
-      return "gyro";
-    case ReportSource::smoothed:
-      return "smoothed";
-    case ReportSource::filter:
-      break;
-  }
-  return "filter";
-}
-
-const SourceScores* LogReport::find(ReportSource s) const noexcept {
-  for (const SourceScores& x : sources)
-    if (x.source == s) return &x;
-  return nullptr;
-}
-
-std::optional<io::Error> build_log_report(const std::string& log_path,
-                                          const EstimatorSettings& settings,
-                                          const ReportOptions& options, const std::string& work_dir,
-                                          LogReport& report) {
-  report = LogReport{};
-  report.log_path = log_path;
-  report.settings = settings;
-  report.settings.mode = EstimatorMode::filter;
-  {
-    io::SensorLogReader probe;
-    if (auto e = probe.open(log_path)) return e;
-    report.has_truth = probe.has_column(Channel::roll_true);
-    report.has_encoder = probe.has_column(Channel::encoder);
-    report.has_magnetometer = settings.magnetometer.enabled && probe.has_column(Channel::mag_y) &&
-                              probe.has_column(Channel::mag_z);
-    report.unknown_columns = probe.unknown_columns();
-  }
-
-  std::vector<ReportSource> sources;
-  if (report.has_magnetometer) sources.push_back(ReportSource::magnetometer_only);
-  sources.push_back(ReportSource::gyro_only);
-  sources.push_back(ReportSource::filter);
-  if (options.smooth) sources.push_back(ReportSource::smoothed);
-  for (const ReportSource source : sources) {
-    SourceScores s;
-    s.source = source;
-    s.estimate_path = work_dir + "/" + file_stem(source) + ".csv";
-    EstimatorSettings run = settings;
-    run.mode = mode_of(source);
-    EstimateSummary summary;
-    {
-      io::AtomicFile file;
-      if (auto e = file.open(s.estimate_path)) return e;
-      const char* name = to_string(source);
-      FileSink sink(file,
-                    options.progress ? std::function<void(double)>([&options, name](double f) {
-                      options.progress(name, f);
-                    })
-                                     : std::function<void(double)>(),
-                    /*diagnostics=*/source == ReportSource::filter);
-      std::optional<io::Error> error;
-      if (source == ReportSource::smoothed) {
-        SmoothOptions smooth;
-        smooth.scratch_dir = work_dir;
-        error = smooth_log(log_path, run, smooth, sink, summary);
-      } else {
-        error = estimate_log(log_path, run, sink, summary);
-      }
-      if (error) return error;
-      sink.end();
-      if (auto e = file.commit()) return e;
-    }
-    if (source == ReportSource::filter) report.summary = summary;
-
-    for (const char* reference : {"truth", "encoder"}) {
-      const bool truth = reference == std::string_view("truth");
-      if (!(truth ? report.has_truth : report.has_encoder)) continue;
-      EvaluationOptions evaluation_options;
-      evaluation_options.settle_s = options.settle_s;
-      evaluation_options.encoder_counts_per_rev = settings.geometry.encoder_counts_per_rev;
-      evaluation_options.reference = reference;
-      Evaluation evaluation;
-      if (auto e = evaluate(s.estimate_path, log_path, evaluation_options, evaluation)) {
-        // The estimate is the report's own, not the user's: name the log instead.
-        if (e->file == s.estimate_path) {
-          e->file = log_path;
-          e->line = e->column = 0;
-          e->column_name.clear();
-        }
-        return e;
-      }
-      (truth ? s.truth : s.encoder) = std::move(evaluation);
-    }
-    report.sources.push_back(std::move(s));
-  }
-  return std::nullopt;
-}
-
-std::vector<SettingLine> effective_settings(const EstimatorSettings& s, const Tuning& t) {
-  const EstimatorSettings d;  // the defaults
-  // The keys of the table that the report lists, in its order.
-  std::vector<const config::EstimatorKey*> keys;
-  for (const config::EstimatorKey& k : config::estimator_keys())
-    if (k.report_order > 0) keys.push_back(&k);
-  std::sort(keys.begin(), keys.end(),
-            [](const config::EstimatorKey* a, const config::EstimatorKey* b) {
-              return a->report_order < b->report_order;
-            });
-  std::vector<SettingLine> lines;
-  for (const config::EstimatorKey* k : keys) {
-    if (auto line = determined_line(*k, s, t)) {
-      lines.push_back(std::move(*line));
-      continue;
-    }
-    std::string value = key_text(k->get(s));
-    const char* origin = value == key_text(k->get(d)) ? "default" : "configured";
-    lines.push_back({std::string(k->section), std::string(k->name), std::move(value), origin});
-  }
-  return lines;
-}
-
-std::string settings_toml(const std::vector<SettingLine>& lines) {
-  std::string out;
-  std::string section;
-  for (const SettingLine& l : lines) {
-    if (l.section != section) {
-      out += (out.empty() ? "[" : "\n[") + l.section + "]\n";
-      section = l.section;
-    }
-    if (l.value.empty()) {
-      out += "# " + l.key + ": not set\n";
-    } else if (l.origin == "configured" || l.origin == "default") {
-      out += l.key + " = " + l.value + "  # " + l.origin + "\n";
-    } else {
-      // Determined from the log: configuring it would stop the estimator from doing so.
-      out += "# " + l.key + " = " + l.value + "  # " + l.origin + "\n";
-    }
-  }
-  return out;
-}
 
 std::string html_escape(std::string_view text) {
   static constexpr std::string_view kReplacement = "\xEF\xBF\xBD";  // U+FFFD
@@ -756,35 +472,6 @@ std::string base64_encode(std::string_view bytes) {
     out += '=';
   }
   return out;
-}
-
-/// Warnings on the full filter's scores against the truth: a roll NEES far from 1 (the
-/// filter's sigma does not describe its error: over 3 overconfident, under 1/3 too
-/// cautious; the rows are correlated, so the chi-square bounds of independent samples would
-/// be far too tight), and a final bias or scale-factor estimate further from the truth than
-/// no estimate (zero) is.
-void warnings(Html& h, const LogReport& log) {
-  const SourceScores* f = log.find(ReportSource::filter);
-  if (f == nullptr || !f->truth) return;
-  const Evaluation& t = *f->truth;
-  std::vector<std::string> lines;
-  if (t.roll_nees_mean && (*t.roll_nees_mean > 3.0 || *t.roll_nees_mean < 1.0 / 3.0))
-    lines.push_back("The full filter's roll NEES is " + fixed(*t.roll_nees_mean, 2) +
-                    " (1 for a consistent filter): its roll_sigma " +
-                    (*t.roll_nees_mean > 1.0 ? "understates" : "overstates") +
-                    " its error, and the 3-sigma band is not to be trusted.");
-  const auto worse = [&](const char* what, const std::optional<double>& final_value,
-                         const std::optional<double>& error, const char* unit) {
-    if (!final_value || !error) return;
-    const double truth = *final_value - *error;
-    if (std::fabs(*error) > std::fabs(truth))
-      lines.push_back(std::string("The final ") + what + " estimate " + general(*final_value, 3) +
-                      unit + " is further from the truth " + general(truth, 3) + unit +
-                      " than no estimate (0) would be.");
-  };
-  worse("gyro bias", t.final_gyro_bias, t.gyro_bias_error, " rad/s");
-  worse("scale-factor error", t.final_gyro_scale_error, t.gyro_scale_error_error, "");
-  for (const std::string& l : lines) h.raw("<p class=\"note warning\">").text(l).raw("</p>\n");
 }
 
 std::string report_html(const ReportPage& page) {
