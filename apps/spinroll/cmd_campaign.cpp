@@ -16,6 +16,7 @@
 #include "spinroll/campaign/campaign.hpp"
 #include "spinroll/campaign/results.hpp"
 #include "spinroll/campaign/runner.hpp"
+#include "spinroll/io/staged_output.hpp"
 
 namespace spinroll::cli {
 namespace {
@@ -197,7 +198,7 @@ std::string nees_script(const ResultsHeader& h, const std::vector<PointSummary>&
 /// Writes the outputs of a whole campaign (or a shard's file) into `dir`, all or nothing.
 int write_outputs(const std::string& dir, const ResultsHeader& header,
                   const std::vector<Record>& records) {
-  campaign::Outputs outputs;
+  io::StagedOutput outputs;
   std::vector<PointSummary> points;
   if (auto e = campaign::add_results(dir, header, records, outputs, points)) return report(*e);
   plot::TempDir figures;

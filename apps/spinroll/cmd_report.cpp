@@ -33,6 +33,7 @@
 #include "spinroll/eval/consistency_data.hpp"
 #include "spinroll/eval/plot_data.hpp"
 #include "spinroll/eval/report.hpp"
+#include "spinroll/io/staged_output.hpp"
 #include "spinroll/io/temporary_files.hpp"
 
 namespace spinroll::cli {
@@ -267,7 +268,8 @@ int make_figures(const eval::LogReport& log, const std::string& stem,
 }
 
 /// Moves the finished report into place: the staging directory becomes DIR when there
-/// is none yet; else its files replace their namesakes in DIR, report.html last.
+/// is none yet; else its files replace their namesakes in DIR (io::StagedOutput: all of
+/// them checked first), report.html last.
 std::optional<std::string> commit(plot::TempDir& staging, const fs::path& out,
                                   const std::vector<std::string>& files) {
   std::error_code ec;
@@ -282,10 +284,9 @@ std::optional<std::string> commit(plot::TempDir& staging, const fs::path& out,
     staging.release();
     return std::nullopt;
   }
-  for (const std::string& f : files) {
-    fs::rename(staging.file(f), out / f, ec);
-    if (ec) return "cannot move " + f + " into " + out.string() + ": " + ec.message();
-  }
+  io::StagedOutput staged;
+  for (const std::string& f : files) staged.adopt(staging.file(f), (out / f).string());
+  if (auto e = staged.commit()) return e->to_string();
   return std::nullopt;
 }
 

@@ -316,40 +316,17 @@ std::optional<io::Error> collect_shards(const std::string& dir, ResultsHeader& h
 
 // ---------------------------------------------------------------------------------------
 
-std::optional<io::Error> Outputs::add(const std::string& dir, const std::string& name,
-                                      std::string_view text) {
-  auto f = std::make_unique<io::AtomicFile>();
-  if (auto e = f->open(join(dir, name))) return e;
-  f->write(text);
-  files_.push_back(std::move(f));
-  return std::nullopt;
-}
-
-void Outputs::adopt(const std::string& made, const std::string& target) {
-  adopted_.emplace_back(made, target);
-}
-
-std::optional<io::Error> Outputs::commit() {
-  for (auto& f : files_)
-    if (auto e = f->commit()) return e;
-  for (const auto& [made, target] : adopted_)
-    if (std::rename(made.c_str(), target.c_str()) != 0)
-      return io_error(target, "cannot move into place", errno);
-  files_.clear();
-  adopted_.clear();
-  return std::nullopt;
-}
-
 std::optional<io::Error> add_results(const std::string& dir, const ResultsHeader& header,
-                                     const std::vector<Record>& records, Outputs& outputs,
+                                     const std::vector<Record>& records, io::StagedOutput& outputs,
                                      std::vector<PointSummary>& points) {
   std::string text = format_header(header);
   for (const Record& r : records) text += format_record(r);
-  if (header.shards > 0) return outputs.add(dir, shard_file(header.shard, header.shards), text);
-  if (auto e = outputs.add(dir, kRunsFile, text)) return e;
+  if (header.shards > 0)
+    return outputs.add(join(dir, shard_file(header.shard, header.shards)), text);
+  if (auto e = outputs.add(join(dir, kRunsFile), text)) return e;
   points = summarise(header, records);
-  if (auto e = outputs.add(dir, kSummaryJson, summary_json(header, points))) return e;
-  return outputs.add(dir, kSummaryCsv, summary_csv(header, points));
+  if (auto e = outputs.add(join(dir, kSummaryJson), summary_json(header, points))) return e;
+  return outputs.add(join(dir, kSummaryCsv), summary_csv(header, points));
 }
 
 }  // namespace spinroll::campaign

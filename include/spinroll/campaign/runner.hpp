@@ -6,7 +6,6 @@
 #include <cstddef>
 #include <functional>
 #include <map>
-#include <memory>
 #include <mutex>
 #include <optional>
 #include <string>
@@ -15,8 +14,8 @@
 
 #include "spinroll/campaign/campaign.hpp"
 #include "spinroll/campaign/results.hpp"
-#include "spinroll/io/atomic_file.hpp"
 #include "spinroll/io/error.hpp"
+#include "spinroll/io/staged_output.hpp"
 
 namespace spinroll::campaign {
 
@@ -90,29 +89,13 @@ using ProgressFn = std::function<void(std::size_t done, std::size_t total)>;
 [[nodiscard]] std::optional<io::Error> collect_shards(const std::string& dir, ResultsHeader& header,
                                                       std::vector<Record>& records);
 
-/// A set of output files written to temporary files beside their targets and moved into
-/// place together by commit(); without commit() nothing is left behind.
-class Outputs {
- public:
-  /// Writes `text` to a temporary file that becomes `dir/name` on commit().
-  [[nodiscard]] std::optional<io::Error> add(const std::string& dir, const std::string& name,
-                                             std::string_view text);
-  /// A finished file made elsewhere (a figure), renamed to `target` on commit() after the
-  /// files of add().
-  void adopt(const std::string& made, const std::string& target);
-  [[nodiscard]] std::optional<io::Error> commit();
-
- private:
-  std::vector<std::unique_ptr<io::AtomicFile>> files_;
-  std::vector<std::pair<std::string, std::string>> adopted_;
-};
-
 /// Adds runs.csv (or a shard's file when `header.shards` > 0), and for a whole campaign
-/// summary.json and summary.csv, to `outputs`; `points` gets the summaries (for figures).
+/// summary.json and summary.csv, to `outputs` (in `dir`, moved into place together by
+/// its commit()); `points` gets the summaries (for figures).
 [[nodiscard]] std::optional<io::Error> add_results(const std::string& dir,
                                                    const ResultsHeader& header,
                                                    const std::vector<Record>& records,
-                                                   Outputs& outputs,
+                                                   io::StagedOutput& outputs,
                                                    std::vector<PointSummary>& points);
 
 }  // namespace spinroll::campaign
