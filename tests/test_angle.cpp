@@ -1,6 +1,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
+#include <ios>
 #include <limits>
 
 #include "spinroll/core/angle.hpp"
@@ -72,6 +74,50 @@ TYPED_TEST(AngleTest, UnwrappedAngleTakesLargeAndNegativeSteps) {
   EXPECT_NEAR(a.unwrapped(), -16.5, 1e-5);
   EXPECT_GT(a.wrapped(), -kPi<T>);
   EXPECT_LE(a.wrapped(), kPi<T>);
+}
+
+}  // namespace
+}  // namespace spinroll
+
+namespace spinroll {
+namespace {
+
+TEST(WrapPi, TheDoubleRemainderEqualsTheLibrarysToTheBit) {
+  // remainder_two_pi() answers std::remainder's number or nothing, over the angles a
+  // spinning body's roll differences take and far beyond, near the half turns and far
+  // from them.
+  std::uint64_t state = 0x9E3779B97F4A7C15ull;
+  const auto next = [&state] {
+    state ^= state << 13;
+    state ^= state >> 7;
+    state ^= state << 17;
+    return static_cast<double>(state >> 11) * 0x1p-53;  // [0, 1)
+  };
+  int answered = 0;
+  for (int i = 0; i < 400000; ++i) {
+    const double scale = std::ldexp(1.0, static_cast<int>(next() * 44.0) - 2);  // 1/4 to 2^41
+    double x = (2.0 * next() - 1.0) * scale;
+    if (i % 4 == 1) x = (std::round(x / kTwoPi<double>) + 0.5) * kTwoPi<double>;  // half turns
+    if (i % 4 == 2) x = std::nextafter(x, 0.0);
+    double r = 0.0;
+    if (remainder_two_pi(x, r)) {
+      ++answered;
+      ASSERT_EQ(r, std::remainder(x, kTwoPi<double>)) << std::hexfloat << x;
+      ASSERT_EQ(wrap_pi(x), r) << std::hexfloat << x;
+    } else {
+      const double lib = std::remainder(x, kTwoPi<double>);
+      // It declines only near a half turn: within its margin, or within the rounding of
+      // x / (2 pi) (a few ulps of the turns) of one.
+      const double slack = 0x1p-19 + 8.0 * std::numeric_limits<double>::epsilon() * std::fabs(x);
+      EXPECT_TRUE(std::fabs(x) >= 0x1p40 || std::fabs(lib) >= kPi<double> - slack)
+          << std::hexfloat << x;
+    }
+  }
+  EXPECT_GT(answered, 250000);  // the fast path is the common one
+  double r = 0.0;
+  EXPECT_FALSE(remainder_two_pi(std::nan(""), r));
+  EXPECT_FALSE(remainder_two_pi(INFINITY, r));
+  EXPECT_FALSE(remainder_two_pi(kPi<double>, r));  // a half turn: the library decides
 }
 
 }  // namespace

@@ -16,11 +16,48 @@ inline constexpr T kPi = std::numbers::pi_v<T>;
 template <typename T>
 inline constexpr T kTwoPi = T(2) * std::numbers::pi_v<T>;
 
+/// std::remainder(x, 2 pi) in double without the C library's call, where it can be sure of
+/// the answer: the nearest whole number of turns n, then x - n 2pi formed exactly. n 2pi is
+/// the sum of two doubles hi + lo (the product's rounding error by a fused multiply-add,
+/// or by Dekker's split where there is none); x - hi is exact by Sterbenz's lemma (x and hi
+/// within a factor of two of each other for n != 0), and x - n 2pi, the IEEE remainder, is a
+/// double, so subtracting lo is exact too. A result farther than 2^-20 from +-pi proves n
+/// the nearest whole number (another n leaves more than pi): then it equals std::remainder
+/// to the bit (tested). False, and `r` not set, for |x| >= 2^40, NaN, or a result too close
+/// to +-pi.
+[[nodiscard]] inline bool remainder_two_pi(double x, double& r) noexcept {
+  if (!(std::fabs(x) < 0x1p40)) return false;
+  constexpr double kRound = 0x1.8p52;  // adding and subtracting it rounds |v| < 2^51 to a whole
+  constexpr double kTurnsPerRad = 0.15915494309189535;  // 1 / (2 pi)
+  const double n = (x * kTurnsPerRad + kRound) - kRound;
+  constexpr double kTwoPiD = kTwoPi<double>;
+  const double hi = n * kTwoPiD;
+#ifdef __FP_FAST_FMA
+  const double lo = std::fma(n, kTwoPiD, -hi);
+#else
+  // Dekker: both factors split into halves of 26 bits, whose products are exact.
+  constexpr double kSplit = 134217729.0;  // 2^27 + 1
+  constexpr double kTwoPiHi = kSplit * kTwoPiD - (kSplit * kTwoPiD - kTwoPiD);
+  constexpr double kTwoPiLo = kTwoPiD - kTwoPiHi;
+  const double ns = kSplit * n;
+  const double n_hi = ns - (ns - n);
+  const double n_lo = n - n_hi;
+  const double lo = ((n_hi * kTwoPiHi - hi) + n_hi * kTwoPiLo + n_lo * kTwoPiHi) + n_lo * kTwoPiLo;
+#endif
+  const double a = (x - hi) - lo;
+  if (!(std::fabs(a) < kPi<double> - 0x1p-20)) return false;
+  r = a;
+  return true;
+}
+
 /// Wraps an angle to (-pi, pi] (docs/formats.md section 1).
 template <typename T>
 [[nodiscard]] inline T wrap_pi(T angle_rad) noexcept {
   if (angle_rad > -kPi<T> && angle_rad <= kPi<T>) return angle_rad;  // the common case
-  T a = std::remainder(angle_rad, kTwoPi<T>);                        // [-pi, pi]
+  if constexpr (std::is_same_v<T, double>) {
+    if (double r; remainder_two_pi(angle_rad, r)) return r;  // in (-pi, pi): as below
+  }
+  T a = std::remainder(angle_rad, kTwoPi<T>);  // [-pi, pi]
   if (a <= -kPi<T>) a += kTwoPi<T>;
   if (a > kPi<T>) a -= kTwoPi<T>;
   return a;
