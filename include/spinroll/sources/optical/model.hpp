@@ -377,7 +377,7 @@ class BasicOpticalResolver {
         const T u1 = (l1 - t1_.offset()) / a1, u2 = (l2 - t2_.offset()) / a2;
         const T c = inv_det_ * (-sin2_ * u1 + sin1_ * u2);
         const T s = inv_det_ * (-cos2_ * u1 + cos1_ * u2);
-        if (std::fabs(std::hypot(c, s) - T(1)) > kOutlierRadius) {
+        if (off_circle(c, s)) {
           outlier_weight_ += weight;
           if (outlier_weight_ < T(1)) return std::nullopt;
           *this = BasicOpticalResolver(phi1_, phi2_);
@@ -472,6 +472,19 @@ class BasicOpticalResolver {
   T window_weight_{0};                          // the samples' weights so far (1: a whole window)
   static constexpr std::uint64_t kSettle = 64;  // samples before the first angle
   static constexpr T kOutlierRadius = T(0.3);   // |radius - 1| beyond this: not a sinusoid's
+
+  /// |hypot(c, s) - 1| > kOutlierRadius, told by the squared radius where it is clearly on
+  /// one side (its rounding is far below the margins), by hypot itself near the bounds: the
+  /// same answer without hypot's call for nearly every sample.
+  [[nodiscard]] static bool off_circle(T c, T s) noexcept {
+    constexpr T kMargin = T(1e-3);
+    constexpr T kInner = (T(1) - kOutlierRadius) * (T(1) - kOutlierRadius);
+    constexpr T kOuter = (T(1) + kOutlierRadius) * (T(1) + kOutlierRadius);
+    const T r2 = c * c + s * s;
+    if (r2 > kInner + kMargin && r2 < kOuter - kMargin) return false;
+    if (r2 < kInner - kMargin || r2 > kOuter + kMargin) return true;
+    return std::fabs(std::hypot(c, s) - T(1)) > kOutlierRadius;  // near a bound, or NaN
+  }
 };
 using OpticalResolver = BasicOpticalResolver<double>;
 
