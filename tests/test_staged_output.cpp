@@ -18,36 +18,16 @@ namespace {
 
 namespace fs = std::filesystem;
 
-/// A fresh directory, removed with everything in it.
-class Scratch {
+/// A fresh directory, removed with everything in it, that lists its whole tree.
+class Scratch : public test::TempDir {
  public:
-  Scratch() {
-    std::string templ = ::testing::TempDir();
-    if (templ.empty() || templ.back() != '/') templ += '/';
-    templ += "spinroll-staged-XXXXXX";
-    std::vector<char> name(templ.begin(), templ.end());
-    name.push_back('\0');
-    if (::mkdtemp(name.data()) != nullptr) path_ = name.data();
-    EXPECT_FALSE(path_.empty()) << "mkdtemp failed for " << templ;
-  }
-  ~Scratch() {
-    std::error_code ec;
-    if (!path_.empty()) fs::remove_all(path_, ec);
-  }
-  Scratch(const Scratch&) = delete;
-  Scratch& operator=(const Scratch&) = delete;
-
-  [[nodiscard]] std::string file(const std::string& name) const { return path_ + "/" + name; }
   /// The names in the directory and in its subdirectories, as "sub/name".
   [[nodiscard]] std::set<std::string> names() const {
     std::set<std::string> out;
-    for (const auto& e : fs::recursive_directory_iterator(path_))
-      out.insert(e.path().lexically_relative(path_).string());
+    for (const auto& e : fs::recursive_directory_iterator(path()))
+      out.insert(e.path().lexically_relative(path()).string());
     return out;
   }
-
- private:
-  std::string path_;
 };
 
 /// A finished file made in `dir` under a registered temporary name, as a figure is.

@@ -16,13 +16,7 @@
 namespace spinroll::campaign {
 namespace {
 
-io::Error io_error(const std::string& path, const std::string& what, int err) {
-  io::Error e;
-  e.kind = io::Error::Kind::io;
-  e.file = path;
-  e.message = what + ": " + std::strerror(err);
-  return e;
-}
+using io::io_error;
 
 io::Error data_error(const std::string& path, std::string message) {
   io::Error e;

@@ -15,15 +15,6 @@
 namespace spinroll::io {
 namespace {
 
-Error io_error(const std::string& path, const std::string& what, int err) {
-  Error e;
-  e.kind = Error::Kind::io;
-  e.file = path;
-  e.message = what + ": " + std::strerror(err);
-  if (err == ENOSPC) e.message = what + ": no space left on the device";
-  return e;
-}
-
 // The temporary file's suffix; mkstemp replaces the X's.
 constexpr std::string_view kTempSuffix = ".tmp.XXXXXX";
 // The longest file name most file systems take (NAME_MAX on Linux).

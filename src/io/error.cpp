@@ -1,6 +1,18 @@
 #include "spinroll/io/error.hpp"
 
+#include <cerrno>
+#include <cstring>
+
 namespace spinroll::io {
+
+Error io_error(const std::string& path, const std::string& what, int err) {
+  Error e;
+  e.kind = Error::Kind::io;
+  e.file = path;
+  e.message = what + ": " + std::strerror(err);
+  if (err == ENOSPC) e.message = what + ": no space left on the device";
+  return e;
+}
 
 std::string Error::to_string() const {
   std::string s = file.empty() ? std::string("<input>") : file;

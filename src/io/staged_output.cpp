@@ -12,15 +12,6 @@
 namespace spinroll::io {
 namespace {
 
-Error io_error(const std::string& path, const std::string& what, int err) {
-  Error e;
-  e.kind = Error::Kind::io;
-  e.file = path;
-  e.message = what + ": " + std::strerror(err);
-  if (err == ENOSPC) e.message = what + ": no space left on the device";
-  return e;
-}
-
 /// The directory `path` names a file in ("." for a bare name).
 std::string directory_of(const std::string& path) {
   const std::size_t slash = path.find_last_of('/');

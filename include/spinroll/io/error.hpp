@@ -27,4 +27,8 @@ struct Error {
 /// at most `max_chars` characters, then "...", control and non-ASCII bytes as \xNN.
 [[nodiscard]] std::string quote_cell(std::string_view cell, std::size_t max_chars = 32);
 
+/// An I/O error on `path`: "`what`: " and the system's reason for the errno `err` (a full
+/// device said in plain words).
+[[nodiscard]] Error io_error(const std::string& path, const std::string& what, int err);
+
 }  // namespace spinroll::io
