@@ -1,6 +1,6 @@
 # One library per stage of the data flow:
 #   core (filter, header-only) -> io (formats) -> config (configuration files)
-#   -> estimation / sim / eval.
+#   -> estimation / sim / eval -> report (figures, gnuplot, the report page).
 
 add_library(spinroll_core INTERFACE)
 target_include_directories(spinroll_core INTERFACE
@@ -57,6 +57,12 @@ spinroll_library(spinroll_eval eval/encoder_edges.cpp eval/estimate_cursor.cpp e
   eval/report_run.cpp eval/report_settings.cpp eval/report_html.cpp)
 target_link_libraries(spinroll_eval PUBLIC spinroll_io spinroll_config spinroll_estimation)
 
+# The figures (what a figure is, the named figures composed from the eval data) and their
+# gnuplot backend; the report page and its runner.
+spinroll_library(spinroll_report report/figure.cpp report/gnuplot.cpp report/figures.cpp
+  report/calibration_figure.cpp report/allan_figure.cpp report/consistency_figure.cpp)
+target_link_libraries(spinroll_report PUBLIC spinroll_eval spinroll_io)
+
 # Monte Carlo campaigns: runs simulated, estimated and scored in memory, on threads.
 find_package(Threads REQUIRED)
 spinroll_library(spinroll_campaign campaign/campaign.cpp campaign/run.cpp campaign/results.cpp
@@ -66,11 +72,11 @@ target_link_libraries(spinroll_campaign PUBLIC spinroll_sim spinroll_estimation 
 
 add_library(spinroll INTERFACE)
 target_link_libraries(spinroll INTERFACE spinroll_core spinroll_io spinroll_config spinroll_estimation spinroll_sim
-                                         spinroll_eval spinroll_campaign)
+                                         spinroll_eval spinroll_report spinroll_campaign)
 add_library(spinroll::spinroll ALIAS spinroll)
 
 install(TARGETS spinroll spinroll_core spinroll_io spinroll_config spinroll_estimation_settings spinroll_sim_model
-                spinroll_estimation spinroll_sim spinroll_eval spinroll_campaign
+                spinroll_estimation spinroll_sim spinroll_eval spinroll_report spinroll_campaign
         EXPORT spinrollTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})

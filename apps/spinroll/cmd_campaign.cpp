@@ -12,11 +12,11 @@
 
 #include "campaign_mpi.hpp"
 #include "common.hpp"
-#include "gnuplot.hpp"
 #include "spinroll/campaign/campaign.hpp"
 #include "spinroll/campaign/results.hpp"
 #include "spinroll/campaign/runner.hpp"
 #include "spinroll/io/staged_output.hpp"
+#include "spinroll/report/gnuplot.hpp"
 
 namespace spinroll::cli {
 namespace {
@@ -121,16 +121,16 @@ constexpr const char* kColours[] = {"#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", 
 /// The distribution of the roll RMS error per grid point: the fraction of runs at or
 /// below each RMS (an empirical CDF), one curve per point.
 std::string rms_script(const ResultsHeader& h, const std::vector<PointSummary>& points,
-                       plot::DataFiles& files) {
-  std::string s = plot::script_preamble(plot::kWidth_px, 700);
+                       report::DataFiles& files) {
+  std::string s = report::script_preamble(report::kWidth_px, 700);
   s += "set title " +
-       plot::gp_string("Roll RMS error after " + plot::g(h.settle_s) + " s, per run (" +
-                       std::to_string(h.runs) + " runs)") +
+       report::gp_string("Roll RMS error after " + report::g(h.settle_s) + " s, per run (" +
+                         std::to_string(h.runs) + " runs)") +
        "\n";
   s += "set xlabel 'roll RMS error, offset removed (deg)'\nset ylabel 'fraction of runs at or "
        "below'\n";
   s += "set yrange [0:1.05]\nset key bottom right opaque box lc rgb '#c0c0c0' font ',10'\n";
-  std::vector<plot::Curve> curves;
+  std::vector<report::Curve> curves;
   for (std::size_t i = 0; i < points.size(); ++i) {
     const auto& p = points[i];
     std::vector<std::array<double, 2>> xy;
@@ -141,24 +141,24 @@ std::string rms_script(const ResultsHeader& h, const std::vector<PointSummary>& 
     }
     const auto file = files.add_xy("rms", xy);
     if (!file) continue;
-    curves.push_back({*file, "1:2", plot::line_style(kColours[i % 10], 2.0),
-                      i < 12 ? label_of(h, p) + " (p95 " + plot::g(p.rms_p95, 3) + " deg)" : ""});
+    curves.push_back({*file, "1:2", report::line_style(kColours[i % 10], 2.0),
+                      i < 12 ? label_of(h, p) + " (p95 " + report::g(p.rms_p95, 3) + " deg)" : ""});
   }
   if (curves.empty()) return "";
-  return s + plot::plot_command(curves) + "\n";
+  return s + report::plot_command(curves) + "\n";
 }
 
 /// The roll NEES over time: at each instant the mean over the runs of a point, inside the
 /// 95 % band of the mean of that many chi-square(1) values.
 std::string nees_script(const ResultsHeader& h, const std::vector<PointSummary>& points,
-                        plot::DataFiles& files) {
-  std::string s = plot::script_preamble(plot::kWidth_px, 700);
+                        report::DataFiles& files) {
+  std::string s = report::script_preamble(report::kWidth_px, 700);
   s += "set title " +
-       plot::gp_string("Roll NEES over time, mean over the runs, with its 95 % chi-square band") +
+       report::gp_string("Roll NEES over time, mean over the runs, with its 95 % chi-square band") +
        "\n";
   s += "set xlabel 'time (s)'\nset ylabel 'mean roll NEES'\nset logscale y\n";
   s += "set key top right opaque box lc rgb '#c0c0c0' font ',10'\n";
-  std::vector<plot::Curve> curves;
+  std::vector<report::Curve> curves;
   // The band of the first point (every point has the same runs unless some failed).
   if (!points.empty()) {
     std::vector<std::array<double, 2>> lo, hi;
@@ -174,9 +174,9 @@ std::string nees_script(const ResultsHeader& h, const std::vector<PointSummary>&
     const auto lo_file = files.add_xy("band-lo", lo);
     const auto hi_file = files.add_xy("band-hi", hi);
     if (lo_file && hi_file) {
-      curves.push_back({*lo_file, "1:2", plot::line_style("#808080", 1.5, " dt 2"),
+      curves.push_back({*lo_file, "1:2", report::line_style("#808080", 1.5, " dt 2"),
                         "95 % band of " + std::to_string(p.nees_over_time_runs.front()) + " runs"});
-      curves.push_back({*hi_file, "1:2", plot::line_style("#808080", 1.5, " dt 2"), ""});
+      curves.push_back({*hi_file, "1:2", report::line_style("#808080", 1.5, " dt 2"), ""});
     }
   }
   for (std::size_t i = 0; i < points.size(); ++i) {
@@ -189,10 +189,10 @@ std::string nees_script(const ResultsHeader& h, const std::vector<PointSummary>&
     const auto file = files.add_xy("nees", xy);
     if (!file) continue;
     curves.push_back(
-        {*file, "1:2", plot::line_style(kColours[i % 10], 2.0), i < 12 ? label_of(h, p) : ""});
+        {*file, "1:2", report::line_style(kColours[i % 10], 2.0), i < 12 ? label_of(h, p) : ""});
   }
   if (curves.empty()) return "";
-  return s + plot::plot_command(curves) + "\n";
+  return s + report::plot_command(curves) + "\n";
 }
 
 /// Writes the outputs of a whole campaign (or a shard's file) into `dir`, all or nothing.
@@ -201,18 +201,18 @@ int write_outputs(const std::string& dir, const ResultsHeader& header,
   io::StagedOutput outputs;
   std::vector<PointSummary> points;
   if (auto e = campaign::add_results(dir, header, records, outputs, points)) return report(*e);
-  plot::TempDir figures;
+  report::TempDir figures;
   if (header.shards == 0) {
     if (auto e = figures.create(".spinroll-campaign.", dir)) {
       print_error(*e);
       return kFailure;
     }
-    plot::TempDir data;
+    report::TempDir data;
     if (auto e = data.create()) {
       print_error(*e);
       return kFailure;
     }
-    plot::DataFiles files(data);
+    report::DataFiles files(data);
     const std::string rms = rms_script(header, points, files);
     const std::string nees = nees_script(header, points, files);
     if (files.error()) {
@@ -221,7 +221,8 @@ int write_outputs(const std::string& dir, const ResultsHeader& header,
     }
     for (const auto& [script, name] : {std::pair{rms, kRmsFigure}, std::pair{nees, kNeesFigure}}) {
       if (script.empty()) continue;  // no run gave a figure
-      if (const int code = plot::render_script(script, data, figures.file(name)); code != kOk)
+      if (const int code = print_outcome(report::render_script(script, data, figures.file(name)));
+          code != kOk)
         return code;
       outputs.adopt(figures.file(name), dir + "/" + name);
     }

@@ -23,10 +23,7 @@
 
 #include "common.hpp"
 #include "files.hpp"
-#include "gnuplot.hpp"
 #include "json.hpp"
-#include "plot_allan.hpp"
-#include "plot_consistency.hpp"
 #include "spinroll/config/estimator_config.hpp"
 #include "spinroll/eval/allan.hpp"
 #include "spinroll/eval/calibration_data.hpp"
@@ -35,6 +32,9 @@
 #include "spinroll/eval/report.hpp"
 #include "spinroll/io/staged_output.hpp"
 #include "spinroll/io/temporary_files.hpp"
+#include "spinroll/report/figure.hpp"
+#include "spinroll/report/figures.hpp"
+#include "spinroll/report/gnuplot.hpp"
 
 namespace spinroll::cli {
 namespace {
@@ -69,7 +69,7 @@ std::string command_line(const ReportCommandOptions& o) {
   for (const auto& l : o.logs) s += " " + shell_word(l);
   s += " -o " + shell_word(o.output);
   if (!o.config.empty()) s += " --config " + shell_word(o.config);
-  if (o.settle_s != 10.0) s += " --settle " + plot::g(o.settle_s);
+  if (o.settle_s != 10.0) s += " --settle " + report::g(o.settle_s);
   for (const auto& l : o.labels) s += " --label " + shell_word(l);
   if (!o.title.empty()) s += " --title " + shell_word(o.title);
   if (!o.zoom.empty()) s += " --zoom " + shell_word(o.zoom);
@@ -107,7 +107,7 @@ std::optional<std::string> read_binary(const std::string& path, std::string& dat
 /// Draws one figure into the staging directory and reads it back for the page.
 class FigureMaker {
  public:
-  FigureMaker(const plot::TempDir& staging, std::vector<eval::ReportFigure>& figures)
+  FigureMaker(const report::TempDir& staging, std::vector<eval::ReportFigure>& figures)
       : staging_(staging), figures_(figures) {}
 
   /// `draw(path)` writes the PNG and returns an exit status.
@@ -126,12 +126,12 @@ class FigureMaker {
   }
 
  private:
-  const plot::TempDir& staging_;
+  const report::TempDir& staging_;
   std::vector<eval::ReportFigure>& figures_;
 };
 
 int zoom_error(const eval::TimeWindow& zoom, const eval::TimeWindow& run, const std::string& log) {
-  if (auto e = plot::zoom_range_error(zoom, run)) {
+  if (auto e = report::zoom_range_error(zoom, run)) {
     print_error(log + ": " + *e);
     return kUsage;
   }
@@ -140,7 +140,7 @@ int zoom_error(const eval::TimeWindow& zoom, const eval::TimeWindow& run, const 
 
 /// The figures of one log, in the order of the page.
 int make_figures(const eval::LogReport& log, const std::string& stem,
-                 const eval::PlotOptions& options, const plot::TempDir& staging,
+                 const eval::PlotOptions& options, const report::TempDir& staging,
                  eval::LogSection& section) {
   FigureMaker figures(staging, section.figures);
   const eval::SourceScores* filter = log.find(eval::ReportSource::filter);
@@ -171,8 +171,9 @@ int make_figures(const eval::LogReport& log, const std::string& stem,
         "Roll of " + label + " from the magnetometer alone and the complex sensor against " +
             references,
         [&](const std::string& path) {
-          return plot::draw_complex(
-              data, options, "Fig. 7 · " + label + ": magnetometer alone and complex sensor", path);
+          return print_outcome(report::draw_complex(
+              data, options, "Fig. 7 · " + label + ": magnetometer alone and complex sensor",
+              path));
         });
     if (status != kOk) return status;
   }
@@ -189,8 +190,8 @@ int make_figures(const eval::LogReport& log, const std::string& stem,
             std::string(data.has_truth ? ", against the truth." : "."),
         "Roll estimate of " + label + " with its error and the gyro error states",
         [&](const std::string& path) {
-          return plot::draw_estimate(data, options, "magnetometer alone",
-                                     "Fig. 3 · " + label + ": full filter", path);
+          return print_outcome(report::draw_estimate(data, options, "magnetometer alone",
+                                                     "Fig. 3 · " + label + ": full filter", path));
         });
     if (status != kOk) return status;
   }
@@ -207,8 +208,8 @@ int make_figures(const eval::LogReport& log, const std::string& stem,
         "gyro error estimates with their 3σ bands.",
         "Innovations, NIS, sources and gyro error estimates of " + label,
         [&](const std::string& path) {
-          return plot::draw_consistency(data, "Self-consistency · " + label + ": full filter",
-                                        path);
+          return print_outcome(report::draw_consistency(
+              data, "Self-consistency · " + label + ": full filter", path));
         });
     if (status != kOk) return status;
   }
@@ -225,8 +226,8 @@ int make_figures(const eval::LogReport& log, const std::string& stem,
         "the fitted ellipse, and the calibrated samples with the unit circle; verdict " +
             std::string(to_string(data.picture.adequacy.verdict)) + ".",
         "Magnetometer calibration of " + label, [&](const std::string& path) {
-          return plot::draw_calibration(data, "Fig. 6 · " + label + ": magnetometer calibration",
-                                        path);
+          return print_outcome(report::draw_calibration(
+              data, "Fig. 6 · " + label + ": magnetometer calibration", path));
         });
     if (status != kOk) return status;
     section.calibration = std::move(data);
@@ -241,8 +242,8 @@ int make_figures(const eval::LogReport& log, const std::string& stem,
         stem + "-signals.png",
         "Fig. 2: the log's angular rate over the run and its sensors over a few revolutions.",
         "Sensor signals of " + label, [&](const std::string& path) {
-          return plot::draw_signals(data, signal_options, "Fig. 2 · " + label + ": sensor signals",
-                                    path);
+          return print_outcome(report::draw_signals(
+              data, signal_options, "Fig. 2 · " + label + ": sensor signals", path));
         });
     if (status != kOk) return status;
   }
@@ -254,14 +255,14 @@ int make_figures(const eval::LogReport& log, const std::string& stem,
       return kOk;
     }
     const eval::GyroAllan& data = *section.allan;
-    const int status =
-        figures.add(stem + "-allan.png",
-                    "The gyro's overlapping Allan deviation from " + eval::part_text(data) +
-                        ", with the angle random walk's −½ slope (read at τ = 1 s) and the bias "
-                        "instability at the minimum.",
-                    "Allan deviation of the gyro of " + label, [&](const std::string& path) {
-                      return plot::draw_allan(data, "Gyro Allan deviation · " + label, path);
-                    });
+    const int status = figures.add(
+        stem + "-allan.png",
+        "The gyro's overlapping Allan deviation from " + eval::part_text(data) +
+            ", with the angle random walk's −½ slope (read at τ = 1 s) and the bias "
+            "instability at the minimum.",
+        "Allan deviation of the gyro of " + label, [&](const std::string& path) {
+          return print_outcome(report::draw_allan(data, "Gyro Allan deviation · " + label, path));
+        });
     if (status != kOk) return status;
   }
   return kOk;
@@ -270,7 +271,7 @@ int make_figures(const eval::LogReport& log, const std::string& stem,
 /// Moves the finished report into place: the staging directory becomes DIR when there
 /// is none yet; else its files replace their namesakes in DIR (io::StagedOutput: all of
 /// them checked first), report.html last.
-std::optional<std::string> commit(plot::TempDir& staging, const fs::path& out,
+std::optional<std::string> commit(report::TempDir& staging, const fs::path& out,
                                   const std::vector<std::string>& files) {
   std::error_code ec;
   if (!fs::exists(out, ec)) {
@@ -420,7 +421,7 @@ int run_report(const ReportCommandOptions& o, const ReportCommandOptions& as_giv
     print_error("report: cannot create the directory " + parent.string() + ": " + ec.message());
     return kFailure;
   }
-  plot::TempDir staging;
+  report::TempDir staging;
   // The staging directory's name fits in a file name whatever the output's length.
   std::string staging_stem = out.filename().string();
   if (staging_stem.size() > 240) staging_stem.resize(240);
@@ -459,7 +460,7 @@ int run_report(const ReportCommandOptions& o, const ReportCommandOptions& as_giv
   eval::PlotOptions plot_options;
   plot_options.settle_s = o.settle_s;
   plot_options.encoder_counts_per_rev = settings.geometry.encoder_counts_per_rev;
-  if (!o.zoom.empty()) plot_options.zoom = plot::parse_zoom(o.zoom);
+  if (!o.zoom.empty()) plot_options.zoom = report::parse_zoom(o.zoom);
 
   const std::string work = staging.file("work");
   std::vector<eval::LogReport> logs(o.logs.size());
@@ -478,8 +479,8 @@ int run_report(const ReportCommandOptions& o, const ReportCommandOptions& as_giv
       end_progress();
       return report(*e);
     }
-    plot::warn_unknown(display_name(o.logs[i]), log.unknown_columns);
-    log.label = o.labels.empty() ? plot::basename(as_given.logs[i]) : o.labels[i];
+    warn_unknown(display_name(o.logs[i]), log.unknown_columns);
+    log.label = o.labels.empty() ? report::basename(as_given.logs[i]) : o.labels[i];
     sections[i].log = &log;
     if (const int status = make_figures(
             log,
@@ -505,7 +506,7 @@ int run_report(const ReportCommandOptions& o, const ReportCommandOptions& as_giv
   for (const auto& s : sections)
     for (const auto& f : s.figures) files.push_back(f.file);
   files.push_back("report.html");
-  if (auto e = plot::write_file(staging.file("report.html"), eval::report_html(page))) {
+  if (auto e = report::write_file(staging.file("report.html"), eval::report_html(page))) {
     print_error(*e);
     return kFailure;
   }
@@ -549,7 +550,7 @@ void add_report(CLI::App& app, int& exit_code) {
   cmd->add_option("--zoom", o->zoom,
                   "Zoom window T0:T1 in seconds for every log's figures (default: 3 "
                   "revolutions at the median rate, from the settling time)")
-      ->check(plot::zoom_validator());
+      ->check(zoom_validator());
   cmd->add_flag("--json", o->json,
                 "Print the report's metrics and summary as one JSON object on stdout instead "
                 "of the page's path (docs/formats.md section 5.6)");

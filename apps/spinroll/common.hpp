@@ -5,6 +5,7 @@
 #include <string>
 
 #include "spinroll/io/error.hpp"
+#include "spinroll/report/outcome.hpp"
 
 namespace spinroll::cli {
 
@@ -17,6 +18,9 @@ int report(const io::Error& error);
 void print_error(const std::string& message);
 /// Prints "spinroll: warning: <message>" to stderr, unless quiet.
 void print_warning(const std::string& message);
+/// Prints what the report library says about a figure or a report: its warnings, then its
+/// input error (as report()) and its errors; returns the exit status it stands for.
+int print_outcome(const report::Outcome& outcome);
 
 /// -q, --quiet (any subcommand): no warnings, progress or notes on stderr; errors are
 /// still printed and the exit status is the same.

@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <charconv>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -18,6 +19,7 @@
 #include "common.hpp"
 #include "spinroll/io/error.hpp"
 #include "spinroll/io/temporary_files.hpp"
+#include "spinroll/report/figure.hpp"
 
 namespace spinroll::cli {
 namespace {
@@ -193,6 +195,39 @@ std::string unknown_columns_message(const std::string& file,
   if (unknown.size() > kShown) list += " and " + std::to_string(unknown.size() - kShown) + " more";
   return display_name(file) + ": ignoring unknown column" + (unknown.size() > 1 ? "s: " : ": ") +
          list;
+}
+
+void warn_unknown(const std::string& file, const std::vector<std::string>& unknown) {
+  if (unknown.empty()) return;
+  print_warning(unknown_columns_message(file, unknown));
+}
+
+int check_figure_files(const std::vector<std::string>& inputs, const std::string& output) {
+  if (const int status = check_files(inputs, {output}); status != kOk) return status;
+  if (report::figure_format(output)) return kOk;
+  print_error(report::unknown_format_message(output));
+  return kUsage;
+}
+
+CLI::Validator zoom_validator() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        return report::parse_zoom(text) ? std::string()
+                                        : "expected T0:T1, two times in seconds with T0 < T1";
+      },
+      "T0:T1");
+}
+
+CLI::Validator count_validator() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        unsigned long long n = 0;
+        const char* end = text.data() + text.size();
+        const auto [ptr, ec] = std::from_chars(text.data(), end, n);
+        return ec == std::errc() && ptr == end && n >= 1 ? std::string()
+                                                         : "expected a whole number, at least 1";
+      },
+      "N >= 1");
 }
 
 CLI::Validator finite_number() {

@@ -45,6 +45,23 @@ namespace spinroll::cli {
 [[nodiscard]] std::string unknown_columns_message(const std::string& file,
                                                   const std::vector<std::string>& unknown);
 
+/// Prints the warning about a log's unknown columns, if it has any.
+void warn_unknown(const std::string& file, const std::vector<std::string>& unknown);
+
+/// The help text of a figure's -o option.
+inline constexpr const char* kFigureOutputHelp =
+    "Figure to write: .png, .svg or .pdf (the extension picks the format); - for PNG on "
+    "standard output";
+/// check_files() for a figure's inputs and output, and the output's extension: an
+/// extension other than .png, .svg and .pdf is a usage error. Prints the error and
+/// returns kUsage, or returns kOk.
+[[nodiscard]] int check_figure_files(const std::vector<std::string>& inputs,
+                                     const std::string& output);
+
+/// Checks --zoom T0:T1 (report::parse_zoom).
+[[nodiscard]] CLI::Validator zoom_validator();
+/// A whole number of at least 1.
+[[nodiscard]] CLI::Validator count_validator();
 /// A number option's check: a finite decimal number (not nan or inf).
 [[nodiscard]] CLI::Validator finite_number();
 /// An unsigned integer option's check: decimal digits only (no sign), at most 2^64 - 1.

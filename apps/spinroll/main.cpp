@@ -23,6 +23,22 @@ void print_error(const std::string& message) {
 void print_warning(const std::string& message) {
   if (!quiet()) std::cerr << "spinroll: warning: " << message << '\n';
 }
+int print_outcome(const report::Outcome& outcome) {
+  for (const std::string& w : outcome.warnings) print_warning(w);
+  if (outcome.error) report(*outcome.error);
+  for (const std::string& e : outcome.errors) print_error(e);
+  switch (outcome.status) {
+    case report::Status::ok:
+      return kOk;
+    case report::Status::usage:
+      return kUsage;
+    case report::Status::invalid_data:
+      return kInvalidData;
+    case report::Status::failure:
+      break;
+  }
+  return kFailure;
+}
 
 namespace {
 bool quiet_ = false;

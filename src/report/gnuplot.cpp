@@ -1,5 +1,5 @@
 // See gnuplot.hpp.
-#include "gnuplot.hpp"
+#include "spinroll/report/gnuplot.hpp"
 
 #include <fcntl.h>
 #include <signal.h>
@@ -11,104 +11,20 @@
 #include <algorithm>
 #include <cctype>
 #include <cerrno>
-#include <charconv>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <string>
 #include <system_error>
 
-#include "common.hpp"
-#include "files.hpp"
 #include "spinroll/io/atomic_file.hpp"
-#include "spinroll/io/csv_reader.hpp"
 #include "spinroll/io/number_format.hpp"
 #include "spinroll/io/number_text.hpp"
 #include "spinroll/io/temporary_files.hpp"
 
 extern char** environ;
 
-namespace spinroll::cli::plot {
-
-std::optional<TimeWindow> parse_zoom(std::string_view text) {
-  const std::size_t colon = text.find(':');
-  if (colon == std::string_view::npos) return std::nullopt;
-  bool bad_begin = false, bad_end = false;
-  const auto begin = io::parse_number(text.substr(0, colon), bad_begin);
-  const auto end = io::parse_number(text.substr(colon + 1), bad_end);
-  if (!begin || !end || !(*begin < *end)) return std::nullopt;
-  return TimeWindow{*begin, *end};
-}
-
-CLI::Validator zoom_validator() {
-  return CLI::Validator(
-      [](std::string& text) -> std::string {
-        return parse_zoom(text) ? std::string()
-                                : "expected T0:T1, two times in seconds with T0 < T1";
-      },
-      "T0:T1");
-}
-
-/// A whole number of at least 1.
-CLI::Validator count_validator() {
-  return CLI::Validator(
-      [](std::string& text) -> std::string {
-        unsigned long long n = 0;
-        const char* end = text.data() + text.size();
-        const auto [ptr, ec] = std::from_chars(text.data(), end, n);
-        return ec == std::errc() && ptr == end && n >= 1 ? std::string()
-                                                         : "expected a whole number, at least 1";
-      },
-      "N >= 1");
-}
-
-// ---------------------------------------------------------------------------------------
-// A figure: panels of curves, turned into a gnuplot script
-
-/// [lo, hi] padded by 3 % (so that no curve runs along the frame) and widened to whole
-/// tic steps: the smallest step of 1, 2 or 5 times a power of ten, and not below
-/// `min_step`, that covers the range in at most `max_tics` steps.
-Axis nice_axis(double lo, double hi, double min_step, int max_tics) {
-  const double pad = hi > lo ? 0.03 * (hi - lo) : lo != 0 ? 0.01 * std::fabs(lo) : 1.0;
-  lo -= pad;
-  hi += pad;
-  double magnitude = std::pow(10.0, std::floor(std::log10((hi - lo) / max_tics)));
-  for (;; magnitude *= 10.0) {
-    for (const double m : {1.0, 2.0, 5.0}) {
-      const double step = m * magnitude;
-      if (step < min_step) continue;
-      const double first = std::floor(lo / step + 1e-9);
-      const double last = std::ceil(hi / step - 1e-9);
-      if (last - first <= max_tics) return {first * step, last * step, step};
-    }
-  }
-}
-
-void Extent::add(const Series& s, double from_t_s, bool symmetric) {
-  for (std::size_t i = 0; i < s.size(); ++i) {
-    if (s.t_s[i] < from_t_s) continue;
-    lo = std::min(lo, symmetric ? -std::fabs(s.value[i]) : s.value[i]);
-    hi = std::max(hi, symmetric ? std::fabs(s.value[i]) : s.value[i]);
-  }
-}
-
-Panel panel(std::string title, std::string ylabel, const TimeWindow& x) {
-  Panel p;
-  p.title = std::move(title);
-  p.ylabel = std::move(ylabel);
-  p.x = x;
-  return p;
-}
-
-std::string number(double v) {
-  std::string s;
-  io::append_shortest(s, v);
-  return s;
-}
-
-std::string g(double v, int digits) {
-  return io::significant_text(v, digits);
-}
+namespace spinroll::report {
 
 /// A gnuplot single-quoted string: no escapes inside except '' for a quote; control
 /// characters (a line break would end the command) become spaces.
@@ -160,45 +76,6 @@ int key_rows(const Panel& p) {
 }
 
 }  // namespace
-
-const char* to_string(FigureFormat f) noexcept {
-  switch (f) {
-    case FigureFormat::svg:
-      return "svg";
-    case FigureFormat::pdf:
-      return "pdf";
-    case FigureFormat::png:
-      break;
-  }
-  return "png";
-}
-
-std::optional<FigureFormat> figure_format(const std::string& output) {
-  if (output == "-") return FigureFormat::png;
-  std::string ext = std::filesystem::path(output).extension().string();
-  if (ext.empty()) return FigureFormat::png;
-  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  if (ext == ".png") return FigureFormat::png;
-  if (ext == ".svg") return FigureFormat::svg;
-  if (ext == ".pdf") return FigureFormat::pdf;
-  return std::nullopt;
-}
-
-namespace {
-
-std::string unknown_format_message(const std::string& output) {
-  return output + ": unknown figure format '" + std::filesystem::path(output).extension().string() +
-         "': the output's extension names it, one of .png, .svg, .pdf";
-}
-
-}  // namespace
-
-int check_figure_files(const std::vector<std::string>& inputs, const std::string& output) {
-  if (const int status = check_files(inputs, {output}); status != kOk) return status;
-  if (figure_format(output)) return kOk;
-  print_error(unknown_format_message(output));
-  return kUsage;
-}
 
 /// The start of every script: the terminal of the format ARG2 names, `width` x `height`
 /// pixels, the data file function d(name) and the common look.
@@ -472,14 +349,13 @@ std::string read_text(const std::string& path) {
   return text;
 }
 
-/// Non-empty lines of gnuplot's messages, each through `print`.
-template <typename Print>
-void print_lines(const std::string& text, Print&& print) {
+/// The non-empty lines of gnuplot's messages, each as "gnuplot: <line>".
+void add_lines(const std::string& text, std::vector<std::string>& lines) {
   std::size_t pos = 0;
   while (pos < text.size()) {
     const std::size_t nl = text.find('\n', pos);
     const std::string l = text.substr(pos, nl == std::string::npos ? std::string::npos : nl - pos);
-    if (l.find_first_not_of(" \t\r") != std::string::npos) print(l);
+    if (l.find_first_not_of(" \t\r") != std::string::npos) lines.push_back("gnuplot: " + l);
     if (nl == std::string::npos) break;
     pos = nl + 1;
   }
@@ -488,29 +364,19 @@ void print_lines(const std::string& text, Print&& print) {
 }  // namespace
 
 /// Runs gnuplot on a script and writes the figure to `output`, all or nothing.
-int render_script(const std::string& script_text, const TempDir& dir, const std::string& output) {
+Outcome render_script(const std::string& script_text, const TempDir& dir,
+                      const std::string& output) {
   const std::optional<FigureFormat> format = figure_format(output);
-  if (!format) {
-    print_error(unknown_format_message(output));
-    return kUsage;
-  }
+  if (!format) return Outcome::failed(unknown_format_message(output), Status::usage);
   const std::string script = dir.file("figure.gp");
-  if (auto e = write_file(script, script_text)) {
-    print_error(*e);
-    return kFailure;
-  }
+  if (auto e = write_file(script, script_text)) return Outcome::failed(*e);
   TempOutput out;
-  if (auto e = out.open(output, *format, dir)) {
-    print_error(*e);
-    return kFailure;
-  }
+  if (auto e = out.open(output, *format, dir)) return Outcome::failed(*e);
   const std::string messages_path = dir.file("gnuplot.stderr");
   const int messages_fd =
       ::open(messages_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0600);
-  if (messages_fd < 0) {
-    print_error("cannot write " + messages_path + ": " + std::strerror(errno));
-    return kFailure;
-  }
+  if (messages_fd < 0)
+    return Outcome::failed("cannot write " + messages_path + ": " + std::strerror(errno));
 
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
@@ -539,67 +405,41 @@ int render_script(const std::string& script_text, const TempDir& dir, const std:
   ::close(messages_fd);
   if (spawned != 0) {
     if (spawned == ENOENT)
-      print_error(
+      return Outcome::failed(
           "gnuplot not found: spinroll plot needs gnuplot on the PATH (Debian and "
           "Ubuntu: apt-get install gnuplot-nox); no figure written");
-    else
-      print_error(std::string("cannot run gnuplot: ") + std::strerror(spawned) +
-                  "; no figure written");
-    return kFailure;
+    return Outcome::failed(std::string("cannot run gnuplot: ") + std::strerror(spawned) +
+                           "; no figure written");
   }
   int status = 0;
   while (::waitpid(pid, &status, 0) < 0) {
     if (errno != EINTR) {
-      print_error(std::string("cannot wait for gnuplot: ") + std::strerror(errno));
-      return kFailure;
+      return Outcome::failed(std::string("cannot wait for gnuplot: ") + std::strerror(errno));
     }
   }
   const std::string messages = read_text(messages_path);
   if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
-    print_error(WIFEXITED(status)
-                    ? "gnuplot failed (exit status " + std::to_string(WEXITSTATUS(status)) +
-                          "); no figure written. Its messages:"
-                    : "gnuplot was killed by signal " + std::to_string(WTERMSIG(status)) +
-                          "; no figure written. Its messages:");
-    print_lines(messages, [](const std::string& l) { print_error("gnuplot: " + l); });
-    return kFailure;
+    Outcome failed = Outcome::failed(
+        WIFEXITED(status) ? "gnuplot failed (exit status " + std::to_string(WEXITSTATUS(status)) +
+                                "); no figure written. Its messages:"
+                          : "gnuplot was killed by signal " + std::to_string(WTERMSIG(status)) +
+                                "; no figure written. Its messages:");
+    add_lines(messages, failed.errors);
+    return failed;
   }
   if (auto e = out.commit()) {
-    print_error(*e);
-    print_lines(messages, [](const std::string& l) { print_error("gnuplot: " + l); });
-    return kFailure;
+    Outcome failed = Outcome::failed(*e);
+    add_lines(messages, failed.errors);
+    return failed;
   }
-  print_lines(messages, [](const std::string& l) { print_warning("gnuplot: " + l); });
-  return kOk;
+  Outcome done;
+  add_lines(messages, done.warnings);
+  return done;
 }
 
 /// Runs gnuplot on the figure's script and writes the figure to `output`, all or nothing.
-int render(const Figure& figure, const TempDir& dir, const std::string& output) {
+Outcome render(const Figure& figure, const TempDir& dir, const std::string& output) {
   return render_script(gnuplot_script(figure), dir, output);
-}
-
-void warn_unknown(const std::string& file, const std::vector<std::string>& unknown) {
-  if (unknown.empty()) return;
-  print_warning(unknown_columns_message(file, unknown));
-}
-
-std::string basename(const std::string& path) {
-  return std::filesystem::path(path).filename().string();
-}
-
-/// "1.000–1.125 s" for titles: enough decimals to tell the ends of the window apart.
-std::string window_text(const TimeWindow& w) {
-  const double length = w.length_s();
-  const int decimals =
-      length > 0 ? std::clamp(2 - static_cast<int>(std::floor(std::log10(length))), 0, 9) : 3;
-  char buf[96];
-  std::snprintf(buf, sizeof buf, "%.*f–%.*f s", decimals, w.begin_s, decimals, w.end_s);
-  return buf;
-}
-
-std::optional<std::string> zoom_range_error(const TimeWindow& zoom, const TimeWindow& run) {
-  if (zoom.overlaps(run)) return std::nullopt;
-  return "--zoom " + window_text(zoom) + " lies outside the log's time span " + window_text(run);
 }
 
 /// A shaded band marking the zoom window in a whole-run panel, at least a few pixels wide.
@@ -620,25 +460,6 @@ std::vector<std::string> settle_marker(double t_s, double settle_s, const TimeWi
               ", graph 1 nohead dt 2 lw 1.2 lc rgb '#606060' front",
           "set label 1 " + gp_string("settle " + g(settle_s) + " s") + " at " + number(t_s) +
               ", graph 0.07 offset 0.4,0 textcolor rgb '#404040' font ',10' front"};
-}
-
-std::string error_title(const std::string& what, const eval::ErrorSummary& e, double settle_s) {
-  if (e.samples == 0) return what;
-  // Fig. 3 draws the error as it is: its constant offset is not removed (evaluate's and
-  // the report table's rms and max are with it removed), and the title says so.
-  return what + ": rms " + g(e.rms_deg, 3) + "°, max " + g(e.max_abs_deg, 3) + "° after " +
-         g(settle_s) + " s, offset not removed";
-}
-
-int decimals_for(double scale) {
-  if (!(scale > 0) || !std::isfinite(scale)) return 3;
-  return std::clamp(3 - static_cast<int>(std::floor(std::log10(scale))), 0, 9);
-}
-
-std::string percent(double fraction) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.0f %%", 100.0 * fraction);
-  return buf;
 }
 
 /// Lines of text as one gnuplot string expression: 'line 1'."\n".'line 2'.
@@ -663,4 +484,4 @@ std::string plot_command(const std::vector<Curve>& curves) {
   return plot;
 }
 
-}  // namespace spinroll::cli::plot
+}  // namespace spinroll::report

@@ -4,13 +4,13 @@
 // their 3-sigma bands (eval/consistency_data.hpp).
 #include <algorithm>
 #include <cmath>
+#include <string>
 
-#include "common.hpp"
-#include "gnuplot.hpp"
-#include "plot_consistency.hpp"
 #include "spinroll/io/number_text.hpp"
+#include "spinroll/report/figures.hpp"
+#include "spinroll/report/gnuplot.hpp"
 
-namespace spinroll::cli::plot {
+namespace spinroll::report {
 
 namespace {
 
@@ -24,13 +24,10 @@ Series level(const TimeWindow& run, double v) {
 
 }  // namespace
 
-int draw_consistency(const eval::ConsistencyFigure& data, const std::string& title,
-                     const std::string& output) {
+Outcome draw_consistency(const eval::ConsistencyFigure& data, const std::string& title,
+                         const std::string& output) {
   TempDir dir;
-  if (auto e = dir.create()) {
-    print_error(*e);
-    return kFailure;
-  }
+  if (auto e = dir.create()) return Outcome::failed(*e);
   DataFiles files(dir);
   Figure fig;
   fig.title = title;
@@ -137,11 +134,8 @@ int draw_consistency(const eval::ConsistencyFigure& data, const std::string& tit
   state_panel(
       "Gyro scale-factor error k with its 3σ band (y axis fitted to the last 90 % of the run)",
       "scale-factor error (1)", "gyro_scale_error", data.scale, data.scale_3sigma);
-  if (files.error()) {
-    print_error(*files.error());
-    return kFailure;
-  }
+  if (files.error()) return Outcome::failed(*files.error());
   return render(fig, dir, output);
 }
 
-}  // namespace spinroll::cli::plot
+}  // namespace spinroll::report

@@ -1,14 +1,13 @@
-// See plot_allan.hpp.
-#include "plot_allan.hpp"
-
+// See figures.hpp: the gyro's Allan deviation.
+#include <algorithm>
 #include <cmath>
 #include <string>
 
-#include "common.hpp"
-#include "gnuplot.hpp"
 #include "spinroll/io/number_format.hpp"
+#include "spinroll/report/figures.hpp"
+#include "spinroll/report/gnuplot.hpp"
 
-namespace spinroll::cli::plot {
+namespace spinroll::report {
 namespace {
 
 constexpr int kAllanWidth_px = 1100;
@@ -16,12 +15,10 @@ constexpr int kAllanHeight_px = 800;
 
 }  // namespace
 
-int draw_allan(const eval::GyroAllan& data, const std::string& title, const std::string& output) {
+Outcome draw_allan(const eval::GyroAllan& data, const std::string& title,
+                   const std::string& output) {
   TempDir dir;
-  if (auto e = dir.create()) {
-    print_error(*e);
-    return kFailure;
-  }
+  if (auto e = dir.create()) return Outcome::failed(*e);
   // tau, adev, and the 1-sigma bar's ends.
   std::string points;
   double lo = HUGE_VAL, hi = 0;
@@ -36,10 +33,7 @@ int draw_allan(const eval::GyroAllan& data, const std::string& title, const std:
     lo = std::min(lo, down);
     hi = std::max(hi, up);
   }
-  if (auto e = write_file(dir.file("allan.dat"), points)) {
-    print_error(*e);
-    return kFailure;
-  }
+  if (auto e = write_file(dir.file("allan.dat"), points)) return Outcome::failed(*e);
   const eval::AllanNoise& n = data.noise;
   const double tau_lo = data.curve.front().tau_s, tau_hi = data.curve.back().tau_s;
   lo = std::min(lo, n.arw_rad_sqrt_s / std::sqrt(tau_hi));
@@ -84,4 +78,4 @@ int draw_allan(const eval::GyroAllan& data, const std::string& title, const std:
   return render_script(s, dir, output);
 }
 
-}  // namespace spinroll::cli::plot
+}  // namespace spinroll::report
