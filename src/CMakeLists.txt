@@ -53,15 +53,15 @@ target_link_libraries(spinroll_sim PRIVATE GeographicLib::GeographicLib)
 
 spinroll_library(spinroll_eval eval/encoder_edges.cpp eval/estimate_cursor.cpp eval/evaluate.cpp
   eval/plot_data.cpp eval/calibration_data.cpp eval/consistency_data.cpp
-  eval/allan.cpp
-  eval/report_run.cpp eval/report_settings.cpp eval/report_html.cpp)
+  eval/allan.cpp)
 target_link_libraries(spinroll_eval PUBLIC spinroll_io spinroll_config spinroll_estimation)
 
 # The figures (what a figure is, the named figures composed from the eval data) and their
 # gnuplot backend; the report page and its runner.
 spinroll_library(spinroll_report report/figure.cpp report/gnuplot.cpp report/figures.cpp
-  report/calibration_figure.cpp report/allan_figure.cpp report/consistency_figure.cpp)
-target_link_libraries(spinroll_report PUBLIC spinroll_eval spinroll_io)
+  report/calibration_figure.cpp report/allan_figure.cpp report/consistency_figure.cpp
+  report/report_run.cpp report/report_settings.cpp report/report_html.cpp)
+target_link_libraries(spinroll_report PUBLIC spinroll_eval spinroll_io spinroll_config spinroll_estimation)
 
 # Monte Carlo campaigns: runs simulated, estimated and scored in memory, on threads.
 find_package(Threads REQUIRED)

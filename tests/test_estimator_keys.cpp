@@ -20,7 +20,7 @@
 
 #include "cli_helpers.hpp"
 #include "spinroll/config/estimator_config.hpp"
-#include "spinroll/eval/report.hpp"
+#include "spinroll/report/report.hpp"
 
 namespace spinroll {
 namespace {
@@ -200,8 +200,8 @@ TEST(EstimatorKeys, LoaderReadsEveryKeyUnderEachName) {
 }
 
 TEST(EstimatorKeys, ReportListsTheTableKeysInItsOrder) {
-  const std::vector<eval::SettingLine> lines =
-      eval::effective_settings(EstimatorSettings{}, Tuning{});
+  const std::vector<report::SettingLine> lines =
+      report::effective_settings(EstimatorSettings{}, Tuning{});
   std::vector<const EstimatorKey*> listed;
   for (const EstimatorKey& k : config::estimator_keys())
     if (k.report_order > 0) listed.push_back(&k);

@@ -1,7 +1,7 @@
 // spinroll report: the HTML writer's escaping and encoding, the effective configuration
 // it shows (a file `--config` takes back), the encoder-edge scores against `spinroll
 // evaluate`, and the command's exit statuses with no partial output.
-#include "spinroll/eval/report.hpp"
+#include "spinroll/report/report.hpp"
 
 #include <gtest/gtest.h>
 
@@ -21,8 +21,8 @@
 namespace spinroll::test {
 namespace {
 
-using eval::base64_encode;
-using eval::html_escape;
+using report::base64_encode;
+using report::html_escape;
 
 // ---------------------------------------------------------------------------------------
 // Escaping and encoding
@@ -61,15 +61,15 @@ TEST(ReportBase64, MatchesRfc4648TestVectors) {
 }
 
 /// A page with hostile text everywhere the writer puts text.
-eval::ReportPage hostile_page(eval::LogReport& log, const std::string& evil) {
+report::ReportPage hostile_page(report::LogReport& log, const std::string& evil) {
   log.log_path = "/data/" + evil + ".csv";
   log.label = evil;
   log.has_truth = true;
   log.has_encoder = true;
   log.has_magnetometer = true;
-  for (const auto source : {eval::ReportSource::magnetometer_only, eval::ReportSource::gyro_only,
-                            eval::ReportSource::filter}) {
-    eval::SourceScores s;
+  for (const auto source : {report::ReportSource::magnetometer_only,
+                            report::ReportSource::gyro_only, report::ReportSource::filter}) {
+    report::SourceScores s;
     s.source = source;
     s.truth = eval::Evaluation{};
     s.truth->samples = 100;
@@ -85,11 +85,11 @@ eval::ReportPage hostile_page(eval::LogReport& log, const std::string& evil) {
     s.encoder->max_deg = 1.0;
     log.sources.push_back(s);
   }
-  eval::ReportPage page;
+  report::ReportPage page;
   page.title = "Title " + evil;
   page.command = "spinroll report " + evil;
   page.version = "0.0-" + evil;
-  eval::LogSection section;
+  report::LogSection section;
   section.log = &log;
   section.figures.push_back(
       {evil + ".png", "caption " + evil, "alt " + evil,
@@ -100,8 +100,8 @@ eval::ReportPage hostile_page(eval::LogReport& log, const std::string& evil) {
 
 TEST(ReportHtml, PageEscapesEveryTextAndEmbedsTheFigures) {
   const std::string evil = "<script>alert(\"x\")</script>&'";
-  eval::LogReport log;
-  const std::string html = eval::report_html(hostile_page(log, evil));
+  report::LogReport log;
+  const std::string html = report::report_html(hostile_page(log, evil));
   EXPECT_EQ(html.rfind("<!DOCTYPE html>\n<html lang=\"en\">", 0), 0u);
   EXPECT_EQ(html.find("<script"), std::string::npos) << "unescaped markup";
   EXPECT_EQ(html.find(evil), std::string::npos);
@@ -142,7 +142,7 @@ TEST(ReportSettings, MarksOriginsAndGivesAConfigurationThatLoadsBack) {
   t.gyro_sigma_rad_s = 0.0316;  // measured
   t.gyro_sigma_source = TuningSource::measured;
   t.light_sigma_source = TuningSource::fallback;
-  const auto lines = eval::effective_settings(s, t);
+  const auto lines = report::effective_settings(s, t);
   const auto origin = [&](const std::string& section, const std::string& key) {
     for (const auto& l : lines)
       if (l.section == section && l.key == key) return l.origin + " " + l.value;
@@ -158,7 +158,7 @@ TEST(ReportSettings, MarksOriginsAndGivesAConfigurationThatLoadsBack) {
   EXPECT_EQ(origin("gate", "sigma"), "default 5.0");
 
   // The TOML: configured and default keys are keys, what was measured is a comment.
-  const std::string toml = eval::settings_toml(lines);
+  const std::string toml = report::settings_toml(lines);
   EXPECT_NE(toml.find("\n# noise_sigma_rad_s = 0.0316  # measured\n"), std::string::npos) << toml;
   EXPECT_NE(toml.find("\nscale_rw_per_sqrt_s = 3e-06  # configured\n"), std::string::npos) << toml;
   TempDir dir;
@@ -173,7 +173,7 @@ TEST(ReportSettings, MarksOriginsAndGivesAConfigurationThatLoadsBack) {
   EXPECT_EQ(back.optical.use_sensor, (std::array<bool, 2>{true, false}));
   EXPECT_EQ(back.magnetometer.calibration, MagnetometerSettings::Calibration::automatic);
   // Loaded again, the configuration gives the same lines.
-  const auto again = eval::effective_settings(back, t);
+  const auto again = report::effective_settings(back, t);
   ASSERT_EQ(again.size(), lines.size());
   for (std::size_t i = 0; i < lines.size(); ++i) {
     EXPECT_EQ(again[i].key, lines[i].key);

@@ -12,8 +12,8 @@
 #include "spinroll/config/scenario_file.hpp"
 #include "spinroll/estimation/roll_estimator.hpp"
 #include "spinroll/estimation/settings.hpp"
-#include "spinroll/eval/report.hpp"
 #include "spinroll/io/units.hpp"
+#include "spinroll/report/report.hpp"
 #include "spinroll/sim/scenario.hpp"
 
 namespace spinroll {
@@ -285,7 +285,7 @@ TEST(ConfigUnits, AnAngleRandomWalkSetsTheGyroNoiseAtTheLogsInterval) {
   EXPECT_NEAR(t.filter.gyro_noise_psd, n * n, 1e-12 * n * n);
 
   // The report's effective configuration gives it back, with the sigma as a comment.
-  const std::string toml = eval::settings_toml(eval::effective_settings(s, t));
+  const std::string toml = report::settings_toml(report::effective_settings(s, t));
   EstimatorSettings back;
   ASSERT_FALSE(config::load_estimator_config(write("arw-back.toml", toml), back)) << toml;
   ASSERT_TRUE(back.gyro.arw_rad_s_sqrt_hz) << toml;

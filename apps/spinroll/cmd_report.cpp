@@ -29,12 +29,12 @@
 #include "spinroll/eval/calibration_data.hpp"
 #include "spinroll/eval/consistency_data.hpp"
 #include "spinroll/eval/plot_data.hpp"
-#include "spinroll/eval/report.hpp"
 #include "spinroll/io/staged_output.hpp"
 #include "spinroll/io/temporary_files.hpp"
 #include "spinroll/report/figure.hpp"
 #include "spinroll/report/figures.hpp"
 #include "spinroll/report/gnuplot.hpp"
+#include "spinroll/report/report.hpp"
 
 namespace spinroll::cli {
 namespace {
@@ -107,7 +107,7 @@ std::optional<std::string> read_binary(const std::string& path, std::string& dat
 /// Draws one figure into the staging directory and reads it back for the page.
 class FigureMaker {
  public:
-  FigureMaker(const report::TempDir& staging, std::vector<eval::ReportFigure>& figures)
+  FigureMaker(const report::TempDir& staging, std::vector<report::ReportFigure>& figures)
       : staging_(staging), figures_(figures) {}
 
   /// `draw(path)` writes the PNG and returns an exit status.
@@ -116,7 +116,7 @@ class FigureMaker {
           Draw&& draw) {
     const std::string path = staging_.file(file);
     if (const int status = draw(path); status != kOk) return status;
-    eval::ReportFigure f{file, caption, alt, {}};
+    report::ReportFigure f{file, caption, alt, {}};
     if (auto e = read_binary(path, f.png)) {
       print_error(*e);
       return kFailure;
@@ -127,7 +127,7 @@ class FigureMaker {
 
  private:
   const report::TempDir& staging_;
-  std::vector<eval::ReportFigure>& figures_;
+  std::vector<report::ReportFigure>& figures_;
 };
 
 int zoom_error(const eval::TimeWindow& zoom, const eval::TimeWindow& run, const std::string& log) {
@@ -139,14 +139,14 @@ int zoom_error(const eval::TimeWindow& zoom, const eval::TimeWindow& run, const 
 }
 
 /// The figures of one log, in the order of the page.
-int make_figures(const eval::LogReport& log, const std::string& stem,
+int make_figures(const report::LogReport& log, const std::string& stem,
                  const eval::PlotOptions& options, const report::TempDir& staging,
-                 eval::LogSection& section) {
+                 report::LogSection& section) {
   FigureMaker figures(staging, section.figures);
-  const eval::SourceScores* filter = log.find(eval::ReportSource::filter);
-  const eval::SourceScores* mag = log.find(eval::ReportSource::magnetometer_only);
+  const report::SourceScores* filter = log.find(report::ReportSource::filter);
+  const report::SourceScores* mag = log.find(report::ReportSource::magnetometer_only);
   const std::string mag_path = mag != nullptr ? mag->estimate_path : std::string();
-  const eval::SourceScores* smoothed = log.find(eval::ReportSource::smoothed);
+  const report::SourceScores* smoothed = log.find(report::ReportSource::smoothed);
   const std::string smoothed_path = smoothed != nullptr ? smoothed->estimate_path : std::string();
   const std::string& label = log.label;
 
@@ -296,21 +296,21 @@ int run_report(const ReportCommandOptions& o, const ReportCommandOptions& as_giv
 /// The page's metrics and summary as one JSON object (docs/formats.md section 5.6).
 std::string report_json(const std::string& page, const ReportCommandOptions& o,
                         const ReportCommandOptions& as_given,
-                        const std::vector<eval::LogSection>& sections) {
+                        const std::vector<report::LogSection>& sections) {
   JsonObject j;
   j.string("report", page).number("settle_s", o.settle_s);
   std::vector<JsonObject> logs;
   for (std::size_t i = 0; i < sections.size(); ++i) {
-    const eval::LogReport& log = *sections[i].log;
+    const report::LogReport& log = *sections[i].log;
     JsonObject l;
     l.string("log", as_given.logs[i] == "-" ? kStdinName : as_given.logs[i]);
     l.string("label", log.label);
     l.boolean("has_truth", log.has_truth).boolean("has_encoder", log.has_encoder);
     l.boolean("has_magnetometer", log.has_magnetometer);
     std::vector<JsonObject> sources;
-    for (const eval::SourceScores& s : log.sources) {
+    for (const report::SourceScores& s : log.sources) {
       JsonObject src;
-      src.string("source", eval::file_stem(s.source));
+      src.string("source", report::file_stem(s.source));
       if (s.truth) {
         JsonObject e;
         add_evaluation(e, *s.truth);
@@ -430,7 +430,7 @@ int run_report(const ReportCommandOptions& o, const ReportCommandOptions& as_giv
     return kFailure;
   }
 
-  eval::ReportOptions report_options;
+  report::ReportOptions report_options;
   report_options.settle_s = o.settle_s;
   report_options.smooth = o.smooth;
   // On a terminal, a report that takes over a second shows how far it is.
@@ -463,8 +463,8 @@ int run_report(const ReportCommandOptions& o, const ReportCommandOptions& as_giv
   if (!o.zoom.empty()) plot_options.zoom = report::parse_zoom(o.zoom);
 
   const std::string work = staging.file("work");
-  std::vector<eval::LogReport> logs(o.logs.size());
-  std::vector<eval::LogSection> sections(o.logs.size());
+  std::vector<report::LogReport> logs(o.logs.size());
+  std::vector<report::LogSection> sections(o.logs.size());
   std::set<std::string> stems;
   for (std::size_t i = 0; i < o.logs.size(); ++i) {
     const std::string log_work = work + "/" + std::to_string(i + 1);
@@ -473,9 +473,9 @@ int run_report(const ReportCommandOptions& o, const ReportCommandOptions& as_giv
       print_error("report: cannot create " + log_work + ": " + ec.message());
       return kFailure;
     }
-    eval::LogReport& log = logs[i];
+    report::LogReport& log = logs[i];
     current_log = i;
-    if (auto e = eval::build_log_report(o.logs[i], settings, report_options, log_work, log)) {
+    if (auto e = report::build_log_report(o.logs[i], settings, report_options, log_work, log)) {
       end_progress();
       return report(*e);
     }
@@ -494,7 +494,7 @@ int run_report(const ReportCommandOptions& o, const ReportCommandOptions& as_giv
   end_progress();
   fs::remove_all(work, ec);
 
-  eval::ReportPage page;
+  report::ReportPage page;
   page.title = !o.title.empty()   ? o.title
                : logs.size() == 1 ? "spinroll report: " + logs.front().label
                                   : "spinroll report: " + std::to_string(logs.size()) + " logs";
@@ -506,7 +506,7 @@ int run_report(const ReportCommandOptions& o, const ReportCommandOptions& as_giv
   for (const auto& s : sections)
     for (const auto& f : s.figures) files.push_back(f.file);
   files.push_back("report.html");
-  if (auto e = report::write_file(staging.file("report.html"), eval::report_html(page))) {
+  if (auto e = report::write_file(staging.file("report.html"), report::report_html(page))) {
     print_error(*e);
     return kFailure;
   }

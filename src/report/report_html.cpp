@@ -10,10 +10,10 @@
 #include <utility>
 #include <vector>
 
-#include "spinroll/eval/report.hpp"
 #include "spinroll/io/number_text.hpp"
+#include "spinroll/report/report.hpp"
 
-namespace spinroll::eval {
+namespace spinroll::report {
 namespace {
 
 /// A number of the page with `decimals` decimals; "–" where there is none (not finite).
@@ -137,7 +137,7 @@ void metrics_table(Html& h, const LogReport& log, std::size_t index) {
   if (truth) h.raw("<th scope=\"col\">bias [rad/s]</th><th scope=\"col\">scale factor</th>");
   h.raw("</tr></thead>\n<tbody>\n");
   const auto cell = [&](const std::string& v) { h.raw("<td class=\"num\">").text(v).raw("</td>"); };
-  const auto reference_cells = [&](const std::optional<Evaluation>& s) {
+  const auto reference_cells = [&](const std::optional<eval::Evaluation>& s) {
     if (!s || s->samples == 0) {
       for (int i = 0; i < 4; ++i) cell("–");
       return;
@@ -228,18 +228,18 @@ void allan_section(Html& h, const LogSection& section) {
     h.text(
          "The gyro has no steady part long enough for an Allan deviation: no stretch of the "
          "log of " +
-         std::to_string(GyroAllanOptions{}.min_samples) +
+         std::to_string(eval::GyroAllanOptions{}.min_samples) +
          " samples or more is without a trend in its rate (a spin that changes all the "
          "time).")
         .raw("</p>\n");
     return;
   }
-  const GyroAllan& a = *section.allan;
-  h.text("The overlapping Allan deviation of gyro_x over " + part_text(a) +
+  const eval::GyroAllan& a = *section.allan;
+  h.text("The overlapping Allan deviation of gyro_x over " + eval::part_text(a) +
          ", its mean rate removed. The spin's own change of rate is no sensor noise, so only "
          "a part without a trend in the rate is used. " +
-         arw_text(a.noise) + " (the −½ slope at τ = 1 s); " + bias_instability_text(a.noise) +
-         " (the minimum over 0.664).")
+         eval::arw_text(a.noise) + " (the −½ slope at τ = 1 s); " +
+         eval::bias_instability_text(a.noise) + " (the minimum over 0.664).")
       .raw("</p>\n");
 }
 
@@ -355,7 +355,7 @@ void figure(Html& h, const ReportFigure& f) {
 void warnings(Html& h, const LogReport& log) {
   const SourceScores* f = log.find(ReportSource::filter);
   if (f == nullptr || !f->truth) return;
-  const Evaluation& t = *f->truth;
+  const eval::Evaluation& t = *f->truth;
   std::vector<std::string> lines;
   if (t.roll_nees_mean && (*t.roll_nees_mean > 3.0 || *t.roll_nees_mean < 1.0 / 3.0))
     lines.push_back("The full filter's roll NEES is " + fixed(*t.roll_nees_mean, 2) +
@@ -571,4 +571,4 @@ std::string report_html(const ReportPage& page) {
   return h.take();
 }
 
-}  // namespace spinroll::eval
+}  // namespace spinroll::report

@@ -3,7 +3,7 @@
 // (`roll_true`) and the encoder edges; the effective estimator settings with the noise
 // levels the estimator measured itself; the magnetometer calibration picture and its
 // verdict. The page is plain HTML written by hand, every text escaped, with the figures
-// (PNG images the command line draws) embedded as data URIs so that it works alone.
+// (PNG images, figures.hpp) embedded as data URIs so that it works alone.
 // Library code: it writes the files it is handed and returns errors, it never prints.
 #pragma once
 
@@ -22,7 +22,7 @@
 #include "spinroll/eval/evaluate.hpp"
 #include "spinroll/io/error.hpp"
 
-namespace spinroll::eval {
+namespace spinroll::report {
 
 /// The estimators a report compares, in the order of its table.
 enum class ReportSource : std::uint8_t {
@@ -42,9 +42,9 @@ enum class ReportSource : std::uint8_t {
 /// also the final bias and scale-factor errors.
 struct SourceScores {
   ReportSource source{ReportSource::filter};
-  std::string estimate_path;          ///< the estimate written for it (in the work directory)
-  std::optional<Evaluation> truth;    ///< against roll_true
-  std::optional<Evaluation> encoder;  ///< against the encoder edges
+  std::string estimate_path;                ///< the estimate written for it (in the work directory)
+  std::optional<eval::Evaluation> truth;    ///< against roll_true
+  std::optional<eval::Evaluation> encoder;  ///< against the encoder edges
 };
 
 struct ReportOptions {
@@ -121,10 +121,10 @@ struct LogSection {
   const LogReport* log{nullptr};
   /// The whole-log magnetometer calibration (calibration_data.hpp), when the log has a
   /// magnetometer.
-  std::optional<MagnetometerCalibrationResult> calibration;
+  std::optional<eval::MagnetometerCalibrationResult> calibration;
   /// The gyro's Allan deviation from the log's steady part (allan.hpp); empty when the
   /// gyro has no steady part long enough.
-  std::optional<GyroAllan> allan;
+  std::optional<eval::GyroAllan> allan;
   std::vector<ReportFigure> figures;
 };
 
@@ -146,4 +146,4 @@ struct ReportPage {
 /// no script, nothing loaded from elsewhere).
 [[nodiscard]] std::string report_html(const ReportPage& page);
 
-}  // namespace spinroll::eval
+}  // namespace spinroll::report

@@ -12,11 +12,11 @@
 #include <vector>
 
 #include "spinroll/config/estimator_keys.hpp"
-#include "spinroll/eval/report.hpp"
 #include "spinroll/io/number_format.hpp"
 #include "spinroll/io/number_text.hpp"
+#include "spinroll/report/report.hpp"
 
-namespace spinroll::eval {
+namespace spinroll::report {
 namespace {
 
 std::string toml_float(double v) {
@@ -174,4 +174,4 @@ std::string settings_toml(const std::vector<SettingLine>& lines) {
   return out;
 }
 
-}  // namespace spinroll::eval
+}  // namespace spinroll::report

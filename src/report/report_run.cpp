@@ -9,12 +9,12 @@
 #include <vector>
 
 #include "spinroll/estimation/smoother.hpp"
-#include "spinroll/eval/report.hpp"
 #include "spinroll/io/atomic_file.hpp"
 #include "spinroll/io/estimate_file.hpp"
 #include "spinroll/io/sensor_log.hpp"
+#include "spinroll/report/report.hpp"
 
-namespace spinroll::eval {
+namespace spinroll::report {
 namespace {
 
 using io::Channel;
@@ -150,12 +150,12 @@ std::optional<io::Error> build_log_report(const std::string& log_path,
     for (const char* reference : {"truth", "encoder"}) {
       const bool truth = reference == std::string_view("truth");
       if (!(truth ? report.has_truth : report.has_encoder)) continue;
-      EvaluationOptions evaluation_options;
+      eval::EvaluationOptions evaluation_options;
       evaluation_options.settle_s = options.settle_s;
       evaluation_options.encoder_counts_per_rev = settings.geometry.encoder_counts_per_rev;
       evaluation_options.reference = reference;
-      Evaluation evaluation;
-      if (auto e = evaluate(s.estimate_path, log_path, evaluation_options, evaluation)) {
+      eval::Evaluation evaluation;
+      if (auto e = eval::evaluate(s.estimate_path, log_path, evaluation_options, evaluation)) {
         // The estimate is the report's own, not the user's: name the log instead.
         if (e->file == s.estimate_path) {
           e->file = log_path;
@@ -171,4 +171,4 @@ std::optional<io::Error> build_log_report(const std::string& log_path,
   return std::nullopt;
 }
 
-}  // namespace spinroll::eval
+}  // namespace spinroll::report
