@@ -60,7 +60,7 @@ target_link_libraries(spinroll_eval PUBLIC spinroll_io spinroll_config spinroll_
 # gnuplot backend; the report page and its runner.
 spinroll_library(spinroll_report report/figure.cpp report/gnuplot.cpp report/figures.cpp
   report/calibration_figure.cpp report/allan_figure.cpp report/consistency_figure.cpp
-  report/report_run.cpp report/report_settings.cpp report/report_html.cpp)
+  report/report_run.cpp report/report_settings.cpp report/report_html.cpp report/runner.cpp)
 target_link_libraries(spinroll_report PUBLIC spinroll_eval spinroll_io spinroll_config spinroll_estimation)
 
 # Monte Carlo campaigns: runs simulated, estimated and scored in memory, on threads.

@@ -3,8 +3,9 @@
 // (`roll_true`) and the encoder edges; the effective estimator settings with the noise
 // levels the estimator measured itself; the magnetometer calibration picture and its
 // verdict. The page is plain HTML written by hand, every text escaped, with the figures
-// (PNG images, figures.hpp) embedded as data URIs so that it works alone.
-// Library code: it writes the files it is handed and returns errors, it never prints.
+// (PNG images, figures.hpp) embedded as data URIs so that it works alone. runner.hpp makes
+// a whole report of these. Library code: it writes the files it is handed and returns
+// errors, it never prints.
 #pragma once
 
 #include <cstddef>
