@@ -56,19 +56,21 @@ spinroll_library(spinroll_eval eval/encoder_edges.cpp eval/estimate_cursor.cpp e
   eval/allan.cpp)
 target_link_libraries(spinroll_eval PUBLIC spinroll_io spinroll_config spinroll_estimation)
 
-# The figures (what a figure is, the named figures composed from the eval data) and their
-# gnuplot backend; the report page and its runner.
-spinroll_library(spinroll_report report/figure.cpp report/gnuplot.cpp report/figures.cpp
-  report/calibration_figure.cpp report/allan_figure.cpp report/consistency_figure.cpp
-  report/report_run.cpp report/report_settings.cpp report/report_html.cpp report/runner.cpp)
-target_link_libraries(spinroll_report PUBLIC spinroll_eval spinroll_io spinroll_config spinroll_estimation)
-
 # Monte Carlo campaigns: runs simulated, estimated and scored in memory, on threads.
 find_package(Threads REQUIRED)
 spinroll_library(spinroll_campaign campaign/campaign.cpp campaign/run.cpp campaign/results.cpp
   campaign/runner.cpp)
 target_link_libraries(spinroll_campaign PUBLIC spinroll_sim spinroll_estimation spinroll_io spinroll_config
                                         PRIVATE tomlplusplus::tomlplusplus Threads::Threads)
+
+# The figures (what a figure is, the named figures composed from the eval data and the
+# campaign's results) and their gnuplot backend; the report page and its runner.
+spinroll_library(spinroll_report report/figure.cpp report/gnuplot.cpp report/figures.cpp
+  report/calibration_figure.cpp report/allan_figure.cpp report/consistency_figure.cpp
+  report/report_run.cpp report/report_settings.cpp report/report_html.cpp report/runner.cpp
+  report/campaign_figures.cpp)
+target_link_libraries(spinroll_report PUBLIC spinroll_eval spinroll_campaign spinroll_io spinroll_config
+                                      spinroll_estimation)
 
 add_library(spinroll INTERFACE)
 target_link_libraries(spinroll INTERFACE spinroll_core spinroll_io spinroll_config spinroll_estimation spinroll_sim
