@@ -8,7 +8,7 @@
 //   - the `sources` bits over time, as the share of the rows in each time bin that used
 //     each source;
 //   - the bias and scale-factor estimates with their 3-sigma bands.
-// Plain values only; drawing them is the command line's job.
+// Plain values only; the report library draws them (report/figures.hpp).
 #pragma once
 
 #include <array>

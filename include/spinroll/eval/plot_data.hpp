@@ -3,7 +3,7 @@
 // streaming passes (the time span first, then the curves), so memory stays constant
 // whatever the log length apart from the curves themselves: whole-run curves are
 // decimated to a point budget, zoom-window curves keep full resolution up to a larger one.
-// Plain values only; drawing them is the command line's job.
+// Plain values only; the report library draws them (report/figures.hpp).
 #pragma once
 
 #include <cstddef>
