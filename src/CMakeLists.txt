@@ -1,6 +1,6 @@
 # One library per stage of the data flow:
 #   core (filter, header-only) -> io (formats) -> config (configuration files)
-#   -> estimation / sim / eval.
+#   -> estimation / sim / eval -> report (figures, gnuplot, the report page).
 
 add_library(spinroll_core INTERFACE)
 target_include_directories(spinroll_core INTERFACE
@@ -53,8 +53,7 @@ target_link_libraries(spinroll_sim PRIVATE GeographicLib::GeographicLib)
 
 spinroll_library(spinroll_eval eval/encoder_edges.cpp eval/estimate_cursor.cpp eval/evaluate.cpp
   eval/plot_data.cpp eval/calibration_data.cpp eval/consistency_data.cpp
-  eval/allan.cpp
-  eval/report_run.cpp eval/report_settings.cpp eval/report_html.cpp)
+  eval/allan.cpp)
 target_link_libraries(spinroll_eval PUBLIC spinroll_io spinroll_config spinroll_estimation)
 
 # Monte Carlo campaigns: runs simulated, estimated and scored in memory, on threads.
@@ -64,13 +63,22 @@ spinroll_library(spinroll_campaign campaign/campaign.cpp campaign/run.cpp campai
 target_link_libraries(spinroll_campaign PUBLIC spinroll_sim spinroll_estimation spinroll_io spinroll_config
                                         PRIVATE tomlplusplus::tomlplusplus Threads::Threads)
 
+# The figures (what a figure is, the named figures composed from the eval data and the
+# campaign's results) and their gnuplot backend; the report page and its runner.
+spinroll_library(spinroll_report report/figure.cpp report/gnuplot.cpp report/figures.cpp
+  report/calibration_figure.cpp report/allan_figure.cpp report/consistency_figure.cpp
+  report/report_run.cpp report/report_settings.cpp report/report_html.cpp report/runner.cpp
+  report/campaign_figures.cpp)
+target_link_libraries(spinroll_report PUBLIC spinroll_eval spinroll_campaign spinroll_io spinroll_config
+                                      spinroll_estimation)
+
 add_library(spinroll INTERFACE)
 target_link_libraries(spinroll INTERFACE spinroll_core spinroll_io spinroll_config spinroll_estimation spinroll_sim
-                                         spinroll_eval spinroll_campaign)
+                                         spinroll_eval spinroll_report spinroll_campaign)
 add_library(spinroll::spinroll ALIAS spinroll)
 
 install(TARGETS spinroll spinroll_core spinroll_io spinroll_config spinroll_estimation_settings spinroll_sim_model
-                spinroll_estimation spinroll_sim spinroll_eval spinroll_campaign
+                spinroll_estimation spinroll_sim spinroll_eval spinroll_report spinroll_campaign
         EXPORT spinrollTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
