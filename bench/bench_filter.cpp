@@ -151,6 +151,38 @@ void BM_PredictUpdateRoll(benchmark::State& state) {
       benchmark::Counter(static_cast<double>(accepted) / static_cast<double>(state.iterations()));
 }
 
+/// A roll measurement of an instant 2 ms before the state's (a delayed magnetometer,
+/// a light sample): the general update with H = [1, c omega dt, c dt].
+template <typename T>
+void BM_PredictUpdateDelayedRoll(benchmark::State& state) {
+  const std::vector<T> gyro = as<T>(trajectory().gyro);
+  const std::vector<T> z = as<T>(trajectory().roll_measured);
+  const RollFilter<T> start = started_filter<T>(gyro[0]);
+  RollFilter<T> f = start;
+  const T dt = T(kDt);
+  const T offset = T(-2e-3);
+  const T variance = T(kRollNoise * kRollNoise);
+  std::size_t i = 3;
+  std::int64_t accepted = 0;
+  for (auto _ : state) {
+    f.predict(gyro[i], dt);
+    const typename RollFilter<T>::Row3 H = f.roll_row_at(offset);
+    const T residual = spinroll::wrap_pi(f.roll() + f.rate() * offset - z[i - 2]);
+    const auto d = f.update(H, residual, variance, T(5));
+    benchmark::DoNotOptimize(d);
+    benchmark::DoNotOptimize(f);
+    benchmark::ClobberMemory();
+    accepted += d.accepted() ? 1 : 0;
+    if (++i == kTable) {
+      i = 3;
+      f = start;
+    }
+  }
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()));
+  state.counters["accepted"] =
+      benchmark::Counter(static_cast<double>(accepted) / static_cast<double>(state.iterations()));
+}
+
 template <typename T>
 void BM_MagnetometerMeasure(benchmark::State& state) {
   const std::vector<T> my = as<T>(trajectory().mag_y);
@@ -171,6 +203,8 @@ BENCHMARK_TEMPLATE(BM_UpdateRoll, float);
 BENCHMARK_TEMPLATE(BM_UpdateRoll, double);
 BENCHMARK_TEMPLATE(BM_PredictUpdateRoll, float);
 BENCHMARK_TEMPLATE(BM_PredictUpdateRoll, double);
+BENCHMARK_TEMPLATE(BM_PredictUpdateDelayedRoll, float);
+BENCHMARK_TEMPLATE(BM_PredictUpdateDelayedRoll, double);
 BENCHMARK_TEMPLATE(BM_MagnetometerMeasure, float);
 BENCHMARK_TEMPLATE(BM_MagnetometerMeasure, double);
 

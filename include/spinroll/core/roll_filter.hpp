@@ -214,16 +214,7 @@ class RollFilter {
     if constexpr (kCompactJoseph) {
       return update_compact(PHt, HPHt, S, z, variance, d);
     }
-    if (roll_only) return update_roll_dense(PHt / S, z, variance, d);
-    const Vec3 K = PHt / S;                     // eq. (16), a scalar division: nothing to invert
-    const Mat3 P_new = joseph(K, H, variance);  // eq. (17)
-    const Vec3 dx = K * z;                      // eq. (18)
-    if (!P_new.allFinite() || !dx.allFinite()) {
-      d.status = UpdateStatus::rejected_non_finite;
-      return d;
-    }
-    assign_symmetric(P_new);
-    return feed_back(dx, d);
+    return update_dense(PHt / S, PHt, H, roll_only, z, variance, d);  // eq. (16): K = P H^T / S
   }
 
   /// F = exp(A dt) for the error dynamics d_alpha' = (omega dk + db + nu) / (1 + k):
@@ -366,23 +357,25 @@ class RollFilter {
     return feed_back(dx, d);
   }
 
-  /// The end of update() for a roll measurement, H = [1, 0, 0], in double: joseph() and
-  /// assign_symmetric() written out for the fixed size, every entry formed by the same
-  /// operations in the same order (the same numbers), the finiteness of the nine entries
-  /// and of dx told by one NaN-propagating sum.
-  UpdateDiagnostics<T> update_roll_dense(const Vec3& K, T z, T R,
-                                         UpdateDiagnostics<T>& d) noexcept {
-    T A[3][3];  // (I - K H) P = P - K P_row0
+  /// The end of update() in double: the Joseph form (17) and its symmetrisation for the
+  /// fixed size, (I - K H) P (I - K H)^T + K R K^T = A - (A H^T) K^T + K R K^T with
+  /// A = (I - K H) P = P - K (P H^T)^T (P symmetric), then P = (M + M^T) / 2. For a roll
+  /// measurement, H = [1, 0, 0], A H^T is A's first column, H's zeros left out. The
+  /// finiteness of the nine entries and of dx told by one NaN-propagating sum.
+  UpdateDiagnostics<T> update_dense(const Vec3& K, const Vec3& PHt, const Row3& H, bool roll_only,
+                                    T z, T R, UpdateDiagnostics<T>& d) noexcept {
+    T A[3][3];
     for (int i = 0; i < 3; ++i)
-      for (int j = 0; j < 3; ++j) A[i][j] = P_(i, j) - K(i) * P_(0, j);
-    T M[3][3];              // A - A_col0 K^T + (K R) K^T, eq. (17)
+      for (int j = 0; j < 3; ++j) A[i][j] = P_(i, j) - K(i) * PHt(j);
+    T M[3][3];              // eq. (17)
     const Vec3 dx = K * z;  // eq. (18)
     // x * 0 is 0 for a finite x and NaN otherwise: one sum tells whether all are finite.
     T nan_unless_finite = dx(0) * T(0) + dx(1) * T(0) + dx(2) * T(0);
     for (int i = 0; i < 3; ++i) {
+      const T AHt = roll_only ? A[i][0] : A[i][0] * H(0) + A[i][1] * H(1) + A[i][2] * H(2);
       const T KR = K(i) * R;
       for (int j = 0; j < 3; ++j) {
-        M[i][j] = A[i][j] - A[i][0] * K(j) + KR * K(j);
+        M[i][j] = A[i][j] - AHt * K(j) + KR * K(j);
         nan_unless_finite += M[i][j] * T(0);
       }
     }
@@ -404,24 +397,6 @@ class RollFilter {
     d.status = UpdateStatus::accepted;
     if (observer_ != nullptr) observer_->updated(*this);
     return d;
-  }
-
-  /// (I - K H) P (I - K H)^T + K R K^T. For a roll measurement, H = [1, 0, 0], the same
-  /// products are formed with H's zeros left out: A = P - K P_row0, then A - A_col0 K^T.
-  [[nodiscard]] Mat3 joseph(const Vec3& K, const Row3& H, T R) const noexcept {
-    if (H(0) == T(1) && H(1) == T(0) && H(2) == T(0)) {
-      const Mat3 A = P_ - K * P_.row(0);
-      return A - A.col(0) * K.transpose() + (K * R) * K.transpose();
-    }
-    const Mat3 IKH = Mat3::Identity() - K * H;
-    return IKH * P_ * IKH.transpose() + (K * R) * K.transpose();
-  }
-  /// P = (A + A^T) / 2: A's diagonal, each pair off it by its mean.
-  void assign_symmetric(const Mat3& A) noexcept {
-    for (int i = 0; i < 3; ++i) {
-      P_(i, i) = A(i, i);
-      for (int j = i + 1; j < 3; ++j) P_(i, j) = P_(j, i) = T(0.5) * (A(i, j) + A(j, i));
-    }
   }
 
   RollFilterSettings<T> settings_;
