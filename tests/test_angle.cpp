@@ -102,7 +102,9 @@ TEST(WrapPi, TheDoubleRemainderEqualsTheLibrarysToTheBit) {
     double r = 0.0;
     if (remainder_two_pi(x, r)) {
       ++answered;
-      ASSERT_EQ(r, std::remainder(x, kTwoPi<double>)) << std::hexfloat << x;
+      const double lib = std::remainder(x, kTwoPi<double>);
+      ASSERT_EQ(r, lib) << std::hexfloat << x;
+      ASSERT_EQ(std::signbit(r), std::signbit(lib)) << std::hexfloat << x;
       ASSERT_EQ(wrap_pi(x), r) << std::hexfloat << x;
     } else {
       const double lib = std::remainder(x, kTwoPi<double>);
@@ -115,6 +117,14 @@ TEST(WrapPi, TheDoubleRemainderEqualsTheLibrarysToTheBit) {
   }
   EXPECT_GT(answered, 250000);  // the fast path is the common one
   double r = 0.0;
+  for (const double turns : {1.0, 2.0, 4.0, 1024.0}) {  // exact whole turns: a zero of x's sign
+    for (const double x : {turns * kTwoPi<double>, -turns * kTwoPi<double>}) {
+      ASSERT_TRUE(remainder_two_pi(x, r)) << x;
+      EXPECT_EQ(r, 0.0) << x;
+      EXPECT_EQ(std::signbit(r), std::signbit(std::remainder(x, kTwoPi<double>))) << x;
+      EXPECT_EQ(std::signbit(wrap_pi(x)), std::signbit(x)) << x;
+    }
+  }
   EXPECT_FALSE(remainder_two_pi(std::nan(""), r));
   EXPECT_FALSE(remainder_two_pi(INFINITY, r));
   EXPECT_FALSE(remainder_two_pi(kPi<double>, r));  // a half turn: the library decides

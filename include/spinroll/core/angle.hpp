@@ -4,6 +4,7 @@
 #pragma once
 
 #include <algorithm>
+#include <cfloat>
 #include <cmath>
 #include <cstdint>
 #include <numbers>
@@ -26,6 +27,12 @@ inline constexpr T kTwoPi = T(2) * std::numbers::pi_v<T>;
 /// to the bit (tested). False, and `r` not set, for |x| >= 2^40, NaN, or a result too close
 /// to +-pi.
 [[nodiscard]] inline bool remainder_two_pi(double x, double& r) noexcept {
+#if defined(__FAST_MATH__) || (defined(FLT_EVAL_METHOD) && FLT_EVAL_METHOD != 0)
+  // Re-associated or wider arithmetic would undo the rounding and the exact steps below.
+  (void)x;
+  (void)r;
+  return false;
+#endif
   if (!(std::fabs(x) < 0x1p40)) return false;
   constexpr double kRound = 0x1.8p52;  // adding and subtracting it rounds |v| < 2^51 to a whole
   constexpr double kTurnsPerRad = 0.15915494309189535;  // 1 / (2 pi)
@@ -46,7 +53,7 @@ inline constexpr T kTwoPi = T(2) * std::numbers::pi_v<T>;
 #endif
   const double a = (x - hi) - lo;
   if (!(std::fabs(a) < kPi<double> - 0x1p-20)) return false;
-  r = a;
+  r = a == 0.0 ? std::copysign(0.0, x) : a;  // a zero remainder has x's sign
   return true;
 }
 
