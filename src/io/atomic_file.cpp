@@ -147,7 +147,8 @@ void AtomicFile::close_fd() noexcept {
   fd_ = -1;
 }
 
-std::optional<Error> AtomicFile::commit() {
+std::optional<Error> AtomicFile::finish() {
+  if (finished_) return std::nullopt;
   if (fd_ < 0) return io_error(path_, "output file not open", EBADF);
   if (!flush_buffer()) {
     const int err = write_errno_;
@@ -160,6 +161,7 @@ std::optional<Error> AtomicFile::commit() {
     const int err = errno;
     fd_ = -1;
     if (closed != 0) return io_error(path_, "cannot write the output", err);
+    finished_ = true;
     return std::nullopt;
   }
   if (::close(fd_) != 0) {
@@ -169,6 +171,14 @@ std::optional<Error> AtomicFile::commit() {
     return io_error(path_, "cannot write the output file", err);
   }
   fd_ = -1;
+  finished_ = true;
+  return std::nullopt;
+}
+
+std::optional<Error> AtomicFile::commit() {
+  if (auto e = finish()) return e;
+  finished_ = false;                            // committed: a further commit() finds nothing open
+  if (temp_path_.empty()) return std::nullopt;  // in place: written and closed
   if (const int err = rename_temporary(temp_path_, target_); err != 0) {
     discard();
     return io_error(path_, "cannot move the output file into place", err);
@@ -179,6 +189,7 @@ std::optional<Error> AtomicFile::commit() {
 
 void AtomicFile::discard() noexcept {
   close_fd();
+  finished_ = false;
   if (!temp_path_.empty()) {
     ::unlink(temp_path_.c_str());
     release_temporary(temp_path_);

@@ -28,6 +28,9 @@ StagedOutput::~StagedOutput() {
 std::optional<Error> StagedOutput::add(const std::string& path, std::string_view text) {
   auto f = std::make_unique<AtomicFile>();
   if (auto e = f->open(path)) return e;
+  // A FIFO, a device or standard output would get the text before commit(), and could
+  // not take it back: one of several outputs that appear together must be a file.
+  if (f->in_place()) return io_error(path, "the output is not a regular file", EINVAL);
   f->write(text);
   files_.push_back(std::move(f));
   return std::nullopt;
@@ -63,6 +66,11 @@ std::optional<Error> StagedOutput::check(Adopted& a) const {
 }
 
 std::optional<Error> StagedOutput::commit() {
+  // Everything that can fail before a file moves is done first: every written file
+  // finished (its write errors known: a full device), every adopted file's target
+  // checked. Only then are they renamed.
+  for (auto& f : files_)
+    if (auto e = f->finish()) return e;
   for (Adopted& a : adopted_)
     if (auto e = check(a)) return e;
   for (auto& f : files_)

@@ -35,6 +35,11 @@ class AtomicFile {
   void written() {
     if (buffer_.size() >= kBufferSize) (void)flush_buffer();
   }
+  /// Writes out what is buffered and closes the file, so that every write error is known,
+  /// without moving anything into place yet (commit() does; a second finish() does
+  /// nothing). For outputs that must all be complete before any of them appears.
+  [[nodiscard]] std::optional<Error> finish();
+  /// finish(), then the temporary file renamed over the target.
   [[nodiscard]] std::optional<Error> commit();
   /// Removes the temporary file; the target is untouched.
   void discard() noexcept;
@@ -61,6 +66,7 @@ class AtomicFile {
   bool owns_fd_{true};  // false for standard output
   std::string buffer_;
   int write_errno_{0};
+  bool finished_{false};  // finish() done: closed, the temporary file complete
 };
 
 /// The final target of `path` through any symbolic links (relative links resolved

@@ -35,8 +35,10 @@ class StagedOutput {
   /// The finished file `made` (a temporary of ours), renamed to `target` on commit();
   /// from now on it is this output's: removed without commit().
   void adopt(const std::string& made, const std::string& target);
-  /// Moves every staged file into place; the first error stops it, and the files not
-  /// moved yet stay temporaries (removed by discard() or the destructor).
+  /// Moves every staged file into place: first every written file is finished (its write
+  /// errors known) and every adopted file's target checked, then they are renamed. An
+  /// error stops it; the files not moved yet stay temporaries (removed by discard() or the
+  /// destructor), and before the renames none has moved.
   [[nodiscard]] std::optional<Error> commit();
   /// Removes every temporary not moved into place; the targets are untouched.
   void discard() noexcept;
