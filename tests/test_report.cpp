@@ -4,6 +4,7 @@
 #include "spinroll/report/report.hpp"
 
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
 #include <algorithm>
 #include <array>
@@ -275,6 +276,39 @@ TEST(ReportCli, WritesThePageAndTheFiguresAndPrintsThePath) {
   ASSERT_EQ(again.status, 0) << again;
   EXPECT_NE(read_file(out + "/report.html").find("second &lt;run&gt;"), std::string::npos);
   EXPECT_EQ(read_file(out + "/notes.txt"), "mine");
+}
+
+TEST(ReportCli, AnExistingDirectoryOnAnotherFileSystemIsUpdated) {
+  // DIR a link to a directory on another file system (or a mount point): the report's
+  // files are staged inside DIR, on its own file system, so they can be moved into place.
+  TempDir dir;
+  std::string templ = "/dev/shm/spinroll-report-XXXXXX";
+  std::vector<char> name(templ.begin(), templ.end());
+  name.push_back('\0');
+  struct stat here {
+  }, there{};
+  if (::stat(dir.path().c_str(), &here) != 0 || ::mkdtemp(name.data()) == nullptr)
+    GTEST_SKIP() << "no /dev/shm to stand for another file system";
+  const std::string other = name.data();
+  struct Remove {
+    std::string path;
+    ~Remove() {
+      std::error_code ec;
+      std::filesystem::remove_all(path, ec);
+    }
+  } remove{other};
+  if (::stat(other.c_str(), &there) != 0 || there.st_dev == here.st_dev)
+    GTEST_SKIP() << "/dev/shm is on the same file system as " << dir.path();
+  const std::string log = simulate(dir, "short", short_scenario("edges", true));
+  std::filesystem::create_directory_symlink(other, dir.file("rep"));
+  write_file(other + "/notes.txt", "mine");
+  const RunResult r = run_spinroll({"report", log, "-o", dir.file("rep"), "--settle", "1"});
+  ASSERT_EQ(r.status, 0) << r;
+  EXPECT_NE(read_file(other + "/report.html").find("</html>"), std::string::npos);
+  EXPECT_EQ(read_file(other + "/notes.txt"), "mine");
+  for (const auto& e : std::filesystem::directory_iterator(other))
+    EXPECT_EQ(e.path().filename().string().find(".tmp."), std::string::npos) << e.path();
+  EXPECT_TRUE(std::filesystem::is_symlink(dir.file("rep")));
 }
 
 /// The entries of `dir` other than the inputs.

@@ -283,10 +283,15 @@ Outcome write_report(const ReportRequest& request, ReportResult& result) {
     return Outcome::failed("report: cannot create the directory " + parent.string() + ": " +
                            ec.message());
   TempDir staging;
-  // The staging directory's name fits in a file name whatever the output's length.
+  // The staging directory's name fits in a file name whatever the output's length. Beside
+  // DIR when there is none yet (it becomes DIR); inside an existing DIR, so that its files
+  // move on DIR's own file system whatever the parent's (DIR a mount point, or a link to
+  // another disk).
   std::string staging_stem = out.filename().string();
   if (staging_stem.size() > 240) staging_stem.resize(240);
-  if (auto e = staging.create("." + staging_stem + ".tmp.", parent.string()))
+  const bool out_exists = fs::is_directory(out, ec);
+  if (auto e =
+          staging.create("." + staging_stem + ".tmp.", out_exists ? out.string() : parent.string()))
     return Outcome::failed(*e);
 
   eval::PlotOptions plot_options;
