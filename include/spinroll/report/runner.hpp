@@ -49,6 +49,14 @@ struct ReportRequest {
 
 /// What a written report holds.
 struct ReportResult {
+  ReportResult() = default;
+  // `sections` point into `logs`: a copy would point into the original. Moving keeps the
+  // vectors' storage, and so the pointers.
+  ReportResult(const ReportResult&) = delete;
+  ReportResult& operator=(const ReportResult&) = delete;
+  ReportResult(ReportResult&&) noexcept = default;
+  ReportResult& operator=(ReportResult&&) noexcept = default;
+
   std::string page;                  ///< the page's path: `output`/report.html
   std::vector<LogReport> logs;       ///< in the order of the request
   std::vector<LogSection> sections;  ///< one a log, pointing into `logs`
