@@ -124,25 +124,25 @@ void BM_UpdateRoll(benchmark::State& state) {
       benchmark::Counter(static_cast<double>(accepted) / static_cast<double>(state.iterations()));
 }
 
-template <typename T>
-void BM_PredictUpdateRoll(benchmark::State& state) {
+/// A predict and one update per gyro step, from the table's row `first` on: `update(f, i)`
+/// makes row i's update and returns its diagnostics; the share accepted is a counter.
+template <typename T, typename Update>
+void run_predict_update(benchmark::State& state, std::size_t first, Update update) {
   const std::vector<T> gyro = as<T>(trajectory().gyro);
-  const std::vector<T> z = as<T>(trajectory().roll_measured);
   const RollFilter<T> start = started_filter<T>(gyro[0]);
   RollFilter<T> f = start;
   const T dt = T(kDt);
-  const T variance = T(kRollNoise * kRollNoise);
-  std::size_t i = 1;
+  std::size_t i = first;
   std::int64_t accepted = 0;
   for (auto _ : state) {
     f.predict(gyro[i], dt);
-    const auto d = f.update_roll(z[i], variance, T(5));
+    const auto d = update(f, i);
     benchmark::DoNotOptimize(d);
     benchmark::DoNotOptimize(f);
     benchmark::ClobberMemory();
     accepted += d.accepted() ? 1 : 0;
     if (++i == kTable) {
-      i = 1;
+      i = first;
       f = start;
     }
   }
@@ -151,36 +151,27 @@ void BM_PredictUpdateRoll(benchmark::State& state) {
       benchmark::Counter(static_cast<double>(accepted) / static_cast<double>(state.iterations()));
 }
 
+template <typename T>
+void BM_PredictUpdateRoll(benchmark::State& state) {
+  const std::vector<T> z = as<T>(trajectory().roll_measured);
+  const T variance = T(kRollNoise * kRollNoise);
+  run_predict_update<T>(state, 1, [&](RollFilter<T>& f, std::size_t i) {
+    return f.update_roll(z[i], variance, T(5));
+  });
+}
+
 /// A roll measurement of an instant 2 ms before the state's (a delayed magnetometer,
 /// a light sample): the general update with H = [1, c omega dt, c dt].
 template <typename T>
 void BM_PredictUpdateDelayedRoll(benchmark::State& state) {
-  const std::vector<T> gyro = as<T>(trajectory().gyro);
   const std::vector<T> z = as<T>(trajectory().roll_measured);
-  const RollFilter<T> start = started_filter<T>(gyro[0]);
-  RollFilter<T> f = start;
-  const T dt = T(kDt);
   const T offset = T(-2e-3);
   const T variance = T(kRollNoise * kRollNoise);
-  std::size_t i = 3;
-  std::int64_t accepted = 0;
-  for (auto _ : state) {
-    f.predict(gyro[i], dt);
+  run_predict_update<T>(state, 3, [&](RollFilter<T>& f, std::size_t i) {
     const typename RollFilter<T>::Row3 H = f.roll_row_at(offset);
     const T residual = spinroll::wrap_pi(f.roll() + f.rate() * offset - z[i - 2]);
-    const auto d = f.update(H, residual, variance, T(5));
-    benchmark::DoNotOptimize(d);
-    benchmark::DoNotOptimize(f);
-    benchmark::ClobberMemory();
-    accepted += d.accepted() ? 1 : 0;
-    if (++i == kTable) {
-      i = 3;
-      f = start;
-    }
-  }
-  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()));
-  state.counters["accepted"] =
-      benchmark::Counter(static_cast<double>(accepted) / static_cast<double>(state.iterations()));
+    return f.update(H, residual, variance, T(5));
+  });
 }
 
 template <typename T>
