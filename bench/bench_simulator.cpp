@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "spinroll/config/scenario_file.hpp"
+#include "spinroll/estimation/estimate_log.hpp"
 #include "spinroll/estimation/noise_survey.hpp"
 #include "spinroll/estimation/roll_estimator.hpp"
 #include "spinroll/estimation/settings.hpp"
@@ -129,7 +130,7 @@ void BM_EstimatorProcess(benchmark::State& state) {
     spinroll::RollEstimator estimator(input.settings, input.tuning);
     spinroll::io::EstimateRow out;
     for (const auto& r : input.rows) {
-      if (estimator.process(r, out)) benchmark::DoNotOptimize(out);
+      if (spinroll::estimate_row(estimator, r, out)) benchmark::DoNotOptimize(out);
     }
     rows += static_cast<std::int64_t>(input.rows.size());
     accepted = estimator.counts().mag_accepted;

@@ -121,7 +121,7 @@ Comparison compare_double(const std::vector<io::LogRow>& log, const EstimatorSet
   EstimateRow out;
   for (const auto& row : log) {
     feed(rt, row, row.t_s);
-    if (!desktop.process(row, out)) continue;
+    if (!estimate_row(desktop, row, out)) continue;
     const auto e = rt.estimate();
     const auto sources = rt.take_sources();
     ++c.rows;

@@ -611,7 +611,7 @@ class Estimator {
     if (!pending_) return py::none();
     pending_ = false;
     EstimateRow out;
-    if (!stream_.process(row_, out)) return py::none();
+    if (!spinroll::estimate_row(stream_, row_, out)) return py::none();
     last_ = out;
     return row_dict(out);
   }

@@ -238,7 +238,7 @@ std::optional<io::Error> estimate_timed_rows(RowSource& source, const EstimatorS
       if (r.has(io::Channel::gyro_x)) (void)saturation.saturated(r[io::Channel::gyro_x]);
     for (const io::LogRow& r : held) {
       if (fit_mag_delay) drift.add(r);
-      if (dry) (void)dry->process(r, discarded);
+      if (dry) (void)estimate_row(*dry, r, discarded);
     }
     std::uint64_t read = held.size();
     bool saturated = false;
@@ -252,7 +252,7 @@ std::optional<io::Error> estimate_timed_rows(RowSource& source, const EstimatorS
       // The clean stretch before a disturbance or a saturation is all the fit takes.
       if (fit_mag_delay && !saturated && !drift.ended()) drift.add(row);
       if (dry)
-        (void)dry->process(row, discarded);
+        (void)estimate_row(*dry, row, discarded);
       else if (saturated || drift.ended())
         break;
       if (++read % kProgressEvery == 0) sink.progress(read, done(0));
@@ -297,14 +297,14 @@ std::optional<io::Error> estimate_timed_rows(RowSource& source, const EstimatorS
   // stops everything, and the caller discards the partial output.
   EstimateRow out;
   for (const io::LogRow& r : held)
-    if (estimator.process(r, out)) sink.row(out);
+    if (estimate_row(estimator, r, out)) sink.row(out);
   held = {};
 
   while (more) {
     const io::ReadStatus s = source.next(row);
     if (s == io::ReadStatus::error) return source.error();
     if (s == io::ReadStatus::end) break;
-    if (estimator.process(row, out)) sink.row(out);
+    if (estimate_row(estimator, row, out)) sink.row(out);
     if (++rows_read % kProgressEvery == 0)
       sink.progress(first_pass_rows + rows_read, done(passes - 1));
   }

@@ -5,8 +5,6 @@
 
 namespace spinroll {
 
-using io::Channel;
-
 namespace {
 
 MagnetometerFusion::Role magnetometer_role(EstimatorMode mode) {
@@ -40,21 +38,21 @@ RollEstimator::RollEstimator(const EstimatorSettings& settings, const Tuning& tu
       acc_(settings, tuning),
       reference_(accelerometers_) {}
 
-bool RollEstimator::process(const io::LogRow& row, EstimateRow& out) {
+bool RollEstimator::process(const SampleRow& row, RollEstimate& out) {
   ++rows_;
-  const bool has_gyro = row.has(Channel::gyro_x);
-  const bool has_mag = magnetometer_ && row.has(Channel::mag_y) && row.has(Channel::mag_z);
+  const bool has_gyro = row.has_gyro;
+  const bool has_mag = magnetometer_ && row.has_mag;
   double dt = 0.0;
 
   if (!started_) {
     if (!has_gyro) {
       // Before the first gyro sample only an absolute roll can be kept for the start.
-      if (has_mag) mag_.before_start({row.t_s, row[Channel::mag_y], row[Channel::mag_z]});
+      if (has_mag) mag_.before_start(row.mag());
       return false;
     }
     const GyroErrors<double> e0{settings_.gyro.initial_scale_error,
                                 settings_.gyro.initial_bias_rad_s};
-    filter_.initialise(0.0, e0, row[Channel::gyro_x]);
+    filter_.initialise(0.0, e0, row.gyro_rad_s);
     mag_.start(filter_);
     started_ = true;
     last_t_ = row.t_s;
@@ -62,8 +60,7 @@ bool RollEstimator::process(const io::LogRow& row, EstimateRow& out) {
     // The state moves on gyro rows only; a correction on a row of its own is referred to
     // the state's instant (offset_s), so the gyro is never held over part of its interval.
     dt = row.t_s - last_t_;
-    if (gyro_.predict(filter_, {row.t_s, row[Channel::gyro_x]}, dt))
-      row_.sources |= io::kGyroSaturated;
+    if (gyro_.predict(filter_, row.gyro(), dt)) row_.sources |= kGyroSaturated;
     last_t_ = row.t_s;
   }
   ahead_s_ = row.t_s - last_t_ + gyro_.delay_s();
@@ -71,26 +68,19 @@ bool RollEstimator::process(const io::LogRow& row, EstimateRow& out) {
 
   if (has_mag) {
     row_.mag_sample = true;
-    const SourceUpdate u =
-        mag_.update({row.t_s, row[Channel::mag_y], row[Channel::mag_z]}, view, reference_);
+    const SourceUpdate u = mag_.update(row.mag(), view, reference_);
     if (u.diagnostics) row_.mag = *u.diagnostics;
-    if (u.corrected) row_.sources |= io::kSourceMagnetometer;
+    if (u.corrected) row_.sources |= kSourceMagnetometer;
   }
-  if (optical_ && (row.has(Channel::light_1) || row.has(Channel::light_2))) {
-    LightSample s;
-    s.t_s = row.t_s;
-    s.present = {row.has(Channel::light_1), row.has(Channel::light_2)};
-    s.value = {s.present[0] ? row[Channel::light_1] : 0.0,
-               s.present[1] ? row[Channel::light_2] : 0.0};
-    const SourceUpdate u = light_.update(s, view, reference_, gyro_);
+  if (optical_ && row.has_any_light()) {
+    const SourceUpdate u = light_.update(row.light_sample(), view, reference_, gyro_);
     if (u.diagnostics) row_.optical = *u.diagnostics;
-    if (u.corrected) row_.sources |= io::kSourceOptical;
+    if (u.corrected) row_.sources |= kSourceOptical;
   }
   if (accelerometers_ && has_gyro && dt > 0.0) acc_.gyro_step(filter_, dt);
-  if (accelerometers_ && row.has(Channel::acc_y) && row.has(Channel::acc_z)) {
-    const SourceUpdate u =
-        acc_.update({row.t_s, row[Channel::acc_y], row[Channel::acc_z]}, view, reference_);
-    if (u.corrected) row_.sources |= io::kSourceAccelerometer;
+  if (accelerometers_ && row.has_acc) {
+    const SourceUpdate u = acc_.update(row.acc(), view, reference_);
+    if (u.corrected) row_.sources |= kSourceAccelerometer;
   }
 
   if (!has_gyro) return false;
@@ -98,9 +88,6 @@ bool RollEstimator::process(const io::LogRow& row, EstimateRow& out) {
   // The row's estimate: the corrections since the last gyro row, and the state, which is
   // of the gyro's delay before the row's stamp, brought to the stamp by the rate.
   out.t_s = row.t_s;
-  out.retimed = row.retimed;
-  out.t_text = row.t_text;
-  out.t_text_size = row.t_text_size;
   out.sources = row_.sources;
   out.mag_sample = row_.mag_sample;
   out.mag = row_.mag;
@@ -122,7 +109,7 @@ bool RollEstimator::process(const io::LogRow& row, EstimateRow& out) {
   if (settings_.mode == EstimatorMode::magnetometer_only) {
     out.roll_rad = mag_.baseline_roll().wrapped();
     out.roll_unwrapped_rad = mag_.baseline_roll().unwrapped();
-    out.rate_rad_s = row[Channel::gyro_x];
+    out.rate_rad_s = row.gyro_rad_s;
     out.roll_sigma_rad = mag_.baseline_sigma_rad();
   } else if (gyro_delay_s != 0.0) {
     const double ahead = filter_.rate() * gyro_delay_s;

@@ -20,12 +20,10 @@ Tuning stream_tuning(const EstimatorSettings& settings) {
   return t;
 }
 
-bool StreamEstimator::process(const io::LogRow& row, EstimateRow& out) {
+bool StreamEstimator::process(const SampleRow& row, RollEstimate& out) {
   if (!estimator_) {
-    if (!settings_.magnetometer.expected_strength && row.has(io::Channel::mag_y) &&
-        row.has(io::Channel::mag_z)) {
-      const auto m =
-          tuning_.mag_calibration.apply(row[io::Channel::mag_y], row[io::Channel::mag_z]);
+    if (!settings_.magnetometer.expected_strength && row.has_mag) {
+      const auto m = tuning_.mag_calibration.apply(row.mag_y, row.mag_z);
       const double strength = std::hypot(m[0], m[1]);
       if (std::isfinite(strength) && strength > 0.0) {
         tuning_.mag_field_strength = strength;
@@ -67,7 +65,7 @@ std::optional<io::Error> estimate_stream(RowSource& input, const EstimatorSettin
       break;
     }
     if (s == io::ReadStatus::end) break;
-    if (estimator.process(row, out)) sink.row(out);
+    if (estimate_row(estimator, row, out)) sink.row(out);
   }
   summary = estimator.summary();
   if (timed) summary.restamp = timed->result();

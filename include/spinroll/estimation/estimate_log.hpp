@@ -12,10 +12,24 @@
 #include "spinroll/estimation/roll_estimator.hpp"
 #include "spinroll/estimation/settings.hpp"
 #include "spinroll/io/error.hpp"
+#include "spinroll/io/estimate_file.hpp"
 #include "spinroll/io/sensor_log.hpp"
 #include "spinroll/timing/restamp.hpp"
 
 namespace spinroll {
+
+using io::EstimateRow;
+
+/// Feeds a log row to `estimator` (a RollEstimator, a StreamEstimator): true and `out`
+/// filled, with the row's time stamp, when the row held a gyro sample.
+template <typename Estimator>
+bool estimate_row(Estimator& estimator, const io::LogRow& row, EstimateRow& out) {
+  if (!estimator.process(io::samples_of(row), out)) return false;
+  out.retimed = row.retimed;
+  out.t_text = row.t_text;
+  out.t_text_size = row.t_text_size;
+  return true;
+}
 
 /// Receives the estimate rows in input order.
 class EstimateSink {

@@ -10,11 +10,11 @@
 #include <cstdint>
 
 #include "spinroll/core/diagnostics.hpp"
+#include "spinroll/core/estimate.hpp"
 #include "spinroll/core/roll_filter.hpp"
+#include "spinroll/core/samples.hpp"
 #include "spinroll/estimation/settings.hpp"
 #include "spinroll/estimation/tuning.hpp"
-#include "spinroll/io/estimate_file.hpp"
-#include "spinroll/io/sensor_log.hpp"
 #include "spinroll/sources/accelerometer/fusion.hpp"
 #include "spinroll/sources/fusion.hpp"
 #include "spinroll/sources/gyro/fusion.hpp"
@@ -33,15 +33,13 @@ struct EstimatorCounts : MagnetometerFusion::Counts,
   std::uint64_t gyro_rows{0};
 };
 
-using io::EstimateRow;
-
 class RollEstimator {
  public:
   RollEstimator(const EstimatorSettings& settings, const Tuning& tuning);
 
-  /// Feeds one log row in time order. Returns true and fills `out` when the row holds
-  /// a gyro sample (one estimate row per gyro row, docs/formats.md section 3).
-  bool process(const io::LogRow& row, EstimateRow& out);
+  /// Feeds one row of samples in time order. Returns true and fills `out` when the row
+  /// holds a gyro sample (one estimate per gyro sample, docs/formats.md section 3).
+  bool process(const SampleRow& row, RollEstimate& out);
 
   [[nodiscard]] const RollFilter<double>& filter() const noexcept { return filter_; }
   /// Tells `observer` (not owned, may be nullptr) of every change of the filter's state.
@@ -76,7 +74,7 @@ class RollEstimator {
   double last_t_{0};
   double ahead_s_{0};
   // The estimate row being assembled: the corrections of the rows since the last gyro row.
-  EstimateRow row_{};
+  RollEstimate row_{};
 };
 
 }  // namespace spinroll

@@ -21,10 +21,11 @@ class StreamEstimator {
  public:
   explicit StreamEstimator(const EstimatorSettings& settings) : settings_(settings) {}
 
-  /// Feeds one row in time order; true and `out` filled when the row holds a gyro sample.
+  /// Feeds one row of samples in time order; true and `out` filled when the row holds a
+  /// gyro sample (estimate_row() feeds a log row).
   /// The filter is made at the first row: without a configured field strength, the
   /// magnetometer's expected field is that of its first sample (when the first row has one).
-  bool process(const io::LogRow& row, EstimateRow& out);
+  bool process(const SampleRow& row, RollEstimate& out);
 
   /// The estimator, once the first row has been processed.
   [[nodiscard]] const RollEstimator* estimator() const noexcept {

@@ -8,45 +8,27 @@
 #include <string>
 #include <string_view>
 
-#include "spinroll/core/diagnostics.hpp"
+#include "spinroll/core/estimate.hpp"
 
 namespace spinroll::io {
 
-/// Bits of the `sources` column: which corrections were applied at this row, and
-/// whether the gyro was out of its range (its sample not used: the roll went on with
-/// the rate the other sources measure).
-enum SourceBits : std::uint8_t {
-  kSourceMagnetometer = 1,
-  kSourceOptical = 2,
-  kSourceAccelerometer = 4,
-  kGyroSaturated = 8,
-};
+/// The `sources` column's bits (core/estimate.hpp).
+using spinroll::kGyroSaturated;
+using spinroll::kSourceAccelerometer;
+using spinroll::kSourceMagnetometer;
+using spinroll::kSourceOptical;
+using spinroll::SourceBits;
 
-/// One row of the estimate and the diagnostics behind it.
-struct EstimateRow {
+/// One row of the estimate file: the estimate, with the log's time stamp.
+struct EstimateRow : RollEstimate {
   /// The row's time: the log's stamp (t_text when not empty) and the instant the estimate
-  /// is of; the two differ when the instants were rebuilt from arrival stamps (`retimed`).
-  double t_s{0};
+  /// is of (t_s); the two differ when the instants were rebuilt from arrival stamps
+  /// (`retimed`).
   bool retimed{false};
   /// The input's time-stamp text, echoed when not empty (a copy: rows may outlive
   /// the input line).
   std::array<char, 31> t_text{};
   std::uint8_t t_text_size{0};
-  double roll_rad{0};
-  double roll_unwrapped_rad{0};
-  double rate_rad_s{0};
-  double gyro_bias_rad_s{0};
-  double gyro_scale_error{0};
-  double roll_sigma_rad{0};
-  /// 1-sigma uncertainties of the bias and scale-factor estimates (filter covariance).
-  double gyro_bias_sigma_rad_s{0};
-  double gyro_scale_error_sigma{0};
-  /// Sources whose update was accepted at this row (SourceBits).
-  std::uint8_t sources{0};
-  /// The updates attempted at this row (status `skipped` when none).
-  bool mag_sample{false};
-  UpdateDiagnostics<double> mag{};
-  UpdateDiagnostics<double> optical{};
 };
 
 /// The header line, newline included:

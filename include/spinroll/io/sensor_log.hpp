@@ -12,6 +12,7 @@
 #include <string_view>
 #include <vector>
 
+#include "spinroll/core/samples.hpp"
 #include "spinroll/io/csv_reader.hpp"
 
 namespace spinroll::io {
@@ -64,6 +65,29 @@ struct LogRow {
     mask |= 1u << static_cast<unsigned>(c);
   }
 };
+
+/// The row's sensor samples for the estimator: the gyro, both transverse magnetometer
+/// axes, each light sensor, both transverse accelerometer axes, where present.
+[[nodiscard]] inline SampleRow samples_of(const LogRow& row) noexcept {
+  SampleRow s;
+  s.t_s = row.t_s;
+  s.has_gyro = row.has(Channel::gyro_x);
+  if (s.has_gyro) s.gyro_rad_s = row[Channel::gyro_x];
+  s.has_mag = row.has(Channel::mag_y) && row.has(Channel::mag_z);
+  if (s.has_mag) {
+    s.mag_y = row[Channel::mag_y];
+    s.mag_z = row[Channel::mag_z];
+  }
+  s.has_light = {row.has(Channel::light_1), row.has(Channel::light_2)};
+  if (s.has_light[0]) s.light[0] = row[Channel::light_1];
+  if (s.has_light[1]) s.light[1] = row[Channel::light_2];
+  s.has_acc = row.has(Channel::acc_y) && row.has(Channel::acc_z);
+  if (s.has_acc) {
+    s.acc_y = row[Channel::acc_y];
+    s.acc_z = row[Channel::acc_z];
+  }
+  return s;
+}
 
 /// Whether a channel is a simulation truth column (docs/formats.md section 2).
 [[nodiscard]] constexpr bool is_truth(Channel c) noexcept {

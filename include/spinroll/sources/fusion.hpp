@@ -10,29 +10,10 @@
 #include "spinroll/core/angle.hpp"
 #include "spinroll/core/diagnostics.hpp"
 #include "spinroll/core/roll_filter.hpp"
+#include "spinroll/core/samples.hpp"
 #include "spinroll/estimation/realtime_core.hpp"
 
 namespace spinroll {
-
-// Neutral samples: a time stamp in seconds and the values, in the log's units
-// (docs/formats.md section 2), nothing of the file they came from.
-struct GyroSample {
-  double t_s{0};
-  double rate_rad_s{0};
-};
-struct MagSample {
-  double t_s{0};
-  double y{0}, z{0};
-};
-struct LightSample {
-  double t_s{0};
-  std::array<double, 2> value{0.0, 0.0};  ///< light_1, light_2
-  std::array<bool, 2> present{false, false};
-};
-struct AccSample {
-  double t_s{0};
-  double y{0}, z{0};
-};
 
 /// The filter as a source sees it at one row. The state moves on gyro rows only, and its
 /// instant is the last gyro row's stamp less the gyro's own delay; a sample of this row
