@@ -7,24 +7,32 @@ namespace spinroll {
 
 namespace {
 
-MagnetometerFusion::Role magnetometer_role(EstimatorMode mode) {
+MagnetometerRole magnetometer_role(EstimatorMode mode) {
   switch (mode) {
     case EstimatorMode::gyro_only:
-      return MagnetometerFusion::Role::first_fix;
+      return MagnetometerRole::first_fix;
     case EstimatorMode::magnetometer_only:
-      return MagnetometerFusion::Role::every_sample;
+      return MagnetometerRole::every_sample;
     case EstimatorMode::filter:
       break;
   }
-  return MagnetometerFusion::Role::correct;
+  return MagnetometerRole::correct;
+}
+
+// The estimate's diagnostics are double whatever the filter's scalar.
+template <typename T>
+UpdateDiagnostics<double> widened(const UpdateDiagnostics<T>& d) noexcept {
+  return {d.innovation, d.innovation_variance, d.test_ratio, d.status};
 }
 
 }  // namespace
 
-RollEstimator::RollEstimator(const EstimatorSettings& settings, const Tuning& tuning)
+template <typename T>
+BasicRollEstimator<T>::BasicRollEstimator(const EstimatorSettings& settings, const Tuning& tuning)
     : settings_(settings),
       tuning_(tuning),
-      filter_(tuning.filter),
+      filter_(settings_as<T>(tuning.filter)),
+      gate_sigma_(static_cast<T>(settings.gate.sigma)),
       magnetometer_(settings.magnetometer.enabled),
       // The baselines use the gyro and the magnetometer alone.
       optical_(settings.optical.enabled && settings.mode == EstimatorMode::filter),
@@ -38,7 +46,8 @@ RollEstimator::RollEstimator(const EstimatorSettings& settings, const Tuning& tu
       acc_(settings, tuning),
       reference_(accelerometers_) {}
 
-bool RollEstimator::process(const SampleRow& row, RollEstimate& out) {
+template <typename T>
+bool BasicRollEstimator<T>::process(const SampleRow& row, RollEstimate& out) {
   ++rows_;
   const bool has_gyro = row.has_gyro;
   const bool has_mag = magnetometer_ && row.has_mag;
@@ -50,9 +59,9 @@ bool RollEstimator::process(const SampleRow& row, RollEstimate& out) {
       if (has_mag) mag_.before_start(row.mag());
       return false;
     }
-    const GyroErrors<double> e0{settings_.gyro.initial_scale_error,
-                                settings_.gyro.initial_bias_rad_s};
-    filter_.initialise(0.0, e0, row.gyro_rad_s);
+    const GyroErrors<T> e0{static_cast<T>(settings_.gyro.initial_scale_error),
+                           static_cast<T>(settings_.gyro.initial_bias_rad_s)};
+    filter_.initialise(T(0), e0, static_cast<T>(row.gyro_rad_s));
     mag_.start(filter_);
     started_ = true;
     last_t_ = row.t_s;
@@ -60,26 +69,26 @@ bool RollEstimator::process(const SampleRow& row, RollEstimate& out) {
     // The state moves on gyro rows only; a correction on a row of its own is referred to
     // the state's instant (offset_s), so the gyro is never held over part of its interval.
     dt = row.t_s - last_t_;
-    if (gyro_.predict(filter_, row.gyro(), dt)) row_.sources |= kGyroSaturated;
+    if (gyro_.predict(filter_, row.gyro(), static_cast<T>(dt))) row_.sources |= kGyroSaturated;
     last_t_ = row.t_s;
   }
-  ahead_s_ = row.t_s - last_t_ + gyro_.delay_s();
-  const FusionView view{filter_, row.t_s, last_t_, ahead_s_, gyro_.psi_rad(), settings_.gate.sigma};
+  ahead_s_ = static_cast<T>(row.t_s - last_t_ + static_cast<double>(gyro_.delay_s()));
+  const FusionView<T> view{filter_, row.t_s, last_t_, ahead_s_, gyro_.psi_rad(), gate_sigma_};
 
   if (has_mag) {
     row_.mag_sample = true;
-    const SourceUpdate u = mag_.update(row.mag(), view, reference_);
-    if (u.diagnostics) row_.mag = *u.diagnostics;
+    const SourceUpdate<T> u = mag_.update(row.mag(), view, reference_);
+    if (u.diagnostics) row_.mag = widened(*u.diagnostics);
     if (u.corrected) row_.sources |= kSourceMagnetometer;
   }
   if (optical_ && row.has_any_light()) {
-    const SourceUpdate u = light_.update(row.light_sample(), view, reference_, gyro_);
-    if (u.diagnostics) row_.optical = *u.diagnostics;
+    const SourceUpdate<T> u = light_.update(row.light_sample(), view, reference_, gyro_);
+    if (u.diagnostics) row_.optical = widened(*u.diagnostics);
     if (u.corrected) row_.sources |= kSourceOptical;
   }
-  if (accelerometers_ && has_gyro && dt > 0.0) acc_.gyro_step(filter_, dt);
+  if (accelerometers_ && has_gyro && dt > 0.0) acc_.gyro_step(filter_, static_cast<T>(dt));
   if (accelerometers_ && row.has_acc) {
-    const SourceUpdate u = acc_.update(row.acc(), view, reference_);
+    const SourceUpdate<T> u = acc_.update(row.acc(), view, reference_);
     if (u.corrected) row_.sources |= kSourceAccelerometer;
   }
 
@@ -102,19 +111,19 @@ bool RollEstimator::process(const SampleRow& row, RollEstimate& out) {
   out.gyro_scale_error = e.scale_error;
   const auto& P = filter_.covariance();
   out.gyro_bias_sigma_rad_s =
-      std::sqrt(std::max(P(RollFilter<double>::kBias, RollFilter<double>::kBias), 0.0));
+      std::sqrt(std::max(P(RollFilter<T>::kBias, RollFilter<T>::kBias), T(0)));
   out.gyro_scale_error_sigma =
-      std::sqrt(std::max(P(RollFilter<double>::kScale, RollFilter<double>::kScale), 0.0));
-  const double gyro_delay_s = gyro_.delay_s();
+      std::sqrt(std::max(P(RollFilter<T>::kScale, RollFilter<T>::kScale), T(0)));
+  const T gyro_delay_s = gyro_.delay_s();
   if (settings_.mode == EstimatorMode::magnetometer_only) {
     out.roll_rad = mag_.baseline_roll().wrapped();
     out.roll_unwrapped_rad = mag_.baseline_roll().unwrapped();
     out.rate_rad_s = row.gyro_rad_s;
     out.roll_sigma_rad = mag_.baseline_sigma_rad();
-  } else if (gyro_delay_s != 0.0) {
-    const double ahead = filter_.rate() * gyro_delay_s;
+  } else if (gyro_delay_s != T(0)) {
+    const T ahead = filter_.rate() * gyro_delay_s;
     out.roll_rad = wrap_pi(filter_.roll() + ahead);
-    out.roll_unwrapped_rad = filter_.roll_unwrapped() + ahead;
+    out.roll_unwrapped_rad = filter_.roll_unwrapped() + static_cast<double>(ahead);
     out.roll_sigma_rad = std::sqrt(filter_.roll_row_at(gyro_delay_s) * filter_.covariance() *
                                    filter_.roll_row_at(gyro_delay_s).transpose());
   } else {
@@ -125,7 +134,8 @@ bool RollEstimator::process(const SampleRow& row, RollEstimate& out) {
   return true;
 }
 
-Tuning RollEstimator::tuning() const {
+template <typename T>
+Tuning BasicRollEstimator<T>::tuning() const {
   Tuning t = tuning_;
   gyro_.report(t);
   mag_.report(t);
@@ -133,15 +143,19 @@ Tuning RollEstimator::tuning() const {
   return t;
 }
 
-EstimatorCounts RollEstimator::counts() const {
+template <typename T>
+EstimatorCounts BasicRollEstimator<T>::counts() const {
   EstimatorCounts c;
-  static_cast<MagnetometerFusion::Counts&>(c) = mag_.counts();
-  static_cast<OpticalFusion::Counts&>(c) = light_.counts();
-  static_cast<AccelerometerFusion::Counts&>(c) = acc_.counts();
-  static_cast<GyroFusion::Counts&>(c) = gyro_.counts();
+  static_cast<MagnetometerCounts&>(c) = mag_.counts();
+  static_cast<OpticalCounts&>(c) = light_.counts();
+  static_cast<AccelerometerCounts&>(c) = acc_.counts();
+  static_cast<GyroCounts&>(c) = gyro_.counts();
   c.rows = rows_;
   c.gyro_rows = gyro_rows_;
   return c;
 }
+
+template class BasicRollEstimator<float>;
+template class BasicRollEstimator<double>;
 
 }  // namespace spinroll

@@ -59,6 +59,19 @@ struct RollFilterSettings {
   }
 };
 
+/// The same settings in the scalar T.
+template <typename T, typename U>
+[[nodiscard]] constexpr RollFilterSettings<T> settings_as(const RollFilterSettings<U>& s) noexcept {
+  RollFilterSettings<T> t;
+  t.gyro_noise_psd = static_cast<T>(s.gyro_noise_psd);
+  t.scale_rw_psd = static_cast<T>(s.scale_rw_psd);
+  t.bias_rw_psd = static_cast<T>(s.bias_rw_psd);
+  t.initial_roll_sigma_rad = static_cast<T>(s.initial_roll_sigma_rad);
+  t.initial_scale_sigma = static_cast<T>(s.initial_scale_sigma);
+  t.initial_bias_sigma_rad_s = static_cast<T>(s.initial_bias_sigma_rad_s);
+  return t;
+}
+
 template <typename T>
 class RollFilter;
 

@@ -29,7 +29,7 @@ struct MicrosecondStamp {
 /// Seconds from `earlier` to `later`.
 template <typename T>
 [[nodiscard]] inline T elapsed_s(double later, double earlier) noexcept {
-  return later - earlier;
+  return static_cast<T>(later - earlier);
 }
 template <typename T>
 [[nodiscard]] inline T elapsed_s(MicrosecondStamp later, MicrosecondStamp earlier) noexcept {

@@ -6,40 +6,60 @@
 #include <array>
 #include <cstdint>
 #include <optional>
+#include <type_traits>
 
 #include "spinroll/core/angle.hpp"
 #include "spinroll/core/diagnostics.hpp"
 #include "spinroll/core/roll_filter.hpp"
 #include "spinroll/core/samples.hpp"
 #include "spinroll/estimation/realtime_core.hpp"
+#include "spinroll/sources/optical/model.hpp"
 
 namespace spinroll {
+
+/// The filter's unwrapped roll as an event angle (sources/optical/model.hpp): a plain
+/// value in double, whole turns and a wrapped part in float.
+template <typename T>
+[[nodiscard]] EventAngle<T> event_roll(const RollFilter<T>& filter) noexcept {
+  if constexpr (std::is_same_v<EventAngle<T>, T>)
+    return filter.roll_unwrapped();
+  else
+    return filter.roll_angle();
+}
+
+/// An event angle for sin and cos: itself in double, its wrapped part in float (the same
+/// sines and cosines).
+template <typename T>
+[[nodiscard]] T trig_angle(const EventAngle<T>& angle) noexcept {
+  if constexpr (std::is_same_v<EventAngle<T>, T>)
+    return angle;
+  else
+    return angle.wrapped();
+}
 
 /// The filter as a source sees it at one row. The state moves on gyro rows only, and its
 /// instant is the last gyro row's stamp less the gyro's own delay; a sample of this row
 /// taken `delay_s` before its stamp measured the roll at offset_s(delay_s) from the state's
 /// instant (docs/timing.md), and a correction is referred to the state's instant by the
-/// rate.
+/// rate. Time stamps are double seconds whatever the scalar T of the filter.
+template <typename T>
 struct FusionView {
-  RollFilter<double>& filter;
-  double t_s{0};        ///< the row's stamp
-  double state_t_s{0};  ///< the last gyro row's stamp
-  double ahead_s{0};    ///< how far the row's stamp lies after the state's instant
-  double psi_rad{0};    ///< the roll propagated by the gyro alone, at the state's instant
-  double gate_sigma{0};
+  RollFilter<T>& filter;
+  double t_s{0};            ///< the row's stamp
+  double state_t_s{0};      ///< the last gyro row's stamp
+  T ahead_s{0};             ///< how far the row's stamp lies after the state's instant
+  EventAngle<T> psi_rad{};  ///< the roll propagated by the gyro alone, at the state's instant
+  T gate_sigma{0};
 
-  [[nodiscard]] double offset_s(double delay_s) const noexcept { return ahead_s - delay_s; }
+  [[nodiscard]] T offset_s(T delay_s) const noexcept { return ahead_s - delay_s; }
   /// The filter's roll at `offset_s` from the state's instant, wrapped.
-  [[nodiscard]] double roll_at(double offset_s) const noexcept {
-    return spinroll::roll_at(filter, offset_s);
-  }
+  [[nodiscard]] T roll_at(T offset_s) const noexcept { return spinroll::roll_at(filter, offset_s); }
   /// The gyro-only roll at the row's stamp.
-  [[nodiscard]] double psi_at_row() const noexcept {
-    return ahead_s == 0.0 ? psi_rad : psi_rad + filter.rate() * ahead_s;
+  [[nodiscard]] EventAngle<T> psi_at_row() const noexcept {
+    return ahead_s == T(0) ? psi_rad : angle_plus(psi_rad, filter.rate() * ahead_s);
   }
   /// A roll measurement of this row by a sensor with the delay `delay_s`.
-  UpdateDiagnostics<double> delayed_roll_update(double measured_rad, double variance_rad2,
-                                                double delay_s) const {
+  UpdateDiagnostics<T> delayed_roll_update(T measured_rad, T variance_rad2, T delay_s) const {
     return spinroll::delayed_roll_update(filter, offset_s(delay_s), measured_rad, variance_rad2,
                                          gate_sigma);
   }
@@ -47,8 +67,9 @@ struct FusionView {
 
 /// What one sample did: the diagnostics of the last update it made (the estimate row's
 /// columns of that source, docs/formats.md section 3), and whether any was accepted.
+template <typename T>
 struct SourceUpdate {
-  std::optional<UpdateDiagnostics<double>> diagnostics;
+  std::optional<UpdateDiagnostics<T>> diagnostics;
   bool corrected{false};
 };
 
@@ -63,6 +84,7 @@ struct SourceUpdate {
 /// - the optical roll holds the filter while it corrects it (the light sensors have no
 ///   anti-alias filter): the magnetometer then measures its delay and follows its zero to
 ///   it (docs/magnetometer.md).
+/// Its means run over many samples and are kept in double whatever the filter's scalar.
 class RollReference {
  public:
   RollReference() = default;

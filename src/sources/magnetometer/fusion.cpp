@@ -1,6 +1,7 @@
 #include "spinroll/sources/magnetometer/fusion.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 namespace spinroll {
@@ -9,44 +10,64 @@ namespace {
 // One sample in this many goes into the windowed refinement.
 constexpr std::uint64_t kRefineStride = 8;
 
-}  // namespace
-
-MagnetometerFusion::MagnetometerFusion(const EstimatorSettings& settings, const Tuning& tuning,
-                                       Role role)
-    : settings_(settings.magnetometer),
-      reacquire_after_s_(settings.gate.reacquire_after_s),
-      role_(role),
-      usable_(tuning.mag_usable),
-      noise_sigma_(tuning.mag_sigma),
-      delay_s_(tuning.mag_delay_s),
-      delay_sigma_s_(tuning.mag_delay_sigma_s) {
-  MagnetometerSource<double>::Settings ms;
-  ms.calibration = tuning.mag_calibration;
-  ms.variance_scale = tuning.mag_variance_scale;
-  ms.disturbance_fraction = settings.magnetometer.disturbance_fraction;
-  ms.noise_sigma = tuning.mag_sigma;
-  ms.field_strength = tuning.mag_field_strength;
-  ms.min_field_fraction = settings.magnetometer.min_field_fraction;
-  mag_ = MagnetometerSource<double>(ms);
+template <typename T, typename U, std::size_t N>
+std::array<T, N> cast_array(const std::array<U, N>& a) noexcept {
+  std::array<T, N> out{};
+  for (std::size_t i = 0; i < N; ++i) out[i] = static_cast<T>(a[i]);
+  return out;
 }
 
-void MagnetometerFusion::before_start(const MagSample& sample) {
+// 1 / sqrt|det W| of a calibration's soft iron: the normalisation of a fit around it.
+template <typename T>
+double inverse_root_determinant(const MagCalibration2D<T>& cal) noexcept {
+  const auto w = cast_array<double>(cal.soft_iron);
+  const double det = w[0] * w[3] - w[1] * w[2];
+  return 1.0 / std::sqrt(std::fabs(det));
+}
+
+}  // namespace
+
+template <typename T>
+MagnetometerFusion<T>::MagnetometerFusion(const EstimatorSettings& settings, const Tuning& tuning,
+                                          Role role)
+    : settings_(settings.magnetometer),
+      reacquire_after_s_(static_cast<T>(settings.gate.reacquire_after_s)),
+      role_(role),
+      usable_(tuning.mag_usable),
+      noise_sigma_(static_cast<T>(tuning.mag_sigma)),
+      delay_s_(static_cast<T>(tuning.mag_delay_s)),
+      delay_sigma_s_(tuning.mag_delay_sigma_s) {
+  typename MagnetometerSource<T>::Settings ms;
+  ms.calibration.offset = cast_array<T>(tuning.mag_calibration.offset);
+  ms.calibration.soft_iron = cast_array<T>(tuning.mag_calibration.soft_iron);
+  ms.variance_scale = static_cast<T>(tuning.mag_variance_scale);
+  ms.disturbance_fraction = static_cast<T>(settings.magnetometer.disturbance_fraction);
+  ms.noise_sigma = static_cast<T>(tuning.mag_sigma);
+  ms.field_strength = static_cast<T>(tuning.mag_field_strength);
+  ms.min_field_fraction = static_cast<T>(settings.magnetometer.min_field_fraction);
+  mag_ = MagnetometerSource<T>(ms);
+}
+
+template <typename T>
+void MagnetometerFusion<T>::before_start(const MagSample& sample) {
   ++counts_.mag_samples;
-  const auto m = mag_.measure(sample.y, sample.z);
+  const auto m = mag_.measure(static_cast<T>(sample.y), static_cast<T>(sample.z));
   if (m.status == MagSampleStatus::ok && usable_) pending_ = m.measurement;
 }
 
-void MagnetometerFusion::start(RollFilter<double>& filter) {
+template <typename T>
+void MagnetometerFusion<T>::start(RollFilter<T>& filter) {
   if (!pending_) return;
   filter.reset_roll(pending_->roll_rad, pending_->variance_rad2);
   absolute_set_ = true;
 }
 
-SourceUpdate MagnetometerFusion::update(const MagSample& sample, const FusionView& view,
-                                        RollReference& reference) {
+template <typename T>
+SourceUpdate<T> MagnetometerFusion<T>::update(const MagSample& sample, const FusionView<T>& view,
+                                              RollReference& reference) {
   ++counts_.mag_samples;
   if (!usable_) return {};  // the calibration picture said: do not use it
-  const auto measured = mag_.measure(sample.y, sample.z);
+  const auto measured = mag_.measure(static_cast<T>(sample.y), static_cast<T>(sample.z));
   if (measured.status != MagSampleStatus::ok) {
     // A weak or disturbed field: the gyro, with the latest bias and scale factor,
     // carries the roll until the field is steady again.
@@ -57,14 +78,14 @@ SourceUpdate MagnetometerFusion::update(const MagSample& sample, const FusionVie
   }
   disturbed_ = false;
   refine_calibration(sample);
-  RollMeasurement<double> m = measured.measurement;
+  RollMeasurement<T> m = measured.measurement;
   m.roll_rad = wrap_pi(m.roll_rad + zero_rad_);
-  RollFilter<double>& filter = view.filter;
+  RollFilter<T>& filter = view.filter;
   if (aligning_ > 0) {
     // After a fresh calibration: the new zero is where the filter's roll is.
-    const double d = wrap_pi(view.roll_at(view.offset_s(delay_s_)) - m.roll_rad);
+    const T d = wrap_pi(view.roll_at(view.offset_s(delay_s_)) - m.roll_rad);
     align_.add(d);
-    if (--aligning_ == 0) zero_rad_ = wrap_pi(zero_rad_ + align_.mean_rad());
+    if (--aligning_ == 0) zero_rad_ = wrap_pi(zero_rad_ + static_cast<T>(align_.mean_rad()));
     return {};
   }
   switch (role_) {
@@ -84,13 +105,13 @@ SourceUpdate MagnetometerFusion::update(const MagSample& sample, const FusionVie
       break;
   }
   // The sample's roll brought to the state's instant (its delay and its row's offset).
-  const double at_state = wrap_pi(m.roll_rad - filter.rate() * view.offset_s(delay_s_));
+  const T at_state = wrap_pi(m.roll_rad - filter.rate() * view.offset_s(delay_s_));
   reference.absolute_sample(sample.t_s, at_state, filter.roll());
   if (reference.optical_holds(sample.t_s))
     refine_delay(sample.t_s, wrap_pi(view.roll_at(view.ahead_s) - m.roll_rad), filter.rate());
   const auto d =
       view.delayed_roll_update(m.roll_rad, m.variance_rad2 * correlation_.scale(), delay_s_);
-  if (std::isfinite(d.innovation) && d.innovation_variance > 0.0) correlation_.add(d);
+  if (std::isfinite(d.innovation) && d.innovation_variance > T(0)) correlation_.add(d);
   if (d.accepted()) {
     ++counts_.mag_accepted;
     reference.magnetometer_corrected();
@@ -98,7 +119,7 @@ SourceUpdate MagnetometerFusion::update(const MagSample& sample, const FusionVie
     return {d, true};
   }
   ++counts_.mag_rejected;
-  if (d.status != UpdateStatus::rejected_gate || !(reacquire_after_s_ > 0.0)) return {d, false};
+  if (d.status != UpdateStatus::rejected_gate || !(reacquire_after_s_ > T(0))) return {d, false};
   // Lost lock, or a field turned for good? Re-acquire when the magnetometer has disagreed
   // with the filter for a while, steadily (a disturbance makes the disagreement wander).
   if (reacquisition_.rejected(sample.t_s, d.innovation, m.variance_rad2, reacquire_after_s_)) {
@@ -109,7 +130,8 @@ SourceUpdate MagnetometerFusion::update(const MagSample& sample, const FusionVie
   return {d, false};
 }
 
-void MagnetometerFusion::refine_delay(double t_s, double residual_rad, double rate_rad_s) {
+template <typename T>
+void MagnetometerFusion<T>::refine_delay(double t_s, T residual_rad, T rate_rad_s) {
   // With the filter's roll held by the optical source (light sensors see the source
   // without an anti-alias filter), the magnetometer's residual against it is its delay
   // times the rate plus a constant: r = roll - roll_mag = w d + c. The slope of r on w
@@ -120,7 +142,7 @@ void MagnetometerFusion::refine_delay(double t_s, double residual_rad, double ra
   if (!delay_tracker_.add_sample(t_s, rate_rad_s, -residual_rad)) return;
   if (!settings_.delay_s) {
     if (const auto e = delay_tracker_.delay()) {
-      delay_s_ = e->delay_s;
+      delay_s_ = static_cast<T>(e->delay_s);
       delay_sigma_s_ = e->sigma_s;
       delay_refined_ = true;
       ++counts_.mag_delay_refinements;
@@ -133,20 +155,21 @@ void MagnetometerFusion::refine_delay(double t_s, double residual_rad, double ra
   // zero, and adds what it knows of the roll between the optical corrections and of
   // the rate. The window's residuals move with the zero, so the next solution does not
   // count the same offset again.
-  const double c = -delay_tracker_.mean_residual() - delay_s_ * delay_tracker_.mean_rate();
-  zero_rad_ = wrap_pi(zero_rad_ + c);
+  const double c =
+      -delay_tracker_.mean_residual() - static_cast<double>(delay_s_) * delay_tracker_.mean_rate();
+  zero_rad_ = static_cast<T>(wrap_pi(static_cast<double>(zero_rad_) + c));
   delay_tracker_.shift_residuals(-c);
 }
 
-void MagnetometerFusion::refine_calibration(const MagSample& sample) {
+template <typename T>
+void MagnetometerFusion<T>::refine_calibration(const MagSample& sample) {
   if (settings_.calibration != MagnetometerSettings::Calibration::automatic ||
       !(settings_.refine_every_s > 0.0))
     return;
   const auto& cal = mag_.settings().calibration;
   if (!refine_started_) {
     refine_started_ = true;
-    const double det = cal.soft_iron[0] * cal.soft_iron[3] - cal.soft_iron[1] * cal.soft_iron[2];
-    refinement_.set_normalisation(cal.offset[0], cal.offset[1], 1.0 / std::sqrt(std::fabs(det)));
+    refinement_.set_normalisation(cal.offset[0], cal.offset[1], inverse_root_determinant(cal));
     refine_last_t_ = sample.t_s;
     refine_next_t_ = sample.t_s + settings_.refine_every_s;
   }
@@ -163,14 +186,15 @@ void MagnetometerFusion::refine_calibration(const MagSample& sample) {
   if (!fit.calibration || refinement_.coverage() < 0.9 || fit.calibration->axis_ratio() > 2.0)
     return;
   auto s = mag_.settings();
-  s.calibration.offset = fit.calibration->offset;
-  s.calibration.soft_iron = fit.calibration->soft_iron;
+  s.calibration.offset = cast_array<T>(fit.calibration->offset);
+  s.calibration.soft_iron = cast_array<T>(fit.calibration->soft_iron);
   s.field_strength = mag_.field_strength();
-  mag_ = MagnetometerSource<double>(s);
+  mag_ = MagnetometerSource<T>(s);
   ++counts_.mag_refinements;
 }
 
-void MagnetometerFusion::follow_disturbance(const MagSample& sample) {
+template <typename T>
+void MagnetometerFusion<T>::follow_disturbance(const MagSample& sample) {
   const double after = settings_.recalibrate_after_s;
   if (!(after > 0.0)) return;
   const auto& cal = mag_.settings().calibration;
@@ -178,8 +202,7 @@ void MagnetometerFusion::follow_disturbance(const MagSample& sample) {
     disturbed_ = true;
     disturbed_since_ = sample.t_s;
     // Normalise around the old centre with the old field strength (raw units).
-    const double det = cal.soft_iron[0] * cal.soft_iron[3] - cal.soft_iron[1] * cal.soft_iron[2];
-    recalibration_.set_normalisation(cal.offset[0], cal.offset[1], 1.0 / std::sqrt(std::fabs(det)));
+    recalibration_.set_normalisation(cal.offset[0], cal.offset[1], inverse_root_determinant(cal));
   }
   // Keep the most recent samples only: the field may have settled after a transition.
   recalibration_.decay(1.0 - 1.0 / 4096.0);
@@ -189,24 +212,28 @@ void MagnetometerFusion::follow_disturbance(const MagSample& sample) {
   if (!fit.calibration || recalibration_.coverage() < 0.9) return;
   // The field changed for good: calibrate afresh and align the new zero.
   auto ms = mag_.settings();
-  ms.calibration.offset = fit.calibration->offset;
-  ms.calibration.soft_iron = fit.calibration->soft_iron;
-  ms.field_strength = 1.0;
-  mag_ = MagnetometerSource<double>(ms);
+  ms.calibration.offset = cast_array<T>(fit.calibration->offset);
+  ms.calibration.soft_iron = cast_array<T>(fit.calibration->soft_iron);
+  ms.field_strength = T(1);
+  mag_ = MagnetometerSource<T>(ms);
   ++counts_.mag_recalibrations;
   refine_started_ = false;
   disturbed_ = false;
   aligning_ = 256;
   align_ = {};
-  zero_rad_ = 0.0;
+  zero_rad_ = T(0);
 }
 
-void MagnetometerFusion::report(Tuning& tuning) const {
+template <typename T>
+void MagnetometerFusion<T>::report(Tuning& tuning) const {
   if (!delay_refined_) return;
   tuning.mag_delay_s = delay_s_;
   tuning.mag_delay_sigma_s = delay_sigma_s_;
   tuning.mag_delay_source = TuningSource::measured;
   tuning.mag_delay_refined = true;
 }
+
+template class MagnetometerFusion<float>;
+template class MagnetometerFusion<double>;
 
 }  // namespace spinroll

@@ -14,45 +14,50 @@
 
 namespace spinroll {
 
+struct GyroCounts {
+  std::uint64_t gyro_saturated{0};          ///< gyro rows out of range (not used)
+  std::uint64_t saturations{0};             ///< episodes of saturation
+  std::uint64_t gyro_delay_refinements{0};  ///< delays measured against the optical roll
+};
+
+/// On the filter's scalar T; the raw gyro angle and the delay fit, sums over the whole
+/// run, in double.
+template <typename T>
 class GyroFusion {
  public:
-  struct Counts {
-    std::uint64_t gyro_saturated{0};          ///< gyro rows out of range (not used)
-    std::uint64_t saturations{0};             ///< episodes of saturation
-    std::uint64_t gyro_delay_refinements{0};  ///< delays measured against the optical roll
-  };
+  using Counts = GyroCounts;
 
   GyroFusion() = default;
   GyroFusion(const EstimatorSettings& settings, const Tuning& tuning);
 
   /// Moves the filter over `dt_s` to the gyro row `sample`. Returns true when the gyro is
   /// saturated: the filter then integrates a held rate that the other sources correct.
-  bool predict(RollFilter<double>& filter, const GyroSample& sample, double dt_s);
+  bool predict(RollFilter<T>& filter, const GyroSample& sample, T dt_s);
 
   /// Fits the gyro's delay against an optical roll `measured_rad` (gated or not: the fit
   /// is of the raw gyro angle, not of the filter) of the instant `raw_offset_s` from the
   /// last gyro row's stamp.
-  void track_delay(const RollFilter<double>& filter, double t_s, double measured_rad,
-                   double variance_rad2, double raw_offset_s);
+  void track_delay(const RollFilter<T>& filter, double t_s, T measured_rad, T variance_rad2,
+                   T raw_offset_s);
 
   /// The gyro's delay: the state is of this much before each gyro row's stamp.
-  [[nodiscard]] double delay_s() const noexcept { return delay_s_; }
+  [[nodiscard]] T delay_s() const noexcept { return delay_s_; }
   /// The roll propagated by the gyro alone (no corrections), at the state's instant.
-  [[nodiscard]] double psi_rad() const noexcept { return psi_; }
+  [[nodiscard]] const EventAngle<T>& psi_rad() const noexcept { return psi_; }
   [[nodiscard]] const Counts& counts() const noexcept { return counts_; }
   /// What was learnt while filtering, written over the tuning it started from.
   void report(Tuning& tuning) const;
 
  private:
-  double optical_delay_s_{0};
+  T optical_delay_s_{0};
   bool interval_mean_{false};
   bool hold_{false};  // the saturation hold is attached (the filter mode)
-  SaturationHold<double, double> saturation_;
-  double delay_s_{0};
+  SaturationHold<T, double> saturation_;
+  T delay_s_{0};
   bool measure_delay_{false};
   bool delay_refined_{false};
   double raw_angle_{0};  // the raw gyro integrated (no error removed), as the filter does
-  double psi_{0};        // the roll propagated by the gyro alone, without corrections
+  EventAngle<T> psi_{};  // the roll propagated by the gyro alone, without corrections
   // The delay fit against the light sensors' roll.
   DelayRegression optical_drift_;
   double drift_residual_{0}, drift_trend_{0}, drift_start_t_{0}, drift_last_t_{0}, drift_next_t_{0};
@@ -60,5 +65,8 @@ class GyroFusion {
   bool drift_started_{false};
   Counts counts_{};
 };
+
+extern template class GyroFusion<float>;
+extern template class GyroFusion<double>;
 
 }  // namespace spinroll

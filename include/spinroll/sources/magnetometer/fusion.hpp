@@ -20,23 +20,29 @@
 
 namespace spinroll {
 
+/// What the samples do to the filter: correct it (the estimator), set its roll once
+/// (the gyro-only baseline) or set it to every sample (the magnetometer-only baseline).
+enum class MagnetometerRole : std::uint8_t { correct, first_fix, every_sample };
+
+struct MagnetometerCounts {
+  std::uint64_t mag_samples{0};
+  std::uint64_t mag_accepted{0};
+  std::uint64_t mag_rejected{0};
+  std::uint64_t mag_weak{0};
+  std::uint64_t mag_disturbed{0};       ///< samples flagged by the field-strength check
+  std::uint64_t mag_recalibrations{0};  ///< lasting field changes calibrated afresh
+  std::uint64_t mag_refinements{0};     ///< windowed refits of the calibration taken
+  std::uint64_t reacquisitions{0};
+  std::uint64_t mag_delay_refinements{0};  ///< delays measured against the optical roll
+};
+
+/// On the filter's scalar T; the fits (calibration, delay) and the zero's circular mean,
+/// over many samples, in double.
+template <typename T>
 class MagnetometerFusion {
  public:
-  /// What the samples do to the filter: correct it (the estimator), set its roll once
-  /// (the gyro-only baseline) or set it to every sample (the magnetometer-only baseline).
-  enum class Role : std::uint8_t { correct, first_fix, every_sample };
-
-  struct Counts {
-    std::uint64_t mag_samples{0};
-    std::uint64_t mag_accepted{0};
-    std::uint64_t mag_rejected{0};
-    std::uint64_t mag_weak{0};
-    std::uint64_t mag_disturbed{0};       ///< samples flagged by the field-strength check
-    std::uint64_t mag_recalibrations{0};  ///< lasting field changes calibrated afresh
-    std::uint64_t mag_refinements{0};     ///< windowed refits of the calibration taken
-    std::uint64_t reacquisitions{0};
-    std::uint64_t mag_delay_refinements{0};  ///< delays measured against the optical roll
-  };
+  using Role = MagnetometerRole;
+  using Counts = MagnetometerCounts;
 
   MagnetometerFusion() = default;
   MagnetometerFusion(const EstimatorSettings& settings, const Tuning& tuning, Role role);
@@ -44,13 +50,14 @@ class MagnetometerFusion {
   /// A sample before the first gyro row: only an absolute roll for the start is kept.
   void before_start(const MagSample& sample);
   /// The first gyro row: the roll kept, if any, starts the filter's.
-  void start(RollFilter<double>& filter);
+  void start(RollFilter<T>& filter);
   /// One sample on the estimator's time line.
-  SourceUpdate update(const MagSample& sample, const FusionView& view, RollReference& reference);
+  SourceUpdate<T> update(const MagSample& sample, const FusionView<T>& view,
+                         RollReference& reference);
 
   /// The magnetometer-only baseline's roll and its standard deviation.
-  [[nodiscard]] const UnwrappedAngle<double>& baseline_roll() const noexcept { return roll_; }
-  [[nodiscard]] double baseline_sigma_rad() const noexcept {
+  [[nodiscard]] const UnwrappedAngle<T>& baseline_roll() const noexcept { return roll_; }
+  [[nodiscard]] T baseline_sigma_rad() const noexcept {
     return noise_sigma_ / mag_.field_strength();
   }
   [[nodiscard]] const Counts& counts() const noexcept { return counts_; }
@@ -63,18 +70,18 @@ class MagnetometerFusion {
   /// Keeps refining an automatic calibration on undisturbed samples.
   void refine_calibration(const MagSample& sample);
   /// Measures the delay against the optical roll while both are used.
-  void refine_delay(double t_s, double residual_rad, double rate_rad_s);
+  void refine_delay(double t_s, T residual_rad, T rate_rad_s);
 
   MagnetometerSettings settings_{};
-  double reacquire_after_s_{0};
+  T reacquire_after_s_{0};
   Role role_{Role::correct};
   bool usable_{true};  // the calibration picture's verdict
-  double noise_sigma_{0};
-  MagnetometerSource<double> mag_;
-  std::optional<RollMeasurement<double>> pending_;  // a sample seen before the first gyro
+  T noise_sigma_{0};
+  MagnetometerSource<T> mag_;
+  std::optional<RollMeasurement<T>> pending_;  // a sample seen before the first gyro
   bool absolute_set_{false};
   // The delay, as tuned or as measured against the optical roll.
-  double delay_s_{0};
+  T delay_s_{0};
   std::optional<double> delay_sigma_s_;
   bool delay_refined_{false};
   // A lasting disturbance: its start, the new field's samples, and after a fresh
@@ -82,7 +89,7 @@ class MagnetometerFusion {
   bool disturbed_{false};
   double disturbed_since_{0};
   EllipseFitter recalibration_;
-  double zero_rad_{0};
+  T zero_rad_{0};
   EllipseFitter refinement_;
   double refine_last_t_{0}, refine_next_t_{0};
   bool refine_started_{false};
@@ -90,14 +97,17 @@ class MagnetometerFusion {
   int aligning_{0};
   CircularMean align_;  // of the filter's roll minus the magnetometer's, after a recalibration
   // Re-acquisition: a run of consecutive gate rejections of undisturbed samples.
-  Reacquisition<double, double> reacquisition_;
+  Reacquisition<T, double> reacquisition_;
   // The delay against the optical roll: the residual's regression on the rate.
   DelayTracker delay_tracker_;
   // The innovations' block means against white noise's.
-  InnovationCorrelation<double> correlation_;
+  InnovationCorrelation<T> correlation_;
   // The magnetometer-only baseline's roll.
-  UnwrappedAngle<double> roll_{};
+  UnwrappedAngle<T> roll_{};
   Counts counts_{};
 };
+
+extern template class MagnetometerFusion<float>;
+extern template class MagnetometerFusion<double>;
 
 }  // namespace spinroll

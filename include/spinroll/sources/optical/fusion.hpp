@@ -16,42 +16,52 @@
 
 namespace spinroll {
 
+struct OpticalCounts {
+  std::uint64_t optical_events{0};    ///< events located (valid or not)
+  std::uint64_t optical_rejected{0};  ///< events invalid or gated out
+  std::uint64_t optical_accepted{0};  ///< updates from events and the resolver
+  std::uint64_t resolver_updates{0};
+};
+
+/// On the filter's scalar T, the event detectors' angle psi an EventAngle<T>.
+template <typename T>
 class OpticalFusion {
  public:
-  struct Counts {
-    std::uint64_t optical_events{0};    ///< events located (valid or not)
-    std::uint64_t optical_rejected{0};  ///< events invalid or gated out
-    std::uint64_t optical_accepted{0};  ///< updates from events and the resolver
-    std::uint64_t resolver_updates{0};
-  };
+  using Counts = OpticalCounts;
 
   OpticalFusion() = default;
   OpticalFusion(const EstimatorSettings& settings, const Tuning& tuning);
 
   /// One row's light samples. `gyro` is told the optical roll, for the gyro's delay.
-  SourceUpdate update(const LightSample& sample, const FusionView& view, RollReference& reference,
-                      GyroFusion& gyro);
+  SourceUpdate<T> update(const LightSample& sample, const FusionView<T>& view,
+                         RollReference& reference, GyroFusion<T>& gyro);
 
   [[nodiscard]] const Counts& counts() const noexcept { return counts_; }
 
  private:
   /// One event of sensor `sensor`: a roll correction at the peak's instant.
-  SourceUpdate apply_event(int sensor, const OpticalEvent& event, const FusionView& view,
-                           RollReference& reference, GyroFusion& gyro);
+  using Detector = BasicOpticalEventDetector<T>;
+  SourceUpdate<T> apply_event(int sensor, const typename Detector::Event& event,
+                              const FusionView<T>& view, RollReference& reference,
+                              GyroFusion<T>& gyro);
 
   OpticalSourceSettings settings_{};
-  std::array<double, 2> sigma_{0.0, 0.0};  // per-sample noise of light_1, light_2
-  double gyro_noise_psd_{0};
+  T delay_s_{0};
+  std::array<T, 2> sigma_{T(0), T(0)};  // per-sample noise of light_1, light_2
+  T gyro_noise_psd_{0};
   double last_t_{0};
   bool have_t_{false};
-  std::array<OpticalEventDetector, 2> detectors_{};
-  OpticalResolver resolver_{0.0, 1.5707963267948966};
+  std::array<Detector, 2> detectors_{};
+  BasicOpticalResolver<T> resolver_{T(0), kPi<T> / T(2)};
   // The source angle that events and resolver refer to: configured, or fixed by the
   // first optical measurement (the roll is then relative to it).
-  std::optional<double> source_fixed_rad_;
-  std::array<double, 2> phi_rad_{0.0, 1.5707963267948966};
-  std::optional<double> source_configured_rad_;
+  std::optional<T> source_fixed_rad_;
+  std::array<T, 2> phi_rad_{T(0), kPi<T> / T(2)};
+  std::optional<T> source_configured_rad_;
   Counts counts_{};
 };
+
+extern template class OpticalFusion<float>;
+extern template class OpticalFusion<double>;
 
 }  // namespace spinroll
