@@ -149,6 +149,12 @@ int run_report(const ReportCommandOptions& o, const ReportCommandOptions& as_giv
   report::ReportRequest request;
   if (!o.config.empty())
     if (auto e = config::load_estimator_config(o.config, request.settings)) return report(*e);
+  if (o.smooth && request.settings.scalar == EstimatorScalar::single_precision) {
+    print_error(o.config +
+                ": estimator.scalar = \"float\": --smooth smooths the double filter "
+                "only");
+    return kUsage;
+  }
   request.output = o.output;
   for (std::size_t i = 0; i < o.logs.size(); ++i) {
     report::ReportInput input;

@@ -628,8 +628,8 @@ class Estimator {
   }
   py::object covariance() {
     flush();
-    if (!stream_.estimator()) return py::none();
-    const auto& P = stream_.estimator()->filter().covariance();
+    if (!stream_.started()) return py::none();
+    const Eigen::Matrix3d P = stream_.summary().final_covariance;
     py::array_t<double> a({3, 3});
     for (int i = 0; i < 3; ++i)
       for (int j = 0; j < 3; ++j) a.mutable_at(i, j) = P(i, j);

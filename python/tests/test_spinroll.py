@@ -222,6 +222,26 @@ def test_step_by_step_agrees_with_the_batch_when_the_noise_is_configured(paper):
     assert (np.abs(default["gyro_bias"] - batch["gyro_bias"]) / batch["gyro_bias_sigma"])[later].max() > 0.01
 
 
+def test_a_float_estimator_follows_the_double_one(paper):
+    """estimator.scalar = "float": the filter in single precision, step by step and in a
+    batch, within a small fraction of the filter's own error of the double run."""
+    log, _ = paper
+    columns = {k: v[:10000] for k, v in spinroll.read_log(log).items()}
+    single = {"estimator": {"scalar": "float"}}
+    batch_d = spinroll.estimate(columns)
+    batch_f = spinroll.estimate(columns, single)
+    assert not np.array_equal(batch_f["roll"], batch_d["roll"])
+    later = batch_d["t"] > 2.0
+    assert wrapped_difference(batch_f["roll"], batch_d["roll"])[later].max() < 0.05 * batch_d["roll_sigma"][later].min()
+    steps_d = feed(spinroll.Estimator(), columns)
+    steps_f = feed(spinroll.Estimator(single), columns)
+    assert wrapped_difference(steps_f["roll"], steps_d["roll"])[later].max() < 0.05 * steps_d["roll_sigma"][later].min()
+    e = spinroll.Estimator(single)
+    e.gyro(0.0, 150.0)
+    e.flush()
+    assert e.covariance.shape == (3, 3)
+
+
 def test_estimator_rows_and_state():
     e = spinroll.Estimator()
     assert e.estimate is None and e.covariance is None

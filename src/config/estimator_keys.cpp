@@ -53,6 +53,7 @@ void set_rate(S& s, const KeyValue& v) {
   .get = get_word<&S::part, &member, words>, .set = set_word<&S::part, &member, words>
 
 constexpr std::string_view kModes[] = {"filter", "gyro_only", "magnetometer_only"};
+constexpr std::string_view kScalars[] = {"double", "float"};
 constexpr std::string_view kGyroOutputs[] = {"rate", "interval_mean"};
 constexpr std::string_view kCalibrations[] = {"auto", "fixed", "none"};
 constexpr std::string_view kOpticalModes[] = {"auto", "events", "resolver"};
@@ -80,6 +81,16 @@ const EstimatorKey kKeys[] = {
            s.mode = w == "gyro_only"           ? EstimatorMode::gyro_only
                     : w == "magnetometer_only" ? EstimatorMode::magnetometer_only
                                                : EstimatorMode::filter;
+         }},
+    {.section = "estimator",
+     .name = "scalar",
+     .words = kScalars,
+     .reset_word = "double",
+     .get = [](const S& s) { return KeyValue(std::string(kScalars[static_cast<int>(s.scalar)])); },
+     .set =
+         [](S& s, const KeyValue& v) {
+           s.scalar = std::get<std::string>(v) == "float" ? EstimatorScalar::single_precision
+                                                          : EstimatorScalar::double_precision;
          }},
 
     {.section = "gyro",

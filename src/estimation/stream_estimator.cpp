@@ -3,6 +3,7 @@
 #include "spinroll/estimation/restamped_source.hpp"
 
 #include <cmath>
+#include <type_traits>
 
 namespace spinroll {
 
@@ -21,7 +22,7 @@ Tuning stream_tuning(const EstimatorSettings& settings) {
 }
 
 bool StreamEstimator::process(const SampleRow& row, RollEstimate& out) {
-  if (!estimator_) {
+  if (!started()) {
     if (!settings_.magnetometer.expected_strength && row.has_mag) {
       const auto m = tuning_.mag_calibration.apply(row.mag_y, row.mag_z);
       const double strength = std::hypot(m[0], m[1]);
@@ -30,19 +31,35 @@ bool StreamEstimator::process(const SampleRow& row, RollEstimate& out) {
         if (!settings_.magnetometer.noise_sigma) tuning_.mag_sigma = 0.01 * strength;
       }
     }
-    estimator_.emplace(settings_, tuning_);
+    if (settings_.scalar == EstimatorScalar::single_precision)
+      estimator_.emplace<BasicRollEstimator<float>>(settings_, tuning_);
+    else
+      estimator_.emplace<RollEstimator>(settings_, tuning_);
   }
-  return estimator_->process(row, out);
+  if (auto* e = std::get_if<RollEstimator>(&estimator_)) return e->process(row, out);
+  return std::get<BasicRollEstimator<float>>(estimator_).process(row, out);
+}
+
+Tuning StreamEstimator::tuning() const {
+  return std::visit(
+      [this](const auto& e) -> Tuning {
+        if constexpr (std::is_same_v<std::decay_t<decltype(e)>, std::monostate>)
+          return tuning_;
+        else
+          return e.tuning();
+      },
+      estimator_);
 }
 
 EstimateSummary StreamEstimator::summary() const {
   EstimateSummary s;
   s.tuning = tuning();
-  if (!estimator_) return s;
-  s.counts = estimator_->counts();
-  s.final_errors = estimator_->filter().errors();
-  s.final_roll_sigma_rad = estimator_->filter().roll_sigma();
-  s.final_covariance = estimator_->filter().covariance();
+  std::visit(
+      [&s](const auto& e) {
+        if constexpr (!std::is_same_v<std::decay_t<decltype(e)>, std::monostate>)
+          summarise_filter(e, s);
+      },
+      estimator_);
   return s;
 }
 

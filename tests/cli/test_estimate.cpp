@@ -4,6 +4,8 @@
 // configuration keys.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstddef>
 #include <cstdlib>
 #include <optional>
@@ -144,6 +146,52 @@ TEST(CliEstimate, ContractConfigKeysAreAccepted) {
   Csv est;
   ASSERT_NO_FATAL_FAILURE(check_estimate_file(dir.file("est.csv"), est));
   EXPECT_EQ(est.rows.size(), 600u);
+}
+
+TEST(CliEstimate, AFloatEstimateFollowsTheDoubleOne) {
+  TempDir dir;
+  write_file(dir.file("s.toml"), scenario_text(20.0));
+  const RunResult sim = run_spinroll({"simulate", dir.file("s.toml"), "-o", dir.file("log.csv")});
+  ASSERT_EQ(sim.status, 0) << sim;
+  write_file(dir.file("float.toml"), "[estimator]\nscalar = \"float\"\n");
+  const RunResult d = run_spinroll({"estimate", dir.file("log.csv"), "-o", dir.file("d.csv")});
+  ASSERT_EQ(d.status, 0) << d;
+  // Through the file, and through a stream.
+  for (const char* stream : {"", "--stream"}) {
+    std::vector<std::string> args{"estimate",        dir.file("log.csv"), "-o",
+                                  dir.file("f.csv"), "--config",          dir.file("float.toml")};
+    if (*stream) args.emplace_back(stream);
+    const RunResult f = run_spinroll(args);
+    ASSERT_EQ(f.status, 0) << f;
+    Csv ed, ef;
+    ASSERT_NO_FATAL_FAILURE(check_estimate_file(dir.file("d.csv"), ed));
+    ASSERT_NO_FATAL_FAILURE(check_estimate_file(dir.file("f.csv"), ef));
+    ASSERT_EQ(ef.rows.size(), ed.rows.size());
+    if (*stream) continue;  // a stream has no survey: another tuning than the file's
+    double max_diff = 0.0;
+    bool differs = false;
+    for (std::size_t i = 0; i < ed.rows.size(); ++i) {
+      const double a = *number(ed.rows[i][1]), b = *number(ef.rows[i][1]);
+      max_diff = std::max(max_diff, std::fabs(std::remainder(a - b, 2.0 * kPi)));
+      differs = differs || ed.rows[i][1] != ef.rows[i][1];
+    }
+    EXPECT_TRUE(differs);  // the float run is its own
+    EXPECT_LT(max_diff, 1e-4);
+  }
+}
+
+TEST(CliEstimate, AFloatEstimateIsNotSmoothed) {
+  TempDir dir;
+  write_file(dir.file("s.toml"), scenario_text(2.0));
+  const RunResult sim = run_spinroll({"simulate", dir.file("s.toml"), "-o", dir.file("log.csv")});
+  ASSERT_EQ(sim.status, 0) << sim;
+  write_file(dir.file("float.toml"), "[estimator]\nscalar = \"float\"\n");
+  const RunResult r = run_spinroll({"estimate", dir.file("log.csv"), "-o", dir.file("est.csv"),
+                                    "--config", dir.file("float.toml"), "--smooth"});
+  EXPECT_EQ(r.status, 2) << r;
+  EXPECT_NE(r.err.find("scalar"), std::string::npos) << r;
+  EXPECT_FALSE(file_exists(dir.file("est.csv")));
+  EXPECT_TRUE(no_temp_files(dir));
 }
 
 }  // namespace

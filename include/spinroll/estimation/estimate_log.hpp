@@ -59,6 +59,18 @@ struct EstimateSummary {
   std::optional<timing::RestampResult> restamp;
 };
 
+/// The counts and the final state of `estimator` (a BasicRollEstimator of any scalar) into
+/// `summary`.
+template <typename Estimator>
+void summarise_filter(const Estimator& estimator, EstimateSummary& summary) {
+  summary.counts = estimator.counts();
+  const auto& filter = estimator.filter();
+  summary.final_errors = {static_cast<double>(filter.errors().scale_error),
+                          static_cast<double>(filter.errors().bias_rad_s)};
+  summary.final_roll_sigma_rad = static_cast<double>(filter.roll_sigma());
+  summary.final_covariance = filter.covariance().template cast<double>();
+}
+
 /// Supplies log rows in time order (a file reader, a simulator, a buffer).
 class RowSource {
  public:

@@ -15,6 +15,10 @@ namespace spinroll {
 /// The largest delay of a sensor against the gyro, s, configured or measured.
 inline constexpr double kMaxDelayS = 0.1;
 
+/// The scalar the estimator computes in (docs/architecture.md, "Scalar type"): double, or
+/// float as a board would, to see what single precision does to a log.
+enum class EstimatorScalar : std::uint8_t { double_precision, single_precision };
+
 enum class EstimatorMode {
   filter,             ///< the Kalman filter with every enabled correction source
   gyro_only,          ///< raw gyro integration (baseline); an absolute source only sets the start
@@ -147,6 +151,7 @@ struct Geometry {
 
 struct EstimatorSettings {
   EstimatorMode mode = EstimatorMode::filter;
+  EstimatorScalar scalar = EstimatorScalar::double_precision;
   GyroSettings gyro;
   MagnetometerSettings magnetometer;
   OpticalSourceSettings optical;

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <optional>
+#include <variant>
 
 #include "spinroll/estimation/estimate_log.hpp"
 #include "spinroll/estimation/roll_estimator.hpp"
@@ -27,12 +28,11 @@ class StreamEstimator {
   /// magnetometer's expected field is that of its first sample (when the first row has one).
   bool process(const SampleRow& row, RollEstimate& out);
 
-  /// The estimator, once the first row has been processed.
-  [[nodiscard]] const RollEstimator* estimator() const noexcept {
-    return estimator_ ? &*estimator_ : nullptr;
-  }
+  /// Whether the first row has been processed: the estimator is made then, in the
+  /// configured scalar (estimator.scalar).
+  [[nodiscard]] bool started() const noexcept { return estimator_.index() != 0; }
   /// The tuning, with what the sources measured so far (RollEstimator::tuning()).
-  [[nodiscard]] Tuning tuning() const { return estimator_ ? estimator_->tuning() : tuning_; }
+  [[nodiscard]] Tuning tuning() const;
   [[nodiscard]] const EstimatorSettings& settings() const noexcept { return settings_; }
   /// The summary so far (the counts and final values of the rows processed).
   [[nodiscard]] EstimateSummary summary() const;
@@ -40,7 +40,7 @@ class StreamEstimator {
  private:
   EstimatorSettings settings_;
   Tuning tuning_{stream_tuning(settings_)};
-  std::optional<RollEstimator> estimator_;
+  std::variant<std::monostate, RollEstimator, BasicRollEstimator<float>> estimator_;
 };
 
 /// Estimates every gyro row of the source as soon as it is read, in order (see
