@@ -85,6 +85,32 @@ INSTANTIATE_TEST_SUITE_P(BuiltInScenarios, FloatEstimator,
                            return n;
                          });
 
+TEST(FloatEstimator, TheBaselinesFollowTheirDoubleRuns) {
+  auto sc = test::load_scenario("paper-fig3-magnetometer.toml");
+  sc.duration_s = 20.0;
+  const auto log = test::simulate(sc, 1);
+  for (const EstimatorMode mode : {EstimatorMode::gyro_only, EstimatorMode::magnetometer_only}) {
+    EstimatorSettings s;
+    s.mode = mode;
+    const auto d = test::run_estimator(log, s);
+    s.scalar = EstimatorScalar::single_precision;
+    const auto f = test::run_estimator(log, s);
+    ASSERT_EQ(f.est.size(), d.est.size());
+    double max_diff = 0.0;
+    for (std::size_t i = 0; i < d.est.size(); ++i)
+      max_diff = std::max(max_diff, std::fabs(wrap_pi(f.est[i].roll_rad - d.est[i].roll_rad)));
+    // The magnetometer's roll of a sample in float: 1e-7 rad. The gyro integrated over
+    // 20,000 rows, each rounded to float's 2.4e-7 rad near pi: a random walk of ~2e-5 rad
+    // (5.8e-5 measured), far under the drift the baseline shows (degrees).
+    RecordProperty(mode == EstimatorMode::gyro_only ? "gyro_only_max_rad" : "mag_only_max_rad",
+                   std::to_string(max_diff));
+    EXPECT_LT(max_diff, mode == EstimatorMode::magnetometer_only ? 1e-5 : 5e-4)
+        << static_cast<int>(mode);
+    EXPECT_EQ(f.summary.counts.mag_samples, d.summary.counts.mag_samples);
+    EXPECT_EQ(f.summary.counts.mag_accepted, 0u);  // a baseline corrects nothing
+  }
+}
+
 /// Records every step of the filter (as the smoother does).
 class Recorder final : public RollFilterObserver<double> {
  public:

@@ -1,8 +1,10 @@
 #include "spinroll/estimation/estimate_log.hpp"
 
 #include "spinroll/core/angle.hpp"
+#include "spinroll/estimation/any_estimator.hpp"
 #include "spinroll/estimation/read_ahead_source.hpp"
 #include "spinroll/estimation/restamped_source.hpp"
+#include "spinroll/estimation/roll_estimator.hpp"
 #include "spinroll/sources/gyro/saturation.hpp"
 
 #include <algorithm>
@@ -290,54 +292,47 @@ std::optional<io::Error> estimate_timed_rows(RowSource& source, const EstimatorS
   }
   if (has_mag && summary.tuning.mag_usable)
     resolve_delays(settings, summary.measured, summary.tuning);
-  // The filter over every row, in the configured scalar.
-  const auto run = [&](auto& estimator) -> std::optional<io::Error> {
-    // The held rows go through the filter first; an error later in the input still
-    // stops everything, and the caller discards the partial output.
-    EstimateRow out;
-    for (const io::LogRow& r : held)
-      if (estimate_row(estimator, r, out)) sink.row(out);
-    held = {};
-
-    while (more) {
-      const io::ReadStatus s = source.next(row);
-      if (s == io::ReadStatus::error) return source.error();
-      if (s == io::ReadStatus::end) break;
-      if (estimate_row(estimator, row, out)) sink.row(out);
-      if (++rows_read % kProgressEvery == 0)
-        sink.progress(first_pass_rows + rows_read, done(passes - 1));
-    }
-
-    summarise_filter(estimator, summary);
-    // The delays measured while filtering are the ones the run ended with.
-    const Tuning ran = estimator.tuning();
-    summary.tuning.gyro_delay_s = ran.gyro_delay_s;
-    summary.tuning.gyro_delay_source = ran.gyro_delay_source;
-    summary.tuning.gyro_delay_refined = ran.gyro_delay_refined;
-    summary.tuning.acc_delay_s = ran.acc_delay_s;
-    summary.tuning.acc_delay_source = ran.acc_delay_source;
-    if (ran.mag_delay_refined) {
-      summary.tuning.mag_delay_s = ran.mag_delay_s;
-      summary.tuning.mag_delay_sigma_s = ran.mag_delay_sigma_s;
-      summary.tuning.mag_delay_source = ran.mag_delay_source;
-      summary.tuning.mag_delay_refined = true;
-    }
-    return std::nullopt;
-  };
-  if (settings.scalar == EstimatorScalar::single_precision) {
-    if (sink.filter_observer() != nullptr) {
-      io::Error e;
-      e.message =
-          "the smoother runs on the double filter: estimator.scalar = \"float\" "
-          "cannot be smoothed";
-      return e;
-    }
-    BasicRollEstimator<float> estimator(settings, summary.tuning);
-    return run(estimator);
+  // The estimator the settings ask for, over every row.
+  AnyEstimator estimator(settings, summary.tuning);
+  if (RollFilterObserver<double>* observer = sink.filter_observer();
+      observer != nullptr && !estimator.set_filter_observer(observer)) {
+    io::Error e;
+    e.message =
+        "the smoother runs on the double filter: estimator.scalar = \"float\" cannot be smoothed";
+    return e;
   }
-  RollEstimator estimator(settings, summary.tuning);
-  estimator.set_filter_observer(sink.filter_observer());
-  return run(estimator);
+
+  // The held rows go through the filter first; an error later in the input still
+  // stops everything, and the caller discards the partial output.
+  EstimateRow out;
+  for (const io::LogRow& r : held)
+    if (estimate_row(estimator, r, out)) sink.row(out);
+  held = {};
+
+  while (more) {
+    const io::ReadStatus s = source.next(row);
+    if (s == io::ReadStatus::error) return source.error();
+    if (s == io::ReadStatus::end) break;
+    if (estimate_row(estimator, row, out)) sink.row(out);
+    if (++rows_read % kProgressEvery == 0)
+      sink.progress(first_pass_rows + rows_read, done(passes - 1));
+  }
+
+  estimator.summarise(summary);
+  // The delays measured while filtering are the ones the run ended with.
+  const Tuning ran = estimator.tuning();
+  summary.tuning.gyro_delay_s = ran.gyro_delay_s;
+  summary.tuning.gyro_delay_source = ran.gyro_delay_source;
+  summary.tuning.gyro_delay_refined = ran.gyro_delay_refined;
+  summary.tuning.acc_delay_s = ran.acc_delay_s;
+  summary.tuning.acc_delay_source = ran.acc_delay_source;
+  if (ran.mag_delay_refined) {
+    summary.tuning.mag_delay_s = ran.mag_delay_s;
+    summary.tuning.mag_delay_sigma_s = ran.mag_delay_sigma_s;
+    summary.tuning.mag_delay_source = ran.mag_delay_source;
+    summary.tuning.mag_delay_refined = true;
+  }
+  return std::nullopt;
 }
 
 }  // namespace

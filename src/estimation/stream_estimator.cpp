@@ -3,7 +3,6 @@
 #include "spinroll/estimation/restamped_source.hpp"
 
 #include <cmath>
-#include <type_traits>
 
 namespace spinroll {
 
@@ -31,35 +30,19 @@ bool StreamEstimator::process(const SampleRow& row, RollEstimate& out) {
         if (!settings_.magnetometer.noise_sigma) tuning_.mag_sigma = 0.01 * strength;
       }
     }
-    if (settings_.scalar == EstimatorScalar::single_precision)
-      estimator_.emplace<BasicRollEstimator<float>>(settings_, tuning_);
-    else
-      estimator_.emplace<RollEstimator>(settings_, tuning_);
+    estimator_.emplace(settings_, tuning_);
   }
-  if (auto* e = std::get_if<RollEstimator>(&estimator_)) return e->process(row, out);
-  return std::get<BasicRollEstimator<float>>(estimator_).process(row, out);
+  return estimator_->process(row, out);
 }
 
 Tuning StreamEstimator::tuning() const {
-  return std::visit(
-      [this](const auto& e) -> Tuning {
-        if constexpr (std::is_same_v<std::decay_t<decltype(e)>, std::monostate>)
-          return tuning_;
-        else
-          return e.tuning();
-      },
-      estimator_);
+  return estimator_ ? estimator_->tuning() : tuning_;
 }
 
 EstimateSummary StreamEstimator::summary() const {
   EstimateSummary s;
   s.tuning = tuning();
-  std::visit(
-      [&s](const auto& e) {
-        if constexpr (!std::is_same_v<std::decay_t<decltype(e)>, std::monostate>)
-          summarise_filter(e, s);
-      },
-      estimator_);
+  if (estimator_) estimator_->summarise(s);
   return s;
 }
 

@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "spinroll/estimation/estimator_counts.hpp"
 #include "spinroll/estimation/noise_survey.hpp"
-#include "spinroll/estimation/roll_estimator.hpp"
 #include "spinroll/estimation/settings.hpp"
 #include "spinroll/io/error.hpp"
 #include "spinroll/io/estimate_file.hpp"
@@ -20,7 +20,8 @@ namespace spinroll {
 
 using io::EstimateRow;
 
-/// Feeds a log row to `estimator` (a RollEstimator, a StreamEstimator): true and `out`
+/// Feeds a log row to `estimator` (an AnyEstimator, a RollEstimator, a StreamEstimator): true
+/// and `out`
 /// filled, with the row's time stamp, when the row held a gyro sample.
 template <typename Estimator>
 bool estimate_row(Estimator& estimator, const io::LogRow& row, EstimateRow& out) {
@@ -58,18 +59,6 @@ struct EstimateSummary {
   /// What the restamper found in each stream (nothing with `timing.restamp = "off"`).
   std::optional<timing::RestampResult> restamp;
 };
-
-/// The counts and the final state of `estimator` (a BasicRollEstimator of any scalar) into
-/// `summary`.
-template <typename Estimator>
-void summarise_filter(const Estimator& estimator, EstimateSummary& summary) {
-  summary.counts = estimator.counts();
-  const auto& filter = estimator.filter();
-  summary.final_errors = {static_cast<double>(filter.errors().scale_error),
-                          static_cast<double>(filter.errors().bias_rad_s)};
-  summary.final_roll_sigma_rad = static_cast<double>(filter.roll_sigma());
-  summary.final_covariance = filter.covariance().template cast<double>();
-}
 
 /// Supplies log rows in time order (a file reader, a simulator, a buffer).
 class RowSource {

@@ -6,10 +6,9 @@
 #pragma once
 
 #include <optional>
-#include <variant>
 
+#include "spinroll/estimation/any_estimator.hpp"
 #include "spinroll/estimation/estimate_log.hpp"
-#include "spinroll/estimation/roll_estimator.hpp"
 #include "spinroll/estimation/settings.hpp"
 
 namespace spinroll {
@@ -28,9 +27,9 @@ class StreamEstimator {
   /// magnetometer's expected field is that of its first sample (when the first row has one).
   bool process(const SampleRow& row, RollEstimate& out);
 
-  /// Whether the first row has been processed: the estimator is made then, in the
-  /// configured scalar (estimator.scalar).
-  [[nodiscard]] bool started() const noexcept { return estimator_.index() != 0; }
+  /// Whether the first row has been processed: the estimator is made then (the one of
+  /// the settings' mode and scalar, AnyEstimator).
+  [[nodiscard]] bool started() const noexcept { return estimator_.has_value(); }
   /// The tuning, with what the sources measured so far (RollEstimator::tuning()).
   [[nodiscard]] Tuning tuning() const;
   [[nodiscard]] const EstimatorSettings& settings() const noexcept { return settings_; }
@@ -40,7 +39,7 @@ class StreamEstimator {
  private:
   EstimatorSettings settings_;
   Tuning tuning_{stream_tuning(settings_)};
-  std::variant<std::monostate, RollEstimator, BasicRollEstimator<float>> estimator_;
+  std::optional<AnyEstimator> estimator_;
 };
 
 /// Estimates every gyro row of the source as soon as it is read, in order (see

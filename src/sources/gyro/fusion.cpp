@@ -22,10 +22,11 @@ constexpr double kDriftMinStretchS = 10.0;   // a fit over a shorter stretch is 
 }  // namespace
 
 template <typename T>
-GyroFusion<T>::GyroFusion(const EstimatorSettings& settings, const Tuning& tuning)
+GyroFusion<T>::GyroFusion(const EstimatorSettings& settings, const Tuning& tuning,
+                          bool saturation_hold)
     : optical_delay_s_(static_cast<T>(settings.optical.delay_s)),
       interval_mean_(settings.gyro.output == GyroSettings::Output::interval_mean),
-      hold_(settings.mode == EstimatorMode::filter),
+      hold_(saturation_hold),
       delay_s_(static_cast<T>(tuning.gyro_delay_s)),
       // A delay not configured, nor measured before the run, is measured while it goes.
       measure_delay_(tuning.gyro_delay_source == TuningSource::fallback) {

@@ -28,7 +28,9 @@ class GyroFusion {
   using Counts = GyroCounts;
 
   GyroFusion() = default;
-  GyroFusion(const EstimatorSettings& settings, const Tuning& tuning);
+  /// `saturation_hold`: a saturated gyro is held, its rate carried by the other sources
+  /// (the filter); without it the gyro's samples are integrated as they are (the baselines).
+  GyroFusion(const EstimatorSettings& settings, const Tuning& tuning, bool saturation_hold);
 
   /// Moves the filter over `dt_s` to the gyro row `sample`. Returns true when the gyro is
   /// saturated: the filter then integrates a held rate that the other sources correct.
@@ -51,7 +53,7 @@ class GyroFusion {
  private:
   T optical_delay_s_{0};
   bool interval_mean_{false};
-  bool hold_{false};  // the saturation hold is attached (the filter mode)
+  bool hold_{false};  // the saturation hold is attached
   SaturationHold<T, double> saturation_;
   T delay_s_{0};
   bool measure_delay_{false};

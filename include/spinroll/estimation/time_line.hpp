@@ -1,0 +1,115 @@
+// The state's time line that every estimator of a log shares (the filter and the
+// baselines): the filter moves on gyro rows only (GyroFusion, with the saturation hold
+// when attached); a correction on a row of its own is referred to the state's instant
+// through the row's FusionView, and each gyro row's estimate is the state brought forward
+// to the row's stamp, with the corrections made since the last gyro row.
+#pragma once
+
+#include <cstdint>
+
+#include "spinroll/core/estimate.hpp"
+#include "spinroll/core/roll_filter.hpp"
+#include "spinroll/core/samples.hpp"
+#include "spinroll/estimation/settings.hpp"
+#include "spinroll/estimation/tuning.hpp"
+#include "spinroll/sources/fusion.hpp"
+#include "spinroll/sources/gyro/fusion.hpp"
+
+namespace spinroll {
+
+/// The counts every estimator has: its rows, and the gyro module's.
+struct TimeLineCounts : GyroCounts {
+  std::uint64_t rows{0};
+  std::uint64_t gyro_rows{0};
+};
+
+/// The estimate's diagnostics are double whatever the filter's scalar.
+template <typename T>
+[[nodiscard]] UpdateDiagnostics<double> widened(const UpdateDiagnostics<T>& d) noexcept {
+  return {d.innovation, d.innovation_variance, d.test_ratio, d.status};
+}
+
+template <typename T>
+class GyroTimeLine {
+ public:
+  /// What advance() did with a row.
+  enum class Step : std::uint8_t {
+    waiting,  ///< before the first gyro row: nothing moves
+    started,  ///< the first gyro row: the filter starts with the prior gyro errors
+    moved,    ///< a later row: on a gyro row the filter predicted to it
+  };
+
+  /// `saturation_hold`: a saturated gyro is held (the filter's mode; the baselines
+  /// integrate what the gyro gives).
+  GyroTimeLine(const EstimatorSettings& settings, const Tuning& tuning, bool saturation_hold);
+
+  /// Moves the time line to `row` (rows in time order).
+  Step advance(const SampleRow& row);
+  /// The filter as the sources see it at the row advance() moved to.
+  [[nodiscard]] FusionView<T> view(const SampleRow& row) noexcept {
+    return {filter_, row.t_s, last_t_, ahead_s_, gyro_.psi_rad(), gate_sigma_};
+  }
+  /// The interval the filter predicted over at this row, s (0 on rows without a gyro
+  /// sample and on the first).
+  [[nodiscard]] T step_s() const noexcept { return step_s_; }
+
+  /// A source's update at this row: its bit in the estimate's `sources` when it corrected
+  /// the filter, its diagnostics in the estimate's `column` (nullptr: none kept).
+  void record(const SourceUpdate<T>& u, std::uint8_t bit,
+              UpdateDiagnostics<double> RollEstimate::*column = nullptr) noexcept {
+    if (column != nullptr && u.diagnostics) pending_.*column = widened(*u.diagnostics);
+    if (u.corrected) pending_.sources |= bit;
+  }
+  /// A magnetometer sample was seen at this row (the estimate's diagnostics say so).
+  void magnetometer_sample() noexcept { pending_.mag_sample = true; }
+
+  /// The estimate of the gyro row `row`: the state, of the gyro's delay before the row's
+  /// stamp, brought to the stamp by the rate, with the corrections since the last gyro row.
+  void estimate(const SampleRow& row, RollEstimate& out);
+
+  [[nodiscard]] RollFilter<T>& filter() noexcept { return filter_; }
+  [[nodiscard]] const RollFilter<T>& filter() const noexcept { return filter_; }
+  [[nodiscard]] GyroFusion<T>& gyro() noexcept { return gyro_; }
+  [[nodiscard]] const GyroFusion<T>& gyro() const noexcept { return gyro_; }
+  [[nodiscard]] TimeLineCounts counts() const;
+
+ private:
+  GyroErrors<T> initial_errors_{};
+  RollFilter<T> filter_;
+  T gate_sigma_{0};
+  GyroFusion<T> gyro_;
+  std::uint64_t rows_{0}, gyro_rows_{0};
+  bool started_{false};
+  // The last gyro row's stamp, and how far the current row's stamp lies after the state's
+  // instant (which is the gyro's delay before it).
+  double last_t_{0};
+  T ahead_s_{0};
+  T step_s_{0};
+  // The estimate being assembled: the corrections of the rows since the last gyro row.
+  RollEstimate pending_{};
+};
+
+/// advance() with the magnetometer's part in the start (`mag`, a MagnetometerFusion):
+/// before the first gyro row a sample of it is kept for the start (false: nothing more to
+/// do with the row), at the first gyro row the filter starts at its roll.
+template <typename T, typename Magnetometer>
+bool advance_from_magnetometer(GyroTimeLine<T>& line, Magnetometer& mag, const SampleRow& row,
+                               bool has_mag) {
+  switch (line.advance(row)) {
+    case GyroTimeLine<T>::Step::waiting:
+      // Before the first gyro sample only an absolute roll can be kept for the start.
+      if (has_mag) mag.before_start(row.mag());
+      return false;
+    case GyroTimeLine<T>::Step::started:
+      mag.start(line.filter());
+      break;
+    case GyroTimeLine<T>::Step::moved:
+      break;
+  }
+  return true;
+}
+
+extern template class GyroTimeLine<float>;
+extern template class GyroTimeLine<double>;
+
+}  // namespace spinroll
