@@ -154,6 +154,11 @@ std::optional<Error> SensorLogReader::open(const std::string& path, bool read_tr
       unknown_.push_back(header[i]);
     }
   }
+  mapped_count_ = 0;
+  for (std::size_t i = 0; i < kChannelCount; ++i)
+    if (column_[i] >= 0)
+      mapped_[mapped_count_++] = {static_cast<std::uint8_t>(i),
+                                  static_cast<std::uint32_t>(column_[i])};
   return std::nullopt;
 }
 
@@ -206,25 +211,45 @@ ReadStatus SensorLogReader::next(LogRow& row) {
     std::memcpy(row.t_text.data(), text.data(), text.size());
     row.t_text_size = static_cast<std::uint8_t>(text.size());
   }
-  row.mask = 0;
+  // Without a branch on each cell's presence (a multi-rate log's pattern of present cells
+  // is too long for the predictor): an absent cell reads as 0 and its bit stays clear; a
+  // value out of its limits is looked for again, in the channels' order, for the error.
+  std::uint32_t mask = 0;
+  bool bad = false;
+  for (std::size_t k = 0; k < mapped_count_; ++k) {
+    const Mapped m = mapped_[k];
+    const bool present = csv_.present(m.column);
+    const double v = present ? csv_.value(m.column) : 0.0;
+    bad = bad || !(std::fabs(v) <= limit_[m.channel]);
+    row.value[m.channel] = v;
+    mask |= static_cast<std::uint32_t>(present) << m.channel;
+  }
+  row.mask = mask;
+  if (row.has(Channel::encoder)) {
+    const double v = row[Channel::encoder];
+    bad = bad || v != std::floor(v);
+  }
+  if (bad) {
+    error_ = value_error();
+    return ReadStatus::error;
+  }
+  ++rows_;
+  return ReadStatus::row;
+}
+
+Error SensorLogReader::value_error() const {
   for (std::size_t i = 0; i < kChannelCount; ++i) {
     const int col = column_[i];
     if (col < 0) continue;
     const auto c = static_cast<std::size_t>(col);
     if (!csv_.present(c)) continue;
     const double v = csv_.value(c);
-    if (!(std::fabs(v) <= limit_[i])) {
-      error_ = csv_.error_at(c, out_of_limits(static_cast<Channel>(i), v, limit_[i]));
-      return ReadStatus::error;
-    }
-    if (static_cast<Channel>(i) == Channel::encoder && v != std::floor(v)) {
-      error_ = csv_.error_at(c, "encoder count is not an integer");
-      return ReadStatus::error;
-    }
-    row.set(static_cast<Channel>(i), v);
+    if (!(std::fabs(v) <= limit_[i]))
+      return csv_.error_at(c, out_of_limits(static_cast<Channel>(i), v, limit_[i]));
+    if (static_cast<Channel>(i) == Channel::encoder && v != std::floor(v))
+      return csv_.error_at(c, "encoder count is not an integer");
   }
-  ++rows_;
-  return ReadStatus::row;
+  return {};
 }
 
 }  // namespace spinroll::io

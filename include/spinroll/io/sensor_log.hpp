@@ -154,6 +154,15 @@ class SensorLogReader {
   CsvReader csv_;
   std::size_t t_column_{0};
   std::array<int, kChannelCount> column_{};
+  // The channels read, in the channels' order, with their columns.
+  struct Mapped {
+    std::uint8_t channel;
+    std::uint32_t column;
+  };
+  std::array<Mapped, kChannelCount> mapped_{};
+  std::size_t mapped_count_{0};
+  /// The error of the first value of the row out of its limits (the channels' order).
+  [[nodiscard, gnu::cold]] Error value_error() const;
   std::array<double, kChannelCount> limit_ = [] {
     std::array<double, kChannelCount> a{};
     for (std::size_t i = 0; i < kChannelCount; ++i) a[i] = LogLimits{}.of(static_cast<Channel>(i));
