@@ -2,7 +2,10 @@
 // and io::SensorLogReader, on files written to a temporary directory.
 #include <gtest/gtest.h>
 
+#include <bit>
 #include <cmath>
+#include <cstdint>
+#include <random>
 #include <limits>
 #include <optional>
 #include <string>
@@ -158,6 +161,39 @@ TEST_F(CsvReaderTest, ReadsHeaderAndRows) {
   EXPECT_EQ(t.rows[0], (std::vector<std::optional<double>>{0.0, 1.5, -2.0}));
   EXPECT_EQ(t.rows[1], (std::vector<std::optional<double>>{0.001, 2.5, 30.0}));
   EXPECT_EQ(t.lines, (std::vector<std::size_t>{2, 3}));
+}
+
+TEST_F(CsvReaderTest, PlainCellsOfEveryLengthReadAsParseNumberReadsThem) {
+  // The reader's own path for plain decimals (exact division up to 2^53, fast_float
+  // beyond) against parse_number(), to the bit, signs and -0 included.
+  std::mt19937_64 rng(20261224);
+  std::string text = "a,b\n";
+  std::vector<std::string> cells;
+  for (int i = 0; i < 20000; ++i) {
+    std::string c = i % 3 == 0 ? "-" : (i % 7 == 0 ? "+" : "");
+    const int digits = 1 + static_cast<int>(rng() % 26);
+    const int point = static_cast<int>(rng() % static_cast<std::uint64_t>(digits + 1));
+    for (int d = 0; d < digits; ++d) {
+      if (d == point && d > 0) c += '.';
+      c += static_cast<char>('0' + (i % 11 == 0 ? 0 : rng() % 10));
+    }
+    cells.push_back(c);
+    text += c + "," + c + "\n";
+  }
+  CsvReader csv;
+  ASSERT_FALSE(csv.open(write("long.csv", text)));
+  csv.select(0);
+  for (const std::string& c : cells) {
+    ASSERT_EQ(csv.next(), ReadStatus::row) << c;
+    bool bad = true;
+    const std::optional<double> want = parse_number(c, bad);
+    ASSERT_FALSE(bad) << c;
+    ASSERT_TRUE(csv.present(0)) << c;
+    EXPECT_EQ(std::bit_cast<std::uint64_t>(csv.value(0)), std::bit_cast<std::uint64_t>(*want))
+        << c;
+    EXPECT_EQ(csv.text(0), c);
+  }
+  EXPECT_EQ(csv.next(), ReadStatus::end);
 }
 
 TEST_F(CsvReaderTest, OnlySelectedColumnsAreParsed) {

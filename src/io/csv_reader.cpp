@@ -75,9 +75,11 @@ const char* read_digits(const char* p, const char* end, std::uint64_t& m) noexce
 // Such a cell of at most 19 digits whose digits, read as one integer m, satisfy
 // m <= 2^53, with d <= 22 decimals, is m / 10^d: m and 10^d are exact doubles and one
 // IEEE division rounds correctly, so this is the value parse_number() (fast_float's
-// Clinger path) gives. An empty cell is one too (no value). Returns the end of the
-// cell, or nullptr when the cell needs parse_number(): blanks, an exponent, more
-// digits, anything invalid.
+// Clinger path) gives. A cell of that form beyond those bounds (a time stamp of 17
+// significant digits, say) goes to fast_float directly, as parse_number() would send it
+// after finding no blank and no other sign. An empty cell is one too (no value). Returns
+// the end of the cell, or nullptr when the cell needs parse_number(): blanks, an exponent,
+// anything invalid.
 const char* parse_plain_decimal(const char* p, const char* end, double& value) noexcept {
   if (p == end || *p == ',') return p;  // empty
   // Signs are random in sensor data: no branch on them.
@@ -96,9 +98,13 @@ const char* parse_plain_decimal(const char* p, const char* end, double& value) n
   }
   if (p != end && *p != ',') return nullptr;
   // 19 digits cannot wrap m around; the bounds are those of the exact division.
-  if ((p - first) - (decimals > 0 ? 1 : 0) > 19 || m > (std::uint64_t{1} << 53) || decimals > 22)
-    return nullptr;
-  const double v = static_cast<double>(m) / kPow10[static_cast<std::size_t>(decimals)];
+  double v = 0.0;
+  if ((p - first) - (decimals > 0 ? 1 : 0) > 19 || m > (std::uint64_t{1} << 53) || decimals > 22) {
+    const auto r = fast_float::from_chars(first, p, v, fast_float::chars_format::general);
+    if (r.ec != std::errc() || r.ptr != p || !std::isfinite(v)) return nullptr;
+  } else {
+    v = static_cast<double>(m) / kPow10[static_cast<std::size_t>(decimals)];
+  }
   // v >= 0: setting the sign bit negates it (-0 included).
   value = std::bit_cast<double>(std::bit_cast<std::uint64_t>(v) |
                                 (static_cast<std::uint64_t>(negative) << 63));
