@@ -408,7 +408,10 @@ class BasicOpticalResolver {
     const T c = inv_det_ * (-sin2_ * u1 + sin1_ * u2);
     const T s = inv_det_ * (-cos2_ * u1 + cos1_ * u2);
     Sample out;
-    out.radius = std::hypot(c, s);
+    // c and s are of order one (the signals normalised by their amplitudes): the plain
+    // root needs none of hypot's guard against overflow, and costs a tenth of it; a point
+    // so far off that c * c overflows is off the circle either way.
+    out.radius = std::sqrt(c * c + s * s);
     out.theta = atan2_of(s, c);
     // Once settled sample by sample over a whole window and adequate (so that its angle is a
     // true one), the trackers take whole revolutions of the resolver's own angle.
