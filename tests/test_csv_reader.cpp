@@ -5,9 +5,9 @@
 #include <bit>
 #include <cmath>
 #include <cstdint>
-#include <random>
 #include <limits>
 #include <optional>
+#include <random>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -189,8 +189,7 @@ TEST_F(CsvReaderTest, PlainCellsOfEveryLengthReadAsParseNumberReadsThem) {
     const std::optional<double> want = parse_number(c, bad);
     ASSERT_FALSE(bad) << c;
     ASSERT_TRUE(csv.present(0)) << c;
-    EXPECT_EQ(std::bit_cast<std::uint64_t>(csv.value(0)), std::bit_cast<std::uint64_t>(*want))
-        << c;
+    EXPECT_EQ(std::bit_cast<std::uint64_t>(csv.value(0)), std::bit_cast<std::uint64_t>(*want)) << c;
     EXPECT_EQ(csv.text(0), c);
   }
   EXPECT_EQ(csv.next(), ReadStatus::end);
