@@ -8,9 +8,10 @@ namespace spinroll::sim {
 double light_response(const LightModel& m, const Eigen::Vector3d& normal_b,
                       const Eigen::Vector3d& source_b) noexcept {
   const double c = std::clamp(normal_b.dot(source_b), -1.0, 1.0);
+  if (m.response == LightModel::Response::sinusoid) return m.amplitude * 0.5 * (1.0 + c);
+  // The angle from the normal, for the field of view and the pulse (not the sinusoid's).
   const double theta = std::acos(c);
   const double half_fov = 0.5 * m.fov_deg * std::numbers::pi / 180.0;
-  if (m.response == LightModel::Response::sinusoid) return m.amplitude * 0.5 * (1.0 + c);
   if (theta > half_fov) return 0.0;
   if (m.response == LightModel::Response::pulse) {
     const double w = m.pulse_width_deg * std::numbers::pi / 180.0;

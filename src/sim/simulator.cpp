@@ -114,6 +114,17 @@ Simulator::Simulator(const Scenario& scenario, std::uint64_t seed, const Referen
   acc_chain_.configure(s_.accelerometer.chain);
   mag_chain_.configure(s_.magnetometer.chain);
   light_chain_.configure(s_.light.chain);
+  {
+    const auto& lm = s_.light;
+    const double el = lm.source_elevation_deg * kDeg;
+    const double az = lm.source_angle_deg * kDeg;
+    light_source_ref_ =
+        Eigen::Vector3d(std::sin(el), std::cos(el) * std::cos(az), std::cos(el) * std::sin(az));
+    for (std::size_t i = 0; i < 2; ++i) {
+      const double phi = lm.sensor_angles_deg[i] * kDeg;
+      light_normals_b_[i] = Eigen::Vector3d(0.0, std::cos(phi), std::sin(phi));
+    }
+  }
 
   gyro_every_ = every(s_.rate_hz, s_.gyro.chain.rate_hz);
   acc_every_ = every(s_.rate_hz, s_.accelerometer.chain.rate_hz);
@@ -278,11 +289,7 @@ void Simulator::sense(const TruthSample& x, double h) {
   }
   if (s_.light.chain.enabled) {
     const auto& lm = s_.light;
-    const double el = lm.source_elevation_deg * kDeg;
-    const double az = lm.source_angle_deg * kDeg;
-    const Eigen::Vector3d source_b =
-        R.transpose() *
-        Eigen::Vector3d(std::sin(el), std::cos(el) * std::cos(az), std::cos(el) * std::sin(az));
+    const Eigen::Vector3d source_b = R.transpose() * light_source_ref_;
     bool occluded = false;
     for (const auto& o : lm.occlusions) occluded = occluded || (x.t_s >= o[0] && x.t_s < o[1]);
     double glare = 0.0;
@@ -290,8 +297,7 @@ void Simulator::sense(const TruthSample& x, double h) {
       if (x.t_s >= g[0] && x.t_s < g[1]) glare += g[2];
     Eigen::Vector2d level;
     for (int i = 0; i < 2; ++i) {
-      const double phi = lm.sensor_angles_deg[static_cast<std::size_t>(i)] * kDeg;
-      const Eigen::Vector3d normal_b(0.0, std::cos(phi), std::sin(phi));
+      const Eigen::Vector3d& normal_b = light_normals_b_[static_cast<std::size_t>(i)];
       level(i) = lm.ambient + glare + (occluded ? 0.0 : light_response(lm, normal_b, source_b));
     }
     light_chain_.push(x.t_s, level, h);

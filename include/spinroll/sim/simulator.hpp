@@ -111,6 +111,10 @@ class Simulator {
   AnalogueChain<2> acc_chain_;
   AnalogueChain<3> mag_chain_;
   AnalogueChain<2> light_chain_;
+  // The light source's direction in the reference frame and the sensors' normals in the
+  // body, fixed by the scenario: worked out once.
+  Eigen::Vector3d light_source_ref_{Eigen::Vector3d::Zero()};
+  std::array<Eigen::Vector3d, 2> light_normals_b_{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
   double mag_sigma_{0};
   std::int64_t encoder_count_{0};
   double encoder_prev_roll_{0};
