@@ -7,8 +7,8 @@
 #include <cmath>
 
 #include "spinroll/core/gyro_model.hpp"
+#include "spinroll/core/measurements.hpp"
 #include "spinroll/core/roll_filter.hpp"
-#include "spinroll/estimation/realtime_core.hpp"
 
 namespace spinroll {
 namespace {

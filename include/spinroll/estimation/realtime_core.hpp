@@ -1,7 +1,7 @@
 // The per-sample pieces of the estimator that run in real time, shared by the desktop
-// estimator (RollEstimator, double) and the firmware (firmware/, float): a roll
-// measurement of another instant than the state's, the magnetometer's innovation
-// correlation, the re-acquisition after a lost lock and the gyro saturation hold.
+// estimator (BasicRollEstimator) and the firmware (firmware/, float): the magnetometer's
+// innovation correlation, the re-acquisition after a lost lock and the gyro saturation
+// hold (a roll measurement of another instant than the state's: core/measurements.hpp).
 //
 // Templated on the scalar T and on the time stamp type Time: `double` seconds on the
 // desktop, a free-running 32-bit microsecond counter (MicrosecondStamp) on a board, where
@@ -15,6 +15,7 @@
 
 #include "spinroll/core/angle.hpp"
 #include "spinroll/core/diagnostics.hpp"
+#include "spinroll/core/measurements.hpp"
 #include "spinroll/core/roll_filter.hpp"
 #include "spinroll/sources/gyro/saturation.hpp"
 
@@ -34,28 +35,6 @@ template <typename T>
 template <typename T>
 [[nodiscard]] inline T elapsed_s(MicrosecondStamp later, MicrosecondStamp earlier) noexcept {
   return static_cast<T>(static_cast<std::uint32_t>(later.us - earlier.us)) * T(1e-6);
-}
-
-/// The filter's roll at `offset_s` from the state's instant, by the corrected rate, wrapped.
-template <typename T>
-[[nodiscard]] inline T roll_at(const RollFilter<T>& filter, T offset_s) noexcept {
-  if (offset_s == T(0)) return filter.roll();
-  return wrap_pi(filter.roll() + filter.rate() * offset_s);
-}
-
-/// A roll measurement of the instant `offset_s` from the state's (negative: before it):
-/// z = roll(offset) - measured with roll(offset) = roll + rate offset and
-/// d_alpha(offset) = d_alpha + c (omega dk + db) offset (docs/model.md eq. (24)). The gyro's
-/// white noise over the offset is not in the error state: it adds to R.
-template <typename T>
-UpdateDiagnostics<T> delayed_roll_update(RollFilter<T>& filter, T offset_s, T measured_rad,
-                                         T variance_rad2, T gate_sigma) noexcept {
-  if (offset_s == T(0)) return filter.update_roll(measured_rad, variance_rad2, gate_sigma);
-  const T c = T(1) / (T(1) + filter.errors().scale_error);
-  const T R = variance_rad2 + filter.settings().gyro_noise_psd * c * c * std::fabs(offset_s);
-  return filter.update(filter.roll_row_at(offset_s),
-                       wrap_pi(filter.roll() + filter.rate() * offset_s - measured_rad), R,
-                       gate_sigma);
 }
 
 /// How correlated the magnetometer's innovations are. White innovations average out over
