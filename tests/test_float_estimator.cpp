@@ -51,6 +51,7 @@ TEST_P(FloatEstimator, StaysWithTheDoubleRun) {
   RecordProperty("rms_error_deg_float", std::to_string(ef.rms_deg));
   RecordProperty("mean_sigma_difference", std::to_string(sigma_diff));
 
+  EXPECT_GT(max_diff, 0.0);  // the float run is its own
   EXPECT_LT(max_diff, 0.1 * ed.rms_deg * kPi<double> / 180.0);
   // As good against the truth: float's rounding is far below the filter's error.
   EXPECT_LT(ef.rms_deg, 1.05 * ed.rms_deg + 1e-4);
@@ -104,6 +105,7 @@ TEST(FloatEstimator, TheBaselinesFollowTheirDoubleRuns) {
     // (5.8e-5 measured), far under the drift the baseline shows (degrees).
     RecordProperty(mode == EstimatorMode::gyro_only ? "gyro_only_max_rad" : "mag_only_max_rad",
                    std::to_string(max_diff));
+    EXPECT_GT(max_diff, 0.0) << static_cast<int>(mode);  // the float run is its own
     EXPECT_LT(max_diff, mode == EstimatorMode::magnetometer_only ? 1e-5 : 5e-4)
         << static_cast<int>(mode);
     EXPECT_EQ(f.summary.counts.mag_samples, d.summary.counts.mag_samples);

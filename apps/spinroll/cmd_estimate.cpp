@@ -400,12 +400,6 @@ int run(const EstimateOptions& o) {
     if (auto e = config::load_estimator_config(o.config, settings)) return report(*e);
   if (o.baseline == "gyro") settings.mode = EstimatorMode::gyro_only;
   if (o.baseline == "magnetometer") settings.mode = EstimatorMode::magnetometer_only;
-  if (o.smooth && settings.scalar == EstimatorScalar::single_precision) {
-    print_error(o.config +
-                ": estimator.scalar = \"float\": --smooth smooths the double filter "
-                "only");
-    return kUsage;
-  }
 
   // `-`: standard input and output. A stream is written in place, row by row.
   const std::string& log = o.log;
@@ -417,6 +411,11 @@ int run(const EstimateOptions& o) {
       return kUsage;
     }
     return run_direct(o, log, settings);
+  }
+  if (o.smooth && settings.scalar == EstimatorScalar::single_precision) {
+    print_error("estimator.scalar = \"float\" (" + o.config +
+                "): --smooth smooths the double filter only");
+    return kUsage;
   }
 
   io::AtomicFile file;

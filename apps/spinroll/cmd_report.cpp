@@ -150,9 +150,8 @@ int run_report(const ReportCommandOptions& o, const ReportCommandOptions& as_giv
   if (!o.config.empty())
     if (auto e = config::load_estimator_config(o.config, request.settings)) return report(*e);
   if (o.smooth && request.settings.scalar == EstimatorScalar::single_precision) {
-    print_error(o.config +
-                ": estimator.scalar = \"float\": --smooth smooths the double filter "
-                "only");
+    print_error("estimator.scalar = \"float\" (" + o.config +
+                "): --smooth smooths the double filter only");
     return kUsage;
   }
   request.output = o.output;

@@ -106,6 +106,13 @@ void resolve_delays(const EstimatorSettings& settings, const NoiseLevels& m, Tun
 
 std::optional<io::Error> estimate_timed_rows(RowSource& source, const EstimatorSettings& settings,
                                              EstimateSink& sink, EstimateSummary& summary) {
+  // The smoother records the double filter's steps: refused before anything is read.
+  if (sink.filter_observer() != nullptr && settings.scalar == EstimatorScalar::single_precision) {
+    io::Error e;
+    e.message =
+        "the smoother runs on the double filter: estimator.scalar = \"float\" cannot be smoothed";
+    return e;
+  }
   MagCalibration2D<double> cal;
   cal.offset = settings.magnetometer.offset;
   cal.soft_iron = settings.magnetometer.soft_iron;
@@ -294,13 +301,8 @@ std::optional<io::Error> estimate_timed_rows(RowSource& source, const EstimatorS
     resolve_delays(settings, summary.measured, summary.tuning);
   // The estimator the settings ask for, over every row.
   AnyEstimator estimator(settings, summary.tuning);
-  if (RollFilterObserver<double>* observer = sink.filter_observer();
-      observer != nullptr && !estimator.set_filter_observer(observer)) {
-    io::Error e;
-    e.message =
-        "the smoother runs on the double filter: estimator.scalar = \"float\" cannot be smoothed";
-    return e;
-  }
+  // A float estimator has no double filter to observe: the smoother was refused above.
+  (void)estimator.set_filter_observer(sink.filter_observer());
 
   // The held rows go through the filter first; an error later in the input still
   // stops everything, and the caller discards the partial output.

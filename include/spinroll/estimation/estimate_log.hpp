@@ -20,9 +20,8 @@ namespace spinroll {
 
 using io::EstimateRow;
 
-/// Feeds a log row to `estimator` (an AnyEstimator, a RollEstimator, a StreamEstimator): true
-/// and `out`
-/// filled, with the row's time stamp, when the row held a gyro sample.
+/// Feeds a log row to `estimator` (an AnyEstimator, a RollEstimator, a StreamEstimator):
+/// true, and `out` filled with the row's time stamp, when the row held a gyro sample.
 template <typename Estimator>
 bool estimate_row(Estimator& estimator, const io::LogRow& row, EstimateRow& out) {
   if (!estimator.process(io::samples_of(row), out)) return false;

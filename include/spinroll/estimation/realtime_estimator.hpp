@@ -7,9 +7,9 @@
 // is a thin layer over RealtimeEstimator<float, MicrosecondStamp>.
 //
 // Each step is the desktop estimator's (RollEstimator, which is built from the same
-// pieces: realtime_core.hpp, the sources' headers); what the desktop adds runs over many
-// samples or needs memory: the noise survey and the magnetometer's calibration fit before
-// filtering, the calibration's refinement and re-calibration, and the delays' measurement
+// pieces: core/measurements.hpp, realtime_core.hpp, the sources' headers); what the desktop adds
+// runs over many samples or needs memory: the noise survey and the magnetometer's calibration fit
+// before filtering, the calibration's refinement and re-calibration, and the delays' measurement
 // (docs/firmware.md).
 #pragma once
 

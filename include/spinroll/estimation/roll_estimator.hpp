@@ -1,5 +1,6 @@
-// The roll estimator: the filter core driven row by row by a sensor log, with the
-// correction sources attached. It is the streaming engine behind `spinroll estimate`.
+// The roll estimator: the filter core driven sample row by sample row (core/samples.hpp),
+// with the correction sources attached; what `spinroll estimate` runs in the filter mode
+// (through AnyEstimator, which holds it or a baseline in the configured scalar).
 //
 // The time line and the estimate rows are GyroTimeLine's; everything a source does and
 // learns is in that source's module (sources/<source>/fusion.hpp), and what the sources
