@@ -25,10 +25,10 @@ bool BasicBaselineEstimator<T, kEverySample>::process(const SampleRow& row, Roll
   line_.estimate(row, out);
   if constexpr (kEverySample) {
     // The magnetometer's roll of its latest sample, and the gyro's rate as it is.
-    out.roll_rad = mag_.baseline_roll().wrapped();
+    out.roll_rad = static_cast<double>(mag_.baseline_roll().wrapped());
     out.roll_unwrapped_rad = mag_.baseline_roll().unwrapped();
     out.rate_rad_s = row.gyro_rad_s;
-    out.roll_sigma_rad = mag_.baseline_sigma_rad();
+    out.roll_sigma_rad = static_cast<double>(mag_.baseline_sigma_rad());
   }
   return true;
 }

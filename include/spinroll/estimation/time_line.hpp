@@ -28,7 +28,8 @@ struct TimeLineCounts : GyroCounts {
 /// The estimate's diagnostics are double whatever the filter's scalar.
 template <typename T>
 [[nodiscard]] UpdateDiagnostics<double> widened(const UpdateDiagnostics<T>& d) noexcept {
-  return {d.innovation, d.innovation_variance, d.test_ratio, d.status};
+  return {static_cast<double>(d.innovation), static_cast<double>(d.innovation_variance),
+          static_cast<double>(d.test_ratio), d.status};
 }
 
 template <typename T>
@@ -102,25 +103,26 @@ class GyroTimeLine {
     pending_.mag = {};
     pending_.optical = {};
     const auto& e = filter_.errors();
-    out.rate_rad_s = filter_.rate();
-    out.gyro_bias_rad_s = e.bias_rad_s;
-    out.gyro_scale_error = e.scale_error;
+    out.rate_rad_s = static_cast<double>(filter_.rate());
+    out.gyro_bias_rad_s = static_cast<double>(e.bias_rad_s);
+    out.gyro_scale_error = static_cast<double>(e.scale_error);
     const auto& P = filter_.covariance();
-    out.gyro_bias_sigma_rad_s =
-        std::sqrt(std::max(P(RollFilter<T>::kBias, RollFilter<T>::kBias), T(0)));
-    out.gyro_scale_error_sigma =
-        std::sqrt(std::max(P(RollFilter<T>::kScale, RollFilter<T>::kScale), T(0)));
+    out.gyro_bias_sigma_rad_s = static_cast<double>(
+        std::sqrt(std::max(P(RollFilter<T>::kBias, RollFilter<T>::kBias), T(0))));
+    out.gyro_scale_error_sigma = static_cast<double>(
+        std::sqrt(std::max(P(RollFilter<T>::kScale, RollFilter<T>::kScale), T(0))));
     const T gyro_delay_s = gyro_.delay_s();
     if (gyro_delay_s != T(0)) {
       const T ahead = filter_.rate() * gyro_delay_s;
-      out.roll_rad = wrap_pi(filter_.roll() + ahead);
+      out.roll_rad = static_cast<double>(wrap_pi(filter_.roll() + ahead));
       out.roll_unwrapped_rad = filter_.roll_unwrapped() + static_cast<double>(ahead);
-      out.roll_sigma_rad = std::sqrt(filter_.roll_row_at(gyro_delay_s) * filter_.covariance() *
-                                     filter_.roll_row_at(gyro_delay_s).transpose());
+      out.roll_sigma_rad =
+          static_cast<double>(std::sqrt(filter_.roll_row_at(gyro_delay_s) * filter_.covariance() *
+                                        filter_.roll_row_at(gyro_delay_s).transpose()));
     } else {
-      out.roll_rad = filter_.roll();
+      out.roll_rad = static_cast<double>(filter_.roll());
       out.roll_unwrapped_rad = filter_.roll_unwrapped();
-      out.roll_sigma_rad = filter_.roll_sigma();
+      out.roll_sigma_rad = static_cast<double>(filter_.roll_sigma());
     }
   }
 

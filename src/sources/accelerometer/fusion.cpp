@@ -146,15 +146,17 @@ SourceUpdate<T> AccelerometerFusion<T>::update(const AccSample& sample, const Fu
   // Gravity is the zero ("up") unless another absolute source references the roll
   // (RollReference): then the zero is measured against that source's own samples, and the
   // gravity roll is used once that has settled.
-  reference.gravity_sample(sample.t_s,
-                           wrap_pi(m->roll_rad - view.roll_at(view.offset_s(delay_s_))));
+  reference.gravity_sample(
+      sample.t_s,
+      static_cast<double>(wrap_pi(m->roll_rad - view.roll_at(view.offset_s(delay_s_)))));
   if (reference.referenced() && measure_delay_) {
     // The gravity roll as of its stamp against the filter's roll there, which another
     // absolute source holds: -omega d_acc plus the zero, followed across the circle.
     const double res = static_cast<double>(wrap_pi(m->roll_rad - view.roll_at(view.ahead_s)));
     residual_ = have_residual_ ? residual_ + wrap_pi(res - residual_) : res;
     have_residual_ = true;
-    if (const auto e = delay_tracker_.add(sample.t_s, filter.rate(), residual_)) {
+    if (const auto e =
+            delay_tracker_.add(sample.t_s, static_cast<double>(filter.rate()), residual_)) {
       delay_s_ = static_cast<T>(e->delay_s);
       delay_measured_ = true;
       ++counts_.acc_delay_refinements;
@@ -175,7 +177,7 @@ SourceUpdate<T> AccelerometerFusion<T>::update(const AccSample& sample, const Fu
 template <typename T>
 void AccelerometerFusion<T>::report(Tuning& tuning) const {
   if (!delay_measured_) return;
-  tuning.acc_delay_s = delay_s_;
+  tuning.acc_delay_s = static_cast<double>(delay_s_);
   tuning.acc_delay_source = TuningSource::measured;
 }
 

@@ -102,7 +102,7 @@ void GyroFusion<T>::track_delay(const RollFilter<T>& filter, double t_s, T measu
   drift_residual_ += drift + wrap_pi(r - (drift_residual_ + drift));
   optical_drift_.decay(std::exp(-std::fabs(t_s - drift_last_t_) / kDriftWindowS));
   drift_last_t_ = t_s;
-  optical_drift_.add(t_s, angle, filter.last_gyro(), drift_residual_);
+  optical_drift_.add(t_s, angle, static_cast<double>(filter.last_gyro()), drift_residual_);
   if (t_s < drift_next_t_) return;
   drift_next_t_ = t_s + kDriftEveryS;
   // A fit over a short stretch (just after the start or a gap) is not taken, and of the
@@ -122,7 +122,7 @@ void GyroFusion<T>::track_delay(const RollFilter<T>& filter, double t_s, T measu
 template <typename T>
 void GyroFusion<T>::report(Tuning& tuning) const {
   if (!delay_refined_) return;
-  tuning.gyro_delay_s = delay_s_;
+  tuning.gyro_delay_s = static_cast<double>(delay_s_);
   tuning.gyro_delay_source = TuningSource::measured;
   tuning.gyro_delay_refined = true;
 }

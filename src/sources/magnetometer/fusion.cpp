@@ -84,7 +84,7 @@ SourceUpdate<T> MagnetometerFusion<T>::update(const MagSample& sample, const Fus
   if (aligning_ > 0) {
     // After a fresh calibration: the new zero is where the filter's roll is.
     const T d = wrap_pi(view.roll_at(view.offset_s(delay_s_)) - m.roll_rad);
-    align_.add(d);
+    align_.add(static_cast<double>(d));
     if (--aligning_ == 0) zero_rad_ = wrap_pi(zero_rad_ + static_cast<T>(align_.mean_rad()));
     return {};
   }
@@ -106,7 +106,8 @@ SourceUpdate<T> MagnetometerFusion<T>::update(const MagSample& sample, const Fus
   }
   // The sample's roll brought to the state's instant (its delay and its row's offset).
   const T at_state = wrap_pi(m.roll_rad - filter.rate() * view.offset_s(delay_s_));
-  reference.absolute_sample(sample.t_s, at_state, filter.roll());
+  reference.absolute_sample(sample.t_s, static_cast<double>(at_state),
+                            static_cast<double>(filter.roll()));
   if (reference.optical_holds(sample.t_s))
     refine_delay(sample.t_s, wrap_pi(view.roll_at(view.ahead_s) - m.roll_rad), filter.rate());
   const auto d =
@@ -139,7 +140,9 @@ void MagnetometerFusion<T>::refine_delay(double t_s, T residual_rad, T rate_rad_
   // makes each measurement fall short by that pull, and the next one, made with the
   // delay compensated, closes the gap (a fixed-point iteration).
   // The tracker's residual is the sensor's minus the reference's: -r.
-  if (!delay_tracker_.add_sample(t_s, rate_rad_s, -residual_rad)) return;
+  if (!delay_tracker_.add_sample(t_s, static_cast<double>(rate_rad_s),
+                                 -static_cast<double>(residual_rad)))
+    return;
   if (!settings_.delay_s) {
     if (const auto e = delay_tracker_.delay()) {
       delay_s_ = static_cast<T>(e->delay_s);
@@ -169,7 +172,9 @@ void MagnetometerFusion<T>::refine_calibration(const MagSample& sample) {
   const auto& cal = mag_.settings().calibration;
   if (!refine_started_) {
     refine_started_ = true;
-    refinement_.set_normalisation(cal.offset[0], cal.offset[1], inverse_root_determinant(cal));
+    refinement_.set_normalisation(static_cast<double>(cal.offset[0]),
+                                  static_cast<double>(cal.offset[1]),
+                                  inverse_root_determinant(cal));
     refine_last_t_ = sample.t_s;
     refine_next_t_ = sample.t_s + settings_.refine_every_s;
   }
@@ -202,7 +207,9 @@ void MagnetometerFusion<T>::follow_disturbance(const MagSample& sample) {
     disturbed_ = true;
     disturbed_since_ = sample.t_s;
     // Normalise around the old centre with the old field strength (raw units).
-    recalibration_.set_normalisation(cal.offset[0], cal.offset[1], inverse_root_determinant(cal));
+    recalibration_.set_normalisation(static_cast<double>(cal.offset[0]),
+                                     static_cast<double>(cal.offset[1]),
+                                     inverse_root_determinant(cal));
   }
   // Keep the most recent samples only: the field may have settled after a transition.
   recalibration_.decay(1.0 - 1.0 / 4096.0);
@@ -227,7 +234,7 @@ void MagnetometerFusion<T>::follow_disturbance(const MagSample& sample) {
 template <typename T>
 void MagnetometerFusion<T>::report(Tuning& tuning) const {
   if (!delay_refined_) return;
-  tuning.mag_delay_s = delay_s_;
+  tuning.mag_delay_s = static_cast<double>(delay_s_);
   tuning.mag_delay_sigma_s = delay_sigma_s_;
   tuning.mag_delay_source = TuningSource::measured;
   tuning.mag_delay_refined = true;

@@ -66,8 +66,9 @@ SourceUpdate<T> OpticalFusion<T>::update(const LightSample& sample, const Fusion
       const T roll = wrap_pi(r->theta + *source_fixed_rad_);
       reference.absolute_sample(
           sample.t_s,
-          wrap_pi(r->theta + *source_fixed_rad_ - filter.rate() * view.offset_s(delay_s)),
-          filter.roll());
+          static_cast<double>(
+              wrap_pi(r->theta + *source_fixed_rad_ - filter.rate() * view.offset_s(delay_s))),
+          static_cast<double>(filter.roll()));
       const auto d = view.delayed_roll_update(roll, r->variance, delay_s);
       out.diagnostics = d;
       ++counts_.resolver_updates;
