@@ -412,11 +412,8 @@ int run(const EstimateOptions& o) {
     }
     return run_direct(o, log, settings);
   }
-  if (o.smooth && settings.scalar == EstimatorScalar::single_precision) {
-    print_error("estimator.scalar = \"float\" (" + o.config +
-                "): --smooth smooths the double filter only");
-    return kUsage;
-  }
+  if (const int status = check_smoothing(o.smooth, settings, o.config); status != kOk)
+    return status;
 
   io::AtomicFile file;
   if (auto e = file.open(o.output)) return report(*e);

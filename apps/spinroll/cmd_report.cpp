@@ -149,11 +149,8 @@ int run_report(const ReportCommandOptions& o, const ReportCommandOptions& as_giv
   report::ReportRequest request;
   if (!o.config.empty())
     if (auto e = config::load_estimator_config(o.config, request.settings)) return report(*e);
-  if (o.smooth && request.settings.scalar == EstimatorScalar::single_precision) {
-    print_error("estimator.scalar = \"float\" (" + o.config +
-                "): --smooth smooths the double filter only");
-    return kUsage;
-  }
+  if (const int status = check_smoothing(o.smooth, request.settings, o.config); status != kOk)
+    return status;
   request.output = o.output;
   for (std::size_t i = 0; i < o.logs.size(); ++i) {
     report::ReportInput input;

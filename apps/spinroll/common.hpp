@@ -4,6 +4,7 @@
 #include <CLI/CLI.hpp>
 #include <string>
 
+#include "spinroll/estimation/settings.hpp"
 #include "spinroll/io/error.hpp"
 #include "spinroll/report/outcome.hpp"
 
@@ -16,6 +17,9 @@ enum Exit : int { kOk = 0, kFailure = 1, kUsage = 2, kInvalidData = 3 };
 int report(const io::Error& error);
 /// Prints "spinroll: <message>" to stderr.
 void print_error(const std::string& message);
+/// --smooth with `estimator.scalar = "float"` (from `config`): the smoother records the
+/// double filter. Prints why and returns kUsage, or returns kOk when they go together.
+int check_smoothing(bool smooth, const EstimatorSettings& settings, const std::string& config);
 /// Prints "spinroll: warning: <message>" to stderr, unless quiet.
 void print_warning(const std::string& message);
 /// Prints what the report library says about a figure or a report: its warnings, then its

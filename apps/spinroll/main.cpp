@@ -20,6 +20,13 @@ int report(const io::Error& error) {
 void print_error(const std::string& message) {
   std::cerr << "spinroll: " << message << '\n';
 }
+
+int check_smoothing(bool smooth, const EstimatorSettings& settings, const std::string& config) {
+  if (!smooth || settings.scalar != EstimatorScalar::single_precision) return kOk;
+  print_error("estimator.scalar = \"float\" (" + config +
+              "): --smooth smooths the double filter only");
+  return kUsage;
+}
 void print_warning(const std::string& message) {
   if (!quiet()) std::cerr << "spinroll: warning: " << message << '\n';
 }
