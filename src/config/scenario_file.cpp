@@ -1,6 +1,8 @@
 #include "spinroll/config/scenario_file.hpp"
 
+#include <array>
 #include <cmath>
+#include <utility>
 
 #include "config/scenario_overrides.hpp"
 #include "io/toml_reader.hpp"
@@ -232,6 +234,32 @@ std::optional<io::Error> load_scenario(const std::string& path, ScenarioOverride
   r.get("host", "sample_read_s", h.sample_read_s, 0.0, 1e-3, true);
   r.get("host", "clock_drift_ppm", h.clock_drift_ppm, In{"ppm"}, -1e4, 1e4);
   r.get("host", "clock_offset_s", h.clock_offset_s, -1e9, 1e9);
+
+  // Faults injected into each sensor's samples (docs/scenario.md, "Faults").
+  using Fault = sim::SensorFault;
+  const std::array<std::pair<const char*, Fault::Sensor>, 4> faulty{{
+      {"gyro", Fault::Sensor::gyro},
+      {"accelerometer", Fault::Sensor::accelerometer},
+      {"magnetometer", Fault::Sensor::magnetometer},
+      {"light", Fault::Sensor::light},
+  }};
+  for (const auto& [section, sensor] : faulty) {
+    r.each_table(section, "faults", [&s, sensor](TomlReader& t, const std::string& p) {
+      Fault f;
+      f.sensor = sensor;
+      std::string kind = "gap";
+      t.get(p, "kind", kind, {"gap", "stuck", "scale", "invert", "swap"});
+      f.kind = kind == "stuck"    ? Fault::Kind::stuck
+               : kind == "scale"  ? Fault::Kind::scale
+               : kind == "invert" ? Fault::Kind::invert
+               : kind == "swap"   ? Fault::Kind::swap
+                                  : Fault::Kind::gap;
+      t.get(p, "start_s", f.start_s, -1e9, 1e9);
+      t.get(p, "duration_s", f.duration_s, 0.0, 1e9, true);
+      t.get(p, "factor", f.factor, -1e6, 1e6);
+      s.faults.push_back(f);
+    });
+  }
 
   r.get("output", "truth", s.write_truth);
   if (r.has("output", "t_true")) {

@@ -315,6 +315,13 @@ std::optional<std::string> Scenario::validate_basic() const {
     if (!(d.period_s >= 0.0) || !(d.duty >= 0.0 && d.duty <= 1.0))
       return "magnetometer.disturbances: period_s >= 0 and duty in [0, 1]";
   }
+  for (const auto& f : faults) {
+    if (!(f.duration_s > 0.0)) return "faults: duration_s must be positive";
+    if (!std::isfinite(f.start_s)) return "faults: start_s must be finite";
+    if (!std::isfinite(f.factor)) return "faults: factor must be finite";
+    if (f.kind == SensorFault::Kind::swap && f.sensor == SensorFault::Sensor::gyro)
+      return "gyro.faults: a gyro has one axis, kind \"swap\" is for two";
+  }
   if (auto e = check_chain(light.chain, "light")) return e;
   if (!(light.fov_deg > 0.0 && light.fov_deg <= 360.0)) return "light.fov_deg must be in (0, 360]";
   if (!(light.pulse_width_deg > 0.0)) return "light.pulse_width_deg must be positive";

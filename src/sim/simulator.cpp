@@ -499,6 +499,16 @@ bool Simulator::next(io::LogRow& row) {
 }
 
 bool Simulator::next_sample(io::LogRow& row) {
+  do {
+    if (!next_tick_row(row)) return false;
+  } while (!s_.faults.empty() && !inject_faults(row));
+  // Written time stamps stay strictly increasing whatever the jitter.
+  if (!(row.t_s > last_stamp_)) row.t_s = std::nextafter(last_stamp_, 1e300);
+  last_stamp_ = row.t_s;
+  return true;
+}
+
+bool Simulator::next_tick_row(io::LogRow& row) {
   while (pending_.empty()) {
     const bool ticks_left = tick_ < ticks_;
     const double t_tick = ticks_left ? static_cast<double>(tick_) / s_.rate_hz : kInf;
@@ -522,10 +532,80 @@ bool Simulator::next_sample(io::LogRow& row) {
   }
   row = pending_.front();
   pending_.pop_front();
-  // Written time stamps stay strictly increasing whatever the jitter.
-  if (!(row.t_s > last_stamp_)) row.t_s = std::nextafter(last_stamp_, 1e300);
-  last_stamp_ = row.t_s;
   return true;
+}
+
+namespace {
+
+// The channels of a faulty sensor (up to three; the transverse pair last).
+struct FaultChannels {
+  std::array<Channel, 3> c{};
+  std::size_t n{0};
+};
+
+FaultChannels channels_of(SensorFault::Sensor s) noexcept {
+  switch (s) {
+    case SensorFault::Sensor::gyro:
+      return {{Channel::gyro_x}, 1};
+    case SensorFault::Sensor::accelerometer:
+      return {{Channel::acc_y, Channel::acc_z}, 2};
+    case SensorFault::Sensor::magnetometer:
+      return {{Channel::mag_x, Channel::mag_y, Channel::mag_z}, 3};
+    case SensorFault::Sensor::light:
+      return {{Channel::light_1, Channel::light_2}, 2};
+  }
+  return {};
+}
+
+// Whether a row holds any sensor's sample (not only truth columns).
+bool has_sensor_cell(const io::LogRow& row) noexcept {
+  for (std::size_t c = 0; c < io::kChannelCount; ++c)
+    if (!io::is_truth(static_cast<Channel>(c)) && row.has(static_cast<Channel>(c))) return true;
+  return false;
+}
+
+}  // namespace
+
+bool Simulator::inject_faults(io::LogRow& row) {
+  // The fault's window is of the samples' instants: the row's stamp before any host.
+  const double t = row.t_s;
+  fault_hold_.resize(s_.faults.size());
+  fault_held_.resize(s_.faults.size(), 0);
+  for (std::size_t i = 0; i < s_.faults.size(); ++i) {
+    const SensorFault& f = s_.faults[i];
+    const FaultChannels ch = channels_of(f.sensor);
+    bool present = false;
+    for (std::size_t k = 0; k < ch.n; ++k) present = present || row.has(ch.c[k]);
+    if (!present || !f.active(t)) continue;
+    switch (f.kind) {
+      case SensorFault::Kind::gap:
+        for (std::size_t k = 0; k < ch.n; ++k) row.clear(ch.c[k]);
+        break;
+      case SensorFault::Kind::stuck:
+        if (fault_held_[i] == 0) {
+          for (std::size_t k = 0; k < ch.n; ++k) fault_hold_[i][k] = row[ch.c[k]];
+          fault_held_[i] = 1;
+        }
+        for (std::size_t k = 0; k < ch.n; ++k)
+          if (row.has(ch.c[k])) row.set(ch.c[k], fault_hold_[i][k]);
+        break;
+      case SensorFault::Kind::scale:
+      case SensorFault::Kind::invert: {
+        const double g = f.kind == SensorFault::Kind::scale ? f.factor : -1.0;
+        for (std::size_t k = 0; k < ch.n; ++k)
+          if (row.has(ch.c[k])) row.set(ch.c[k], g * row[ch.c[k]]);
+        break;
+      }
+      case SensorFault::Kind::swap:
+        if (ch.n >= 2 && row.has(ch.c[ch.n - 2]) && row.has(ch.c[ch.n - 1])) {
+          const double a = row[ch.c[ch.n - 2]];
+          row.set(ch.c[ch.n - 2], row[ch.c[ch.n - 1]]);
+          row.set(ch.c[ch.n - 1], a);
+        }
+        break;
+    }
+  }
+  return has_sensor_cell(row);
 }
 
 bool Simulator::next_arrival(io::LogRow& row) {

@@ -60,6 +60,8 @@ struct LogRow {
   [[nodiscard]] double operator[](Channel c) const noexcept {
     return value[static_cast<std::size_t>(c)];
   }
+  /// Removes the cell of `c` (no sample at this instant).
+  void clear(Channel c) noexcept { mask &= ~(1u << static_cast<unsigned>(c)); }
   void set(Channel c, double v) noexcept {
     value[static_cast<std::size_t>(c)] = v;
     mask |= 1u << static_cast<unsigned>(c);

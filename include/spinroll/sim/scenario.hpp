@@ -216,6 +216,29 @@ struct HostModel {
   }
 };
 
+/// A sensor fault injected into the log (fault injection: every defect a real log has, with
+/// the truth kept). The fault holds over [start_s, start_s + duration_s) of the samples'
+/// instants; `sensor` names whose channels it affects.
+struct SensorFault {
+  enum class Sensor : std::uint8_t { gyro, accelerometer, magnetometer, light };
+  enum class Kind : std::uint8_t {
+    gap,     ///< the sensor's samples are missing (a row left with no sensor cell is not written)
+    stuck,   ///< the sensor repeats the sample it gave at the fault's start
+    scale,   ///< the samples are multiplied by `factor` (a wrong unit: 57.29578 for deg/s)
+    invert,  ///< the samples change sign (a wrong axis sign)
+    swap,    ///< the transverse axes are swapped (y <-> z: magnetometer, accelerometer)
+  };
+  Sensor sensor{Sensor::gyro};
+  Kind kind{Kind::gap};
+  double start_s{0.0};
+  double duration_s{kInf};
+  double factor{1.0};  ///< for `scale`
+
+  [[nodiscard]] bool active(double t_s) const noexcept {
+    return t_s >= start_s && t_s - start_s < duration_s;
+  }
+};
+
 struct Scenario {
   std::string name;
   double duration_s{60.0};
@@ -234,6 +257,8 @@ struct Scenario {
   EncoderModel encoder;
   HostModel host;
   Temperature temperature;
+  /// Faults injected into the sensors' samples, in the order given (`[[gyro.faults]]`, ...).
+  std::vector<SensorFault> faults;
   bool gravity{true};  ///< accelerometers see gravity (WGS84 normal gravity at the site)
   bool write_truth{true};
   /// Write the truth column `t_true` (the instant each row's samples were taken, on the

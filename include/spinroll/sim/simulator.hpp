@@ -72,6 +72,9 @@ class Simulator {
   };
 
   bool next_sample(io::LogRow& row);
+  bool next_tick_row(io::LogRow& row);
+  /// Applies the scenario's faults to a row; false when no sensor cell is left in it.
+  bool inject_faults(io::LogRow& row);
   bool next_arrival(io::LogRow& row);
   void advance_to(double t_end);
   void sense(const TruthSample& truth, double h);
@@ -129,6 +132,9 @@ class Simulator {
   double stiffness_{0.0};   // Scenario::stiffness_per_s()
   std::uint64_t gyro_every_{1}, acc_every_{1}, mag_every_{1}, light_every_{1}, encoder_every_{1};
   double last_stamp_{-1e300};
+  // Each fault's hold for `stuck`: the sensor's cells at the fault's first sample.
+  std::vector<std::array<double, 3>> fault_hold_;
+  std::vector<std::uint8_t> fault_held_;
   std::deque<io::LogRow> pending_;  // encoder edge rows before the next tick
 
   // The host logger: each device's FIFO (gyro and accelerometer, magnetometer, light,
