@@ -282,6 +282,10 @@ std::optional<io::Error> estimate_timed_rows(RowSource& source, const EstimatorS
     }
     if (const auto v = drift.roll_noise().white_equivalent_variance(); fit_mag_delay && v)
       summary.measured.mag_roll_noise_rad = std::sqrt(*v);
+    if (const auto r = drift.gyro_per_magnetometer(); fit_mag_delay && r) {
+      summary.measured.gyro_per_magnetometer = r;
+      summary.measured.gaps = drift.gaps();
+    }
     if (dry) dry_tuning = dry->tuning();
   }
   summary.tuning = tuning_of(summary.measured);

@@ -25,6 +25,8 @@ void NoiseSurvey::add(const io::LogRow& row) {
   // The magnetometer roll minus the raw gyro angle drifts smoothly (gyro errors):
   // followed continuously across revolutions, what is not smooth in it is noise.
   if (const auto m = drift_.add(row)) {
+    // After a gap the residual starts afresh: no difference is taken across it.
+    if (m->segment_start) mag_angle_.restart();
     mag_angle_.add(t, m->residual_rad);
     mag_radius_.add(t, m->radius);
     radius_sum_ += m->radius;
@@ -48,6 +50,8 @@ NoiseLevels NoiseSurvey::result() const {
   n.acc_sigma = {acc_[0].sigma(), acc_[1].sigma()};
   n.mag_radial_sigma = mag_radius_.sigma();
   if (radius_count_ > 0) n.mag_field_strength = radius_sum_ / static_cast<double>(radius_count_);
+  n.gyro_per_magnetometer = drift_.gyro_per_magnetometer();
+  n.gaps = drift_.gaps();
   if (const auto f = drift_.regression().fit()) {
     n.mag_delay_s = f->delay_s;
     n.mag_delay_sigma_s = f->sigma_s;

@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
 #include <optional>
 
 #include "spinroll/core/angle.hpp"
@@ -46,6 +47,23 @@ class DelayRegression {
     weight_ += 1.0;
     ++n_;
   }
+  /// A gap the residual cannot be followed across (its whole turns are not known after
+  /// it): the samples from here on are a segment with a constant of its own. The closed
+  /// segments keep what they say of the drift and the delay, their constants eliminated.
+  void break_segment() noexcept {
+    if (!(normal_(0, 0) > 0.0)) return;
+    const double n00 = normal_(0, 0);
+    const Eigen::Vector3d n10 = normal_.block<3, 1>(1, 0);
+    closed_normal_ += normal_.block<3, 3>(1, 1) - n10 * n10.transpose() / n00;
+    closed_rhs_ += rhs_.tail<3>() - n10 * rhs_(0) / n00;
+    closed_ee_ += ee_ - rhs_(0) * rhs_(0) / n00;
+    closed_weight_ += weight_ - 1.0;  // a constant of its own per segment
+    normal_.setZero();
+    rhs_.setZero();
+    ee_ = 0.0;
+    weight_ = 0.0;
+    ++segments_;
+  }
   /// Forgets: every sum so far counts `factor` (in (0, 1]) of what it did (an exponential
   /// window when called as the samples come).
   void decay(double factor) noexcept {
@@ -53,32 +71,61 @@ class DelayRegression {
     rhs_ *= factor;
     ee_ *= factor;
     weight_ *= factor;
+    closed_normal_ *= factor;
+    closed_rhs_ *= factor;
+    closed_ee_ *= factor;
+    closed_weight_ *= factor;
   }
   [[nodiscard]] std::size_t samples() const noexcept { return n_; }
-
+  /// The segments closed by gaps so far.
+  [[nodiscard]] std::size_t segments_closed() const noexcept { return segments_; }
   /// The delay and its standard error, once there are enough samples and they separate it.
   [[nodiscard]] std::optional<Fit> fit() const {
-    if (n_ < 256 || !(weight_ > 8.0)) return std::nullopt;
-    const Eigen::FullPivLU<Eigen::Matrix4d> lu(normal_);
+    if (n_ < 256) return std::nullopt;
+    if (segments_ == 0) {
+      if (!(weight_ > 8.0)) return std::nullopt;
+      const Eigen::FullPivLU<Eigen::Matrix4d> lu(normal_);
+      if (!lu.isInvertible()) return std::nullopt;
+      const Eigen::Vector4d x = lu.solve(rhs_);
+      const double var = std::max(0.0, ee_ - x.dot(rhs_)) / (weight_ - 4.0);
+      const Eigen::Matrix4d cov = lu.inverse() * var;
+      return make_fit(x(2), x(3), cov(3, 3));
+    }
+    // The closed segments with the open one, every constant eliminated.
+    DelayRegression all = *this;
+    all.break_segment();
+    if (!(all.closed_weight_ > 8.0)) return std::nullopt;
+    const Eigen::FullPivLU<Eigen::Matrix3d> lu(all.closed_normal_);
     if (!lu.isInvertible()) return std::nullopt;
-    const Eigen::Vector4d x = lu.solve(rhs_);
-    const double var = std::max(0.0, ee_ - x.dot(rhs_)) / (weight_ - 4.0);
-    const Eigen::Matrix4d cov = lu.inverse() * var;
-    const double one_plus_k = 1.0 / (1.0 + x(2) / 1000.0);  // x(2) / 1000 = -k / (1 + k)
+    const Eigen::Vector3d x = lu.solve(all.closed_rhs_);
+    const double var =
+        std::max(0.0, all.closed_ee_ - x.dot(all.closed_rhs_)) / (all.closed_weight_ - 3.0);
+    const Eigen::Matrix3d cov = lu.inverse() * var;
+    return make_fit(x(1), x(2), cov(2, 2));
+  }
+
+ private:
+  // The fit from the coefficients of psi and g and the variance of g's.
+  static std::optional<Fit> make_fit(double x_psi, double x_g, double var_g) noexcept {
+    const double one_plus_k = 1.0 / (1.0 + x_psi / 1000.0);  // x_psi / 1000 = -k / (1 + k)
     Fit f;
-    f.delay_s = -x(3) / 100.0 * one_plus_k;
-    f.sigma_s = std::sqrt(std::max(0.0, cov(3, 3))) / 100.0 * one_plus_k;
+    f.delay_s = -x_g / 100.0 * one_plus_k;
+    f.sigma_s = std::sqrt(std::max(0.0, var_g)) / 100.0 * one_plus_k;
     if (!std::isfinite(f.delay_s) || !std::isfinite(f.sigma_s)) return std::nullopt;
     return f;
   }
 
- private:
   double t0_{0}, angle0_{0};
   Eigen::Matrix4d normal_{Eigen::Matrix4d::Zero()};
   Eigen::Vector4d rhs_{Eigen::Vector4d::Zero()};
   double ee_{0};
   double weight_{0};
   std::size_t n_{0};
+  // The segments closed by gaps: [t, psi, g] with their constants eliminated.
+  Eigen::Matrix3d closed_normal_{Eigen::Matrix3d::Zero()};
+  Eigen::Vector3d closed_rhs_{Eigen::Vector3d::Zero()};
+  double closed_ee_{0}, closed_weight_{0};
+  std::size_t segments_{0};
 };
 
 /// The magnetometer roll's error as the gyro sees it over short windows: in each window
@@ -115,6 +162,8 @@ class WindowedRollNoise {
     r_prev_ = r;
     ++n_;
   }
+  /// A gap: the open window closes (the residual is not followed across it).
+  void break_window() { close(); }
   /// The roll noise variance, rad^2, over the windows closed so far (and the open one).
   [[nodiscard]] std::optional<double> variance() const {
     WindowedRollNoise w = *this;
@@ -194,23 +243,53 @@ class MagnetometerDrift {
   struct Sample {
     double residual_rad;  ///< magnetometer roll minus the raw gyro angle, continuous
     double radius;        ///< of the calibrated sample
+    bool segment_start;   ///< the first sample after a gap: the residual starts afresh
   };
+  /// A gyro interval longer than this many mean intervals (and kMinGyroGapS) is a gap:
+  /// the raw angle across it is not known well enough to follow the residual.
+  static constexpr double kGapIntervals = 8.0;
+  static constexpr double kMinGyroGapS = 0.1;
+  /// The residual drifts with the gyro's errors, up to several rad/s: it is followed
+  /// across a magnetometer interval up to this long (and kGapIntervals mean intervals).
+  static constexpr double kMinMagGapS = 0.25;
+  /// A gyro that gives the same sample this many times more in a row is stuck.
+  static constexpr int kStuckRepeats = 3;
+
   /// One log row; a magnetometer sample (after the first gyro sample) gives its residual.
   std::optional<Sample> add(const io::LogRow& row) {
     using io::Channel;
     const double t = row.t_s;
     if (row.has(Channel::gyro_x)) {
       const double g = row[Channel::gyro_x];
-      if (have_gyro_)
-        angle_ += 0.5 * (g + gyro_) * (t - gyro_t_);
-      else
+      if (have_gyro_) {
+        const double dt = t - gyro_t_;
+        // A gyro that repeats its sample exactly is stuck (or clipped): its angle is no
+        // measure either, and the residual after it is a segment of its own.
+        repeats_ = g == gyro_ ? repeats_ + 1 : 0;
+        if (repeats_ >= kStuckRepeats) gap_ = true;
+        if (gyro_gap(dt)) {
+          // The rate over the gap is not known: the angle goes on with the trapezoid, and
+          // the residual is a segment of its own after it.
+          gap_ = true;
+        } else {
+          gyro_dt_sum_ += dt;
+          ++gyro_dt_n_;
+        }
+        angle_ += 0.5 * (g + gyro_) * dt;
+      } else {
         first_t_ = t;
+      }
       have_gyro_ = true;
       gyro_t_ = t;
       gyro_ = g;
     }
     if (ended_ || !row.has(Channel::mag_y) || !row.has(Channel::mag_z) || !have_gyro_)
       return std::nullopt;
+    // A sample inside a gyro gap: the angle it would be measured against is not known.
+    if (gyro_gap(t - gyro_t_) || repeats_ >= kStuckRepeats) {
+      gap_ = true;
+      return std::nullopt;
+    }
     const auto m = cal_.apply(row[Channel::mag_y], row[Channel::mag_z]);
     const double r = std::hypot(m[0], m[1]);
     if (!(r > 0.0)) return std::nullopt;
@@ -222,19 +301,57 @@ class MagnetometerDrift {
       }
       mean_r_ += std::max(0.001, 1.0 / static_cast<double>(n_)) * (r - mean_r_);
     }
+    if (have_mag_) {
+      const double dt = t - mag_t_;
+      if (mag_gap(dt))
+        gap_ = true;
+      else {
+        mag_dt_sum_ += dt;
+        ++mag_dt_n_;
+      }
+    }
+    mag_t_ = t;
     // The gyro angle at this instant (rate held since the last gyro sample).
     const double angle = angle_ + gyro_ * (t - gyro_t_);
     double residual = wrap_pi(magnetometer_roll(m[0], m[1]) - angle);
-    if (have_mag_)
+    const bool segment_start = have_mag_ && gap_;
+    const double roll = magnetometer_roll(m[0], m[1]);
+    if (segment_start) {
+      fit_.break_segment();
+      noise_.break_window();
+      ++gaps_;
+    } else if (have_mag_) {
       residual = last_residual_ + wrap_pi(residual - last_residual_);
-    else
+      // How far each sensor turned between the two samples (the magnetometer's as the
+      // wrapped difference: meaningful while it turns well under half a turn a sample).
+      const double turned = wrap_pi(roll - last_roll_);
+      mag_turned_ += turned;
+      mag_turned_abs_ += std::fabs(turned);
+      gyro_turned_ += angle - last_angle_;
+      ++turns_;
+    } else {
       fit_.reset(first_t_, 0.0);
+    }
+    last_roll_ = roll;
+    last_angle_ = angle;
+    gap_ = false;
     have_mag_ = true;
     last_residual_ = residual;
     fit_.add(t, angle, gyro_, residual);
     noise_.add(t, angle, gyro_, residual);
-    return Sample{residual, r};
+    return Sample{residual, r, segment_start};
   }
+  /// The raw gyro angle over the magnetometer's roll over the same stretches: 1 + k for a
+  /// gyro in rad/s on the spin axis (57.3 (1 + k) for one in deg/s, negative for a gyro
+  /// axis or magnetometer axes of the other sign); nothing while too few sample pairs, or
+  /// when the magnetometer turns too far between samples to say which way.
+  [[nodiscard]] std::optional<double> gyro_per_magnetometer() const noexcept {
+    if (turns_ < 256 || !(std::fabs(mag_turned_) > 2.0 * kPi<double>)) return std::nullopt;
+    if (!(mag_turned_abs_ / static_cast<double>(turns_) < kPi<double> / 4.0)) return std::nullopt;
+    return gyro_turned_ / mag_turned_;
+  }
+  /// The gaps (of either sensor) the residual was not followed across.
+  [[nodiscard]] std::size_t gaps() const noexcept { return gaps_; }
   [[nodiscard]] const DelayRegression& regression() const noexcept { return fit_; }
   [[nodiscard]] const WindowedRollNoise& roll_noise() const noexcept { return noise_; }
 
@@ -244,8 +361,30 @@ class MagnetometerDrift {
   double mean_r_{0};
   std::size_t n_{0};
   bool ended_{false};
+  // The first kLearnIntervals intervals of a sensor are its mean interval's start, not gaps.
+  static constexpr std::uint64_t kLearnIntervals = 4;
+  [[nodiscard]] bool gyro_gap(double dt) const noexcept {
+    if (gyro_dt_n_ < kLearnIntervals) return false;
+    const double mean = gyro_dt_sum_ / static_cast<double>(gyro_dt_n_);
+    return dt > std::max(kMinGyroGapS, kGapIntervals * mean);
+  }
+  [[nodiscard]] bool mag_gap(double dt) const noexcept {
+    if (mag_dt_n_ < kLearnIntervals) return false;
+    const double mean = mag_dt_sum_ / static_cast<double>(mag_dt_n_);
+    return dt > std::max(kMinMagGapS, kGapIntervals * mean);
+  }
+
   bool have_gyro_{false}, have_mag_{false};
   double first_t_{0}, gyro_t_{0}, gyro_{0}, angle_{0}, last_residual_{0};
+  // The mean intervals of the two sensors (gaps left out) and a gap since the last sample.
+  double gyro_dt_sum_{0}, mag_dt_sum_{0}, mag_t_{0};
+  std::uint64_t gyro_dt_n_{0}, mag_dt_n_{0};
+  bool gap_{false};
+  int repeats_{0};
+  std::size_t gaps_{0};
+  // The two sensors' turning between consecutive magnetometer samples.
+  double last_roll_{0}, last_angle_{0}, mag_turned_{0}, mag_turned_abs_{0}, gyro_turned_{0};
+  std::uint64_t turns_{0};
   DelayRegression fit_;
   WindowedRollNoise noise_;
 };

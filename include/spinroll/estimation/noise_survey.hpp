@@ -28,6 +28,11 @@ struct NoiseLevels {
   std::optional<double> mag_delay_sigma_s;
   /// The magnetometer roll's noise against the gyro over 2 s windows, rad (1-sigma).
   std::optional<double> mag_roll_noise_rad;
+  /// The raw gyro angle over the magnetometer roll's turning (MagnetometerDrift): about
+  /// 1 for a gyro in rad/s on the spin axis.
+  std::optional<double> gyro_per_magnetometer;
+  /// Gaps that the magnetometer roll against the gyro was not followed across.
+  std::size_t gaps{0};
   std::size_t gyro_samples{0};
   std::size_t mag_samples{0};
 };
