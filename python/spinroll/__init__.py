@@ -165,7 +165,15 @@ def _read_binary_estimate(path):
         raise InvalidDataError("%s: the file ends within record %d" % (path, body // record_size + 1),
                                file=str(path))
     records = np.fromfile(path, dtype=dtype, offset=header_size)
-    return {n: np.ascontiguousarray(records[n]) for n in names}
+    d = {n: np.ascontiguousarray(records[n]) for n in names}
+    if "health" in d:  # its code as its word (docs/formats.md section 3.5)
+        words = np.array(HEALTH_STATES)
+        d["health"] = words[np.minimum(d["health"], len(HEALTH_STATES) - 1)]
+    return d
+
+
+#: The values of an estimate's ``health`` column, by their code in a binary estimate.
+HEALTH_STATES = ("ok", "coasting", "inconsistent", "lost")
 
 
 def read_estimate(path, as_dataframe=False):
@@ -183,6 +191,10 @@ def read_estimate(path, as_dataframe=False):
         d = {n: np.ascontiguousarray(table[n]) for n in table.dtype.names}
         if "sources" in d:
             d["sources"] = d["sources"].astype(np.uint8)
+        if "health" in d:  # a word a row: read as text
+            words = np.genfromtxt(path, delimiter=",", names=True, comments="#", dtype=None,
+                                  encoding="utf-8", usecols=("health",), deletechars="", ndmin=1)
+            d["health"] = np.atleast_1d(words["health"]).astype(str)
     return _as_dataframe(d, as_dataframe)
 
 

@@ -254,6 +254,7 @@ struct EstimateColumns {
   bool diagnostics{false};
   std::vector<double> t, roll, roll_unwrapped, rate, bias, scale, sigma, bias_sigma, scale_sigma;
   std::vector<double> sources;
+  std::vector<std::uint8_t> health;  // 0 ok, 1 coasting, 2 inconsistent, 3 lost
   std::vector<double> mag_innovation, mag_ratio, optical_innovation, optical_ratio;
   std::vector<double> t_sample;  // with instants rebuilt from arrival stamps
 
@@ -274,6 +275,7 @@ struct EstimateColumns {
     scale.push_back(r.gyro_scale_error);
     sigma.push_back(r.roll_sigma_rad);
     sources.push_back(r.sources);
+    health.push_back(static_cast<std::uint8_t>(r.health));
     bias_sigma.push_back(r.gyro_bias_sigma_rad_s);
     scale_sigma.push_back(r.gyro_scale_error_sigma);
     if (!diagnostics) return;
@@ -302,6 +304,11 @@ struct EstimateColumns {
     d["sources"] = s;
     d["gyro_bias_sigma"] = to_array(bias_sigma);
     d["gyro_scale_error_sigma"] = to_array(scale_sigma);
+    // The health as its words (docs/formats.md section 3), one a row.
+    py::list words;
+    for (const std::uint8_t h : health)
+      words.append(std::string(to_string(static_cast<Health>(h))));
+    d["health"] = py::array(words);
     if (diagnostics) {
       d["mag_innovation"] = to_array(mag_innovation);
       d["mag_test_ratio"] = to_array(mag_ratio);
@@ -360,7 +367,17 @@ py::dict summary_dict(const EstimateSummary& s) {
   counts["acc_rate_updates"] = c.acc_rate_updates;
   counts["gyro_saturated"] = c.gyro_saturated;
   counts["saturations"] = c.saturations;
+  counts["gyro_gaps"] = c.gyro_gaps;
   d["counts"] = counts;
+  py::dict health;
+  const double rows = static_cast<double>(std::max<std::uint64_t>(c.gyro_rows, 1));
+  for (std::size_t i = 0; i < kHealthStates; ++i) {
+    const std::string name(to_string(static_cast<Health>(i)));
+    health[(name + "_fraction").c_str()] = static_cast<double>(c.health_rows[i]) / rows;
+    if (c.health_rows[i] > 0) health[(name + "_first_t").c_str()] = c.health_first_t_s[i];
+  }
+  health["not_ok_after_ok_rows"] = c.unhealthy_after_ok;
+  d["health"] = health;
   d["final_gyro_bias"] = s.final_errors.bias_rad_s;
   d["final_gyro_scale_error"] = s.final_errors.scale_error;
   d["final_roll_sigma"] = s.final_roll_sigma_rad;
@@ -675,6 +692,7 @@ class Estimator {
     d["sources"] = static_cast<int>(r.sources);
     d["gyro_bias_sigma"] = r.gyro_bias_sigma_rad_s;
     d["gyro_scale_error_sigma"] = r.gyro_scale_error_sigma;
+    d["health"] = std::string(to_string(r.health));
     return d;
   }
 

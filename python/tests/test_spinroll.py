@@ -34,7 +34,9 @@ def read_csv(path):
     """A CSV file with a header as a dict of float arrays (empty cells NaN)."""
     lines = [l for l in pathlib.Path(path).read_text().splitlines() if l and not l.startswith("#")]
     names = lines[0].split(",")
-    rows = [[float(c) if c else np.nan for c in l.split(",")] for l in lines[1:]]
+    health = {"ok": 0.0, "coasting": 1.0, "inconsistent": 2.0, "lost": 3.0}
+    rows = [[health[c] if c in health else float(c) if c else np.nan for c in l.split(",")]
+            for l in lines[1:]]
     data = np.array(rows, dtype=float).reshape(len(rows), len(names))
     return {n: data[:, i] for i, n in enumerate(names)}
 

@@ -65,7 +65,8 @@ std::vector<BinaryColumn> binary_estimate_columns(bool diagnostics, bool t_sampl
                                  {"roll_sigma", BinaryType::f64},
                                  {"sources", BinaryType::u8},
                                  {"gyro_bias_sigma", BinaryType::f64},
-                                 {"gyro_scale_error_sigma", BinaryType::f64}};
+                                 {"gyro_scale_error_sigma", BinaryType::f64},
+                                 {"health", BinaryType::u8}};
   if (diagnostics)
     for (const char* n :
          {"mag_innovation", "mag_test_ratio", "optical_innovation", "optical_test_ratio"})
@@ -109,6 +110,7 @@ void append_binary_estimate_row(std::string& out, const EstimateRow& r, bool dia
   *p++ = static_cast<char>(r.sources);
   p = put_f64(p, r.gyro_bias_sigma_rad_s);
   p = put_f64(p, r.gyro_scale_error_sigma);
+  *p++ = static_cast<char>(r.health);
   if (diagnostics) {
     p = put_update(p, r.mag);
     p = put_update(p, r.optical);

@@ -25,7 +25,7 @@ char* format_update(char* p, const UpdateDiagnostics<double>& d) noexcept {
 void append_estimate_header(std::string& out, bool diagnostics, bool t_sample) {
   out +=
       "t,roll,roll_unwrapped,rate,gyro_bias,gyro_scale_error,roll_sigma,sources,gyro_bias_sigma,"
-      "gyro_scale_error_sigma";
+      "gyro_scale_error_sigma,health";
   if (diagnostics) out += ",mag_innovation,mag_test_ratio,optical_innovation,optical_test_ratio";
   if (t_sample) out += ",t_sample";
   out += '\n';
@@ -59,6 +59,10 @@ void append_estimate_row(std::string& out, const EstimateRow& r, bool diagnostic
   p = format_fixed(p, r.gyro_bias_sigma_rad_s, 12);
   *p++ = ',';
   p = format_fixed(p, r.gyro_scale_error_sigma, 12);
+  *p++ = ',';
+  const std::string_view health = to_string(r.health);
+  std::memcpy(p, health.data(), health.size());
+  p += health.size();
   if (diagnostics) {
     p = format_update(p, r.mag);
     p = format_update(p, r.optical);

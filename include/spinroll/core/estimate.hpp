@@ -6,6 +6,7 @@
 #include <cstdint>
 
 #include "spinroll/core/diagnostics.hpp"
+#include "spinroll/core/health.hpp"
 
 namespace spinroll {
 
@@ -33,6 +34,8 @@ struct RollEstimate {
   double gyro_scale_error_sigma{0};
   /// Sources whose update was accepted at this row (SourceBits).
   std::uint8_t sources{0};
+  /// Whether the roll and its sigma can be trusted here (core/health.hpp).
+  Health health{Health::ok};
   /// The updates attempted at this row (status `skipped` when none).
   bool mag_sample{false};
   UpdateDiagnostics<double> mag{};

@@ -272,6 +272,15 @@ class RollFilter {
   [[nodiscard]] const Mat3& covariance() const noexcept { return P_; }
   [[nodiscard]] T roll_sigma() const noexcept { return std::sqrt(P_(kRoll, kRoll)); }
 
+  /// Adds `variance_rad2` to the roll's variance: what a prediction did not model (a gyro
+  /// gap, over which the rate is not known). An observer sees it as a transition by the
+  /// identity whose Q is in the covariance.
+  void add_roll_variance(T variance_rad2) noexcept {
+    if (!(variance_rad2 > T(0)) || !std::isfinite(variance_rad2)) return;
+    P_(kRoll, kRoll) += variance_rad2;
+    if (observer_ != nullptr) observer_->transition(*this, Mat3::Identity());
+  }
+
   /// Replaces the roll (for a re-initialisation from an absolute reference) and its
   /// variance, decorrelating it from the gyro error states. The unwrapped roll moves
   /// by the wrapped difference, so it stays continuous.

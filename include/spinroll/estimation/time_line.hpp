@@ -6,10 +6,12 @@
 #pragma once
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 
 #include "spinroll/core/estimate.hpp"
+#include "spinroll/core/health.hpp"
 #include "spinroll/core/roll_filter.hpp"
 #include "spinroll/core/samples.hpp"
 #include "spinroll/estimation/settings.hpp"
@@ -23,6 +25,14 @@ namespace spinroll {
 struct TimeLineCounts : GyroCounts {
   std::uint64_t rows{0};
   std::uint64_t gyro_rows{0};
+  std::uint64_t gyro_gaps{0};  ///< gyro intervals long enough to be gaps (rate unknown over them)
+  /// The gyro rows in each health state (core/health.hpp), and the first stamp of each.
+  std::array<std::uint64_t, kHealthStates> health_rows{};
+  std::array<double, kHealthStates> health_first_t_s{};
+  /// The rows not `ok` after the first `ok` one (what `estimate --strict` refuses), and the
+  /// first stamp of them.
+  std::uint64_t unhealthy_after_ok{0};
+  double first_unhealthy_after_ok_t_s{0};
 };
 
 /// The estimate's diagnostics are double whatever the filter's scalar.
@@ -50,6 +60,7 @@ class GyroTimeLine {
   /// a row each, inlined into the estimators.
   Step advance(const SampleRow& row) {
     ++rows_;
+    t_row_ = row.t_s;
     step_s_ = T(0);
     Step step = Step::moved;
     if (!started_) {
@@ -63,8 +74,14 @@ class GyroTimeLine {
       // The state moves on gyro rows only; a correction on a row of its own is referred to
       // the state's instant (offset_s), so the gyro is never held over part of its interval.
       const double dt = row.t_s - last_t_;
+      const double rate_before = static_cast<double>(filter_.rate());
       if (gyro_.predict(filter_, row.gyro(), static_cast<T>(dt)))
         pending_.sources |= kGyroSaturated;
+      const double rate_after = static_cast<double>(filter_.rate());
+      if (dt > gap_s_)
+        gyro_gap(dt, rate_after - rate_before);
+      else if (dt > 0.0)
+        follow_acceleration(dt, rate_after);
       last_t_ = row.t_s;
       step_s_ = static_cast<T>(dt);
     }
@@ -73,7 +90,15 @@ class GyroTimeLine {
   }
   /// The filter as the sources see it at the row advance() moved to.
   [[nodiscard]] FusionView<T> view(const SampleRow& row) noexcept {
-    return {filter_, row.t_s, last_t_, ahead_s_, gyro_.psi_rad(), gate_sigma_};
+    FusionView<T> v{filter_, row.t_s, last_t_, ahead_s_, gyro_.psi_rad(), gate_sigma_};
+    // A correction far from the state's instant (inside a gyro gap): the rate may have
+    // changed since, by up to the acceleration's bound.
+    if (static_cast<double>(ahead_s_) > gap_s_) {
+      const double a = static_cast<double>(ahead_s_);
+      const double s = acceleration_bound() * a * a / 2.0;
+      v.extrapolation_variance = static_cast<T>(s * s);
+    }
+    return v;
   }
   /// The interval the filter predicted over at this row, s (0 on rows without a gyro
   /// sample and on the first).
@@ -83,7 +108,12 @@ class GyroTimeLine {
   /// the filter, its diagnostics in the estimate's `column` (nullptr: none kept).
   void record(const SourceUpdate<T>& u, std::uint8_t bit,
               UpdateDiagnostics<double> RollEstimate::*column = nullptr) noexcept {
-    if (column != nullptr && u.diagnostics) pending_.*column = widened(*u.diagnostics);
+    if (u.diagnostics) {
+      const auto d = widened(*u.diagnostics);
+      if (column != nullptr) pending_.*column = d;
+      if (d.status == UpdateStatus::accepted || d.status == UpdateStatus::rejected_gate)
+        health_.update(t_row_, d.nis(), d.accepted());
+    }
     if (u.corrected) pending_.sources |= bit;
   }
   /// A magnetometer sample was seen at this row (the estimate's diagnostics say so).
@@ -124,7 +154,15 @@ class GyroTimeLine {
       out.roll_unwrapped_rad = filter_.roll_unwrapped();
       out.roll_sigma_rad = static_cast<double>(filter_.roll_sigma());
     }
+    out.health = health_.health(row.t_s, out.roll_sigma_rad);
+    const auto h = static_cast<std::size_t>(out.health);
+    if (health_rows_[h]++ == 0) health_first_t_s_[h] = row.t_s;
+    if (out.health == Health::ok)
+      been_ok_ = true;
+    else if (been_ok_ && unhealthy_after_ok_++ == 0)
+      first_unhealthy_after_ok_t_s_ = row.t_s;
   }
+  [[nodiscard]] const HealthMonitor& health() const noexcept { return health_; }
 
   [[nodiscard]] RollFilter<T>& filter() noexcept { return filter_; }
   [[nodiscard]] const RollFilter<T>& filter() const noexcept { return filter_; }
@@ -146,6 +184,25 @@ class GyroTimeLine {
   T step_s_{0};
   // The estimate being assembled: the corrections of the rows since the last gyro row.
   RollEstimate pending_{};
+
+  // Gyro gaps: an interval longer than gap_s_ is predicted across with the roll variance
+  // the rate's unknown course over it deserves (docs/filter.md, "Gaps"), bounded by the
+  // spin's angular acceleration as the corrected rate has shown it (low-passed).
+  void gyro_gap(double dt, double rate_change);
+  void follow_acceleration(double dt, double rate);
+  [[nodiscard]] double acceleration_bound() const noexcept;
+  double gap_s_{0};
+  double rate_lp_{0}, accel2_{0};
+  bool rate_lp_started_{false};
+  std::uint64_t gaps_{0};
+  // The estimates' health, and the rows in each state.
+  HealthMonitor health_;
+  double t_row_{0};
+  std::array<std::uint64_t, kHealthStates> health_rows_{};
+  std::array<double, kHealthStates> health_first_t_s_{};
+  bool been_ok_{false};
+  std::uint64_t unhealthy_after_ok_{0};
+  double first_unhealthy_after_ok_t_s_{0};
 };
 
 /// advance() with the magnetometer's part in the start (`mag`, a MagnetometerFusion):

@@ -50,6 +50,9 @@ struct FusionView {
   T ahead_s{0};             ///< how far the row's stamp lies after the state's instant
   EventAngle<T> psi_rad{};  ///< the roll propagated by the gyro alone, at the state's instant
   T gate_sigma{0};
+  /// The roll's variance at the row that the state does not hold: the rate's change since
+  /// the state's instant when that lies far back (a gyro gap), rad^2.
+  T extrapolation_variance{0};
 
   [[nodiscard]] T offset_s(T delay_s) const noexcept { return ahead_s - delay_s; }
   /// The filter's roll at `offset_s` from the state's instant, wrapped.
@@ -60,8 +63,8 @@ struct FusionView {
   }
   /// A roll measurement of this row by a sensor with the delay `delay_s`.
   UpdateDiagnostics<T> delayed_roll_update(T measured_rad, T variance_rad2, T delay_s) const {
-    return spinroll::delayed_roll_update(filter, offset_s(delay_s), measured_rad, variance_rad2,
-                                         gate_sigma);
+    return spinroll::delayed_roll_update(filter, offset_s(delay_s), measured_rad,
+                                         variance_rad2 + extrapolation_variance, gate_sigma);
   }
 };
 

@@ -1,0 +1,99 @@
+// What the estimator says of its own roll (the estimate's `health` column, docs/formats.md
+// section 3): whether the roll and its sigma can be trusted at each row. It watches what
+// every estimate already has: the roll's sigma, the time since the last absolute
+// correction, and the corrections' normalised innovations over a window.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <string_view>
+
+#include "spinroll/core/angle.hpp"
+
+namespace spinroll {
+
+/// The estimate's health, worst last: a row takes the worst that applies.
+enum class Health : std::uint8_t {
+  ok,            ///< corrected recently, the corrections consistent with the roll's sigma
+  coasting,      ///< no absolute correction for several of its intervals: the gyro carries it
+  inconsistent,  ///< the corrections disagree with the roll more than its sigma allows
+  lost,          ///< the roll is not known to better than a turn: re-acquiring
+};
+
+[[nodiscard]] constexpr std::string_view to_string(Health h) noexcept {
+  switch (h) {
+    case Health::ok:
+      return "ok";
+    case Health::coasting:
+      return "coasting";
+    case Health::inconsistent:
+      return "inconsistent";
+    case Health::lost:
+      return "lost";
+  }
+  return "unknown";
+}
+inline constexpr std::size_t kHealthStates = 4;
+
+/// Follows the absolute corrections of a run and grades each estimate. All in double
+/// (a few operations a correction and a row), whatever the filter's scalar.
+class HealthMonitor {
+ public:
+  /// The roll is lost when its 3-sigma reaches half a turn.
+  static constexpr double kLostSigmaRad = kPi<double> / 3.0;
+  /// The window of the innovation test, in updates (an exponential window).
+  static constexpr double kWindowUpdates = 100.0;
+  /// Coasting: no correction for this many mean correction intervals, and at least kCoastS.
+  static constexpr double kCoastIntervals = 5.0;
+  static constexpr double kCoastS = 0.5;
+  /// Inconsistent: most of the window's corrections rejected.
+  static constexpr double kMaxRejectedFraction = 0.5;
+
+  /// The windowed mean NIS's upper bound: the mean of the window's chi-square(1) samples
+  /// has the variance 2 a / (2 - a) for the window's weight a; four of its sigmas above 1.
+  [[nodiscard]] static double nis_upper_bound() noexcept {
+    const double a = 1.0 / kWindowUpdates;
+    return 1.0 + 4.0 * std::sqrt(2.0 * a / (2.0 - a));
+  }
+
+  /// An absolute source's update at `t_s` (accepted or not) and its NIS.
+  void update(double t_s, double nis, bool accepted) noexcept {
+    const double a = std::max(1.0 / kWindowUpdates, 1.0 / static_cast<double>(++updates_));
+    // One wild innovation counts as a rejected one, not as a thousand consistent ones.
+    nis_mean_ += a * (std::min(nis, 25.0) - nis_mean_);
+    rejected_mean_ += a * ((accepted ? 0.0 : 1.0) - rejected_mean_);
+    if (!accepted) return;
+    if (corrected_) {
+      const double dt = t_s - last_correction_t_;
+      if (dt > 0.0) {
+        const double b = std::max(1.0 / kWindowUpdates, 1.0 / static_cast<double>(++intervals_));
+        interval_mean_ += b * (std::min(dt, 10.0) - interval_mean_);
+      }
+    }
+    corrected_ = true;
+    last_correction_t_ = t_s;
+  }
+
+  /// The health of the estimate at `t_s` with the roll's 1-sigma `roll_sigma_rad`.
+  [[nodiscard]] Health health(double t_s, double roll_sigma_rad) const noexcept {
+    if (!(roll_sigma_rad < kLostSigmaRad)) return Health::lost;
+    if (updates_ >= static_cast<std::uint64_t>(kWindowUpdates / 4.0) &&
+        (nis_mean_ > nis_upper_bound() || rejected_mean_ > kMaxRejectedFraction))
+      return Health::inconsistent;
+    const double coast = std::max(kCoastS, kCoastIntervals * interval_mean_);
+    if (!corrected_ || t_s - last_correction_t_ > coast) return Health::coasting;
+    return Health::ok;
+  }
+
+  [[nodiscard]] double windowed_nis() const noexcept { return nis_mean_; }
+  [[nodiscard]] double rejected_fraction() const noexcept { return rejected_mean_; }
+
+ private:
+  std::uint64_t updates_{0}, intervals_{0};
+  double nis_mean_{1.0}, rejected_mean_{0.0}, interval_mean_{0.0};
+  bool corrected_{false};
+  double last_correction_t_{0.0};
+};
+
+}  // namespace spinroll
