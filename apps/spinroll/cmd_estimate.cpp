@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <iostream>
 #include <optional>
+#include <string>
 
 #include "batch_writer.hpp"
 #include "common.hpp"
@@ -18,6 +19,7 @@
 #include "json.hpp"
 #include "spinroll/config/estimator_config.hpp"
 #include "spinroll/estimation/estimate_log.hpp"
+#include "spinroll/estimation/plausibility.hpp"
 #include "spinroll/estimation/smoother.hpp"
 #include "spinroll/estimation/stream_estimator.hpp"
 #include "spinroll/io/atomic_file.hpp"
@@ -33,6 +35,7 @@ struct EstimateOptions {
   std::string baseline;
   bool diagnostics{false};
   bool verbose{false};
+  bool strict{false};
   bool json{false};
   bool smooth{false};
   bool stream{false};
@@ -172,6 +175,12 @@ class FileSink final : public EstimateSink {
   BatchWriter<EstimateRow> writer_;  // last: its thread stops before the rest goes
 };
 
+std::string format_seconds(double t) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.9g", t);
+  return b;
+}
+
 void print_summary(const EstimateSummary& s) {
   const auto& t = s.tuning;
   const auto& c = s.counts;
@@ -191,6 +200,25 @@ void print_summary(const EstimateSummary& s) {
                u(c.reacquisitions), u(c.mag_recalibrations), u(c.optical_events),
                u(c.resolver_updates), u(c.optical_accepted), u(c.optical_rejected),
                s.final_errors.bias_rad_s, s.final_errors.scale_error, s.final_roll_sigma_rad);
+  {
+    const double rows = static_cast<double>(std::max<std::uint64_t>(c.gyro_rows, 1));
+    std::string line = "spinroll: health:";
+    for (std::size_t h = 0; h < kHealthStates; ++h) {
+      char part[96];
+      const double f = 100.0 * static_cast<double>(c.health_rows[h]) / rows;
+      if (c.health_rows[h] > 0)
+        std::snprintf(part, sizeof part, " %s %.3g %% (from t = %.6g s)",
+                      std::string(to_string(static_cast<Health>(h))).c_str(), f,
+                      c.health_first_t_s[h]);
+      else
+        std::snprintf(part, sizeof part, " %s 0 %%",
+                      std::string(to_string(static_cast<Health>(h))).c_str());
+      line += part;
+      if (h + 1 < kHealthStates) line += ',';
+    }
+    if (c.gyro_gaps > 0) line += "; " + std::to_string(c.gyro_gaps) + " gyro gaps";
+    std::fprintf(stderr, "%s\n", line.c_str());
+  }
   if (c.acc_samples > 0)
     std::fprintf(stderr,
                  "spinroll: accelerometers: %llu samples, %llu gravity rolls used, %llu rejected, "
@@ -302,7 +330,31 @@ JsonObject summary_json(const EstimateOptions& o, const EstimateSummary& s,
   n.count("acc_rejected", c.acc_rejected).count("acc_saturated", c.acc_saturated);
   n.count("acc_rate_updates", c.acc_rate_updates);
   n.count("gyro_saturated", c.gyro_saturated).count("gyro_saturations", c.saturations);
+  n.count("gyro_gaps", c.gyro_gaps);
   j.object("counts", n);
+  {
+    // The fraction of the gyro rows in each health state and the first stamp of each.
+    JsonObject h;
+    const double rows = static_cast<double>(std::max<std::uint64_t>(c.gyro_rows, 1));
+    for (std::size_t i = 0; i < kHealthStates; ++i) {
+      const std::string name(to_string(static_cast<Health>(i)));
+      h.number(name + "_fraction", static_cast<double>(c.health_rows[i]) / rows);
+      if (c.health_rows[i] > 0) h.number(name + "_first_t", c.health_first_t_s[i]);
+    }
+    h.count("not_ok_after_ok_rows", c.unhealthy_after_ok);
+    if (c.unhealthy_after_ok > 0)
+      h.number("not_ok_after_ok_first_t", c.first_unhealthy_after_ok_t_s);
+    j.object("health", h);
+  }
+  {
+    std::vector<JsonObject> warnings;
+    for (const auto& w : plausibility_warnings(s)) {
+      JsonObject item;
+      item.string("check", w.check).string("key", w.key).string("message", w.message);
+      warnings.push_back(item);
+    }
+    j.objects("warnings", warnings);
+  }
   j.number("final_gyro_bias", s.final_errors.bias_rad_s)
       .number("final_gyro_scale_error", s.final_errors.scale_error)
       .number("final_roll_sigma", s.final_roll_sigma_rad);
@@ -338,6 +390,9 @@ JsonObject summary_json(const EstimateOptions& o, const EstimateSummary& s,
 /// when the estimate goes to standard output.
 int finish(const EstimateOptions& o, const EstimateSummary& summary,
            const SmoothSummary* smoothed = nullptr) {
+  // The plausibility checks name the likely mistake (-q silences them, --json has them).
+  for (const auto& w : plausibility_warnings(summary))
+    print_warning(w.message + " [" + w.key + "]");
   if (o.json) {
     const std::string text = summary_json(o, summary, smoothed).str() + "\n";
     std::FILE* to = o.output == "-" ? stderr : stdout;
@@ -354,6 +409,14 @@ int finish(const EstimateOptions& o, const EstimateSummary& summary,
                    static_cast<unsigned long long>(smoothed->breaks),
                    static_cast<unsigned long long>(smoothed->singular),
                    1e-6 * static_cast<double>(smoothed->scratch_bytes));
+  }
+  const auto& c = summary.counts;
+  if (o.strict && c.unhealthy_after_ok > 0) {
+    print_error("--strict: " + std::to_string(c.unhealthy_after_ok) +
+                " estimate rows after the first 'ok' one are not 'ok', from t = " +
+                format_seconds(c.first_unhealthy_after_ok_t_s) +
+                " s (the estimate is written; its 'health' column says where)");
+    return kNotHealthy;
   }
   return kOk;
 }
@@ -484,6 +547,9 @@ void add_estimate(CLI::App& app, int& exit_code) {
   cmd->add_flag("--json", opts->json,
                 "Print that summary as one JSON object: on stdout, or on stderr with -o - "
                 "(docs/formats.md section 5.4)");
+  cmd->add_flag("--strict", opts->strict,
+                "Exit with status 4 when a row after the first 'ok' one is not 'ok' (the health "
+                "column, docs/formats.md section 3): the estimate is still written");
   cmd->add_flag(
       "--stream", opts->stream,
       "Write every row as soon as its gyro row is read (nothing held back: the configured or "

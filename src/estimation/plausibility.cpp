@@ -1,0 +1,93 @@
+#include "spinroll/estimation/plausibility.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+
+namespace spinroll {
+namespace {
+
+// A scale-factor error beyond this no MEMS gyro has.
+constexpr double kMaxPlausibleScaleError = 0.3;
+// deg/s read as rad/s: the gyro turns this many times faster than it should.
+constexpr double kDegreesPerRadian = 57.29577951308232;
+// The gyro's turning against the magnetometer's: a unit or axis mistake when it differs
+// from 1 by more than this fraction (kMaxPlausibleScaleError covers any real gyro).
+constexpr double kRatioTolerance = kMaxPlausibleScaleError;
+// Most of a source's corrections rejected.
+constexpr double kMaxRejectedFraction = 0.5;
+// The estimate not ok for more than this fraction of the rows after its first ok one.
+constexpr double kMaxNotOkFraction = 0.05;
+
+std::string number(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.3g", v);
+  return b;
+}
+
+}  // namespace
+
+std::vector<PlausibilityWarning> plausibility_warnings(const EstimateSummary& s) {
+  std::vector<PlausibilityWarning> w;
+  const auto& c = s.counts;
+  bool unit_or_axis = false;
+  if (const auto r = s.measured.gyro_per_magnetometer) {
+    if (std::fabs(*r / kDegreesPerRadian - 1.0) < kRatioTolerance) {
+      w.push_back({"gyro_unit", "gyro_x",
+                   "the gyro turns " + number(*r) +
+                       " times as far as the magnetometer's roll: gyro_x looks like deg/s; "
+                       "the log's gyro_x is rad/s (convert it, or name its unit in the header, "
+                       "docs/formats.md section 6)"});
+      unit_or_axis = true;
+    } else if (std::fabs(-*r - 1.0) < kRatioTolerance) {
+      w.push_back({"gyro_sign", "gyro_x",
+                   "the gyro turns the other way than the magnetometer's roll (ratio " +
+                       number(*r) +
+                       "): gyro_x must be positive with the roll (docs/formats.md section 1), "
+                       "or mag_y and mag_z are swapped or one of them has the other sign"});
+      unit_or_axis = true;
+    } else if (std::fabs(*r - 1.0) > kRatioTolerance) {
+      w.push_back({"gyro_scale", "gyro_x",
+                   "the gyro turns " + number(*r) +
+                       " times as far as the magnetometer's roll: check gyro_x's unit and axis "
+                       "(the spin axis is x)"});
+      unit_or_axis = true;
+    }
+  }
+  if (!unit_or_axis && std::fabs(s.final_errors.scale_error) > kMaxPlausibleScaleError)
+    w.push_back({"scale_error", "gyro_x",
+                 "the scale-factor estimate " + number(s.final_errors.scale_error) +
+                     " is beyond any MEMS gyro (|k| > 0.3): check gyro_x's unit and axis"});
+  const auto share = [](std::uint64_t part, std::uint64_t whole) {
+    return static_cast<double>(part) / static_cast<double>(std::max<std::uint64_t>(whole, 1));
+  };
+  if (c.mag_samples >= 100 &&
+      share(c.mag_rejected, c.mag_accepted + c.mag_rejected) > kMaxRejectedFraction)
+    w.push_back({"mag_rejected", "[magnetometer]",
+                 std::to_string(c.mag_rejected) + " of " +
+                     std::to_string(c.mag_accepted + c.mag_rejected) +
+                     " magnetometer corrections rejected: its calibration, delay or axes "
+                     "disagree with the gyro (check [magnetometer] and mag_y, mag_z)"});
+  const std::uint64_t optical = c.optical_accepted + c.optical_rejected;
+  if (optical >= 50 && share(c.optical_rejected, optical) > kMaxRejectedFraction)
+    w.push_back({"optical_rejected", "[optical]",
+                 std::to_string(c.optical_rejected) + " of " + std::to_string(optical) +
+                     " optical corrections rejected: check [optical] sensor_angles_deg and the "
+                     "light sensors' columns"});
+  const std::uint64_t acc = c.acc_accepted + c.acc_rejected;
+  if (acc >= 100 && share(c.acc_rejected, acc) > kMaxRejectedFraction)
+    w.push_back({"acc_rejected", "accelerometer.radius_m",
+                 std::to_string(c.acc_rejected) + " of " + std::to_string(acc) +
+                     " accelerometer corrections rejected: the accelerometers disagree with "
+                     "the other sources (check accelerometer.radius_m and the unit m/s^2 of "
+                     "acc_y, acc_z)"});
+  if (c.gyro_rows > 0 && share(c.unhealthy_after_ok, c.gyro_rows) > kMaxNotOkFraction)
+    w.push_back({"health", "health",
+                 std::to_string(c.unhealthy_after_ok) + " of " + std::to_string(c.gyro_rows) +
+                     " estimate rows after the first 'ok' one are not 'ok' (the health column "
+                     "says which and why)"});
+  return w;
+}
+
+}  // namespace spinroll
