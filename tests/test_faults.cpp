@@ -1,0 +1,291 @@
+// Fault injection against truth: the simulator's faults ([[gyro.faults]], ...) do what
+// docs/scenario.md says, and the estimator on the paper's magnetometer scenario with each
+// fault stays as good outside the fault as on the same log without it, says at each row
+// whether its roll can be trusted (the `health` column), and keeps a roll sigma that covers
+// its error. Fixed seeds throughout.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "estimation_helpers.hpp"
+#include "spinroll/config/scenario_file.hpp"
+#include "spinroll/core/angle.hpp"
+#include "spinroll/core/circular_mean.hpp"
+#include "spinroll/estimation/estimate_log.hpp"
+#include "spinroll/sim/simulator.hpp"
+
+namespace spinroll {
+namespace {
+
+using io::Channel;
+using Fault = sim::SensorFault;
+constexpr double kDeg = 180.0 / kPi<double>;
+
+sim::Scenario paper() {
+  return test::load_scenario("paper-fig3-magnetometer.toml");
+}
+
+Fault fault(Fault::Sensor sensor, Fault::Kind kind, double start_s, double duration_s,
+            double factor = 1.0) {
+  Fault f;
+  f.sensor = sensor;
+  f.kind = kind;
+  f.start_s = start_s;
+  f.duration_s = duration_s;
+  f.factor = factor;
+  return f;
+}
+
+// ---------------------------------------------------------------------------------------
+// The simulator's faults.
+
+TEST(SimulatorFaults, AGapRemovesTheSensorsCellsInItsWindowOnly) {
+  sim::Scenario s = paper();
+  s.duration_s = 4.0;
+  const auto clean = test::simulate(s, 3);
+  s.faults.push_back(fault(Fault::Sensor::magnetometer, Fault::Kind::gap, 1.0, 0.5));
+  const auto faulty = test::simulate(s, 3);
+  // Every row keeps its gyro sample (the same rows), the magnetometer's are gone in the window.
+  ASSERT_EQ(clean.size(), faulty.size());
+  std::size_t removed = 0;
+  for (std::size_t i = 0; i < clean.size(); ++i) {
+    const double t = clean[i].t_s;
+    EXPECT_EQ(clean[i][Channel::gyro_x], faulty[i][Channel::gyro_x]);
+    EXPECT_EQ(clean[i][Channel::roll_true], faulty[i][Channel::roll_true]);
+    const bool in = t >= 1.0 && t < 1.5;
+    EXPECT_EQ(faulty[i].has(Channel::mag_y), !in) << "t = " << t;
+    if (!in) {
+      EXPECT_EQ(clean[i][Channel::mag_y], faulty[i][Channel::mag_y]);
+    }
+    removed += in ? 1 : 0;
+  }
+  EXPECT_EQ(removed, 500u);
+}
+
+TEST(SimulatorFaults, ARowLeftWithoutASensorCellIsNotWritten) {
+  sim::Scenario s = paper();
+  s.duration_s = 2.0;
+  s.faults.push_back(fault(Fault::Sensor::gyro, Fault::Kind::gap, 0.5, 0.25));
+  s.faults.push_back(fault(Fault::Sensor::magnetometer, Fault::Kind::gap, 0.5, 0.25));
+  const auto rows = test::simulate(s, 3);
+  EXPECT_EQ(rows.size(), 1750u);
+  for (const auto& r : rows) EXPECT_FALSE(r.t_s >= 0.5 && r.t_s < 0.75) << r.t_s;
+}
+
+TEST(SimulatorFaults, StuckScaleInvertAndSwapChangeTheSamplesAsDocumented) {
+  sim::Scenario s = paper();
+  s.duration_s = 2.0;
+  const auto clean = test::simulate(s, 5);
+  s.faults = {fault(Fault::Sensor::gyro, Fault::Kind::stuck, 0.5, 0.5),
+              fault(Fault::Sensor::gyro, Fault::Kind::scale, 1.0, 0.5, 57.29577951308232),
+              fault(Fault::Sensor::magnetometer, Fault::Kind::invert, 0.5, 0.5),
+              fault(Fault::Sensor::magnetometer, Fault::Kind::swap, 1.0, 0.5)};
+  const auto f = test::simulate(s, 5);
+  ASSERT_EQ(clean.size(), f.size());
+  double held = 0.0;
+  for (std::size_t i = 0; i < f.size(); ++i) {
+    const double t = clean[i].t_s;
+    const double g = clean[i][Channel::gyro_x], y = clean[i][Channel::mag_y],
+                 z = clean[i][Channel::mag_z];
+    if (t >= 0.5 && t < 1.0) {
+      if (held == 0.0) held = g;
+      EXPECT_EQ(f[i][Channel::gyro_x], held);
+      EXPECT_EQ(f[i][Channel::mag_y], -y);
+      EXPECT_EQ(f[i][Channel::mag_z], -z);
+    } else if (t >= 1.0 && t < 1.5) {
+      EXPECT_DOUBLE_EQ(f[i][Channel::gyro_x], 57.29577951308232 * g);
+      EXPECT_EQ(f[i][Channel::mag_y], z);
+      EXPECT_EQ(f[i][Channel::mag_z], y);
+    } else {
+      EXPECT_EQ(f[i][Channel::gyro_x], g);
+      EXPECT_EQ(f[i][Channel::mag_y], y);
+    }
+  }
+}
+
+TEST(SimulatorFaults, AreReadFromTheScenarioFileAndChecked) {
+  const std::string dir = ::testing::TempDir();
+  const auto write = [&](const std::string& name, const std::string& text) {
+    const std::string path = dir + "/" + name;
+    std::FILE* f = std::fopen(path.c_str(), "w");
+    std::fputs(text.c_str(), f);
+    std::fclose(f);
+    return path;
+  };
+  sim::Scenario s;
+  const auto ok = write("faults-ok.toml",
+                        "[magnetometer]\n"
+                        "[[magnetometer.faults]]\nkind = \"gap\"\nstart_s = 30.0\n"
+                        "duration_s = 1.0\n"
+                        "[[gyro.faults]]\nkind = \"scale\"\nfactor = 57.3\n");
+  ASSERT_FALSE(config::load_scenario(ok, s));
+  ASSERT_EQ(s.faults.size(), 2u);
+  EXPECT_EQ(s.faults[0].sensor, Fault::Sensor::gyro);  // read sensor by sensor
+  EXPECT_EQ(s.faults[0].kind, Fault::Kind::scale);
+  EXPECT_EQ(s.faults[0].factor, 57.3);
+  EXPECT_TRUE(std::isinf(s.faults[0].duration_s));
+  EXPECT_EQ(s.faults[1].sensor, Fault::Sensor::magnetometer);
+  EXPECT_EQ(s.faults[1].start_s, 30.0);
+  EXPECT_EQ(s.faults[1].duration_s, 1.0);
+
+  const auto kind = write("faults-kind.toml", "[[gyro.faults]]\nkind = \"melted\"\n");
+  const auto e1 = config::load_scenario(kind, s);
+  ASSERT_TRUE(e1);
+  EXPECT_EQ(e1->line, 2u);
+  const auto swap = write("faults-swap.toml", "[[gyro.faults]]\nkind = \"swap\"\n");
+  const auto e2 = config::load_scenario(swap, s);
+  ASSERT_TRUE(e2);
+  EXPECT_NE(e2->message.find("swap"), std::string::npos) << e2->message;
+  const auto zero = write("faults-zero.toml", "[[light.faults]]\nduration_s = 0\n");
+  EXPECT_TRUE(config::load_scenario(zero, s));
+}
+
+// ---------------------------------------------------------------------------------------
+// The estimator against truth on faulty logs.
+
+struct Windowed {
+  double rms_deg{0};  // offset removed, over the rows outside every excluded window
+  std::size_t rows{0};
+};
+
+// The offset-removed roll RMS over the gyro rows from `settle_s` on and outside
+// [start, end) of every window.
+Windowed rms_outside(const std::vector<io::LogRow>& log, const std::vector<EstimateRow>& est,
+                     double settle_s, const std::vector<std::array<double, 2>>& windows) {
+  std::vector<double> err;
+  std::size_t j = 0;
+  for (const auto& r : log) {
+    if (!r.has(Channel::gyro_x)) continue;
+    const auto& e = est[j++];
+    bool out = r.t_s >= settle_s;
+    for (const auto& w : windows) out = out && !(r.t_s >= w[0] && r.t_s < w[1]);
+    if (out) err.push_back(wrap_pi(e.roll_rad - r[Channel::roll_true]));
+  }
+  CircularMean mean;
+  for (const double x : err) mean.add(x);
+  double sq = 0.0;
+  for (const double x : err) sq += std::pow(wrap_pi(x - mean.mean_rad()), 2);
+  return {std::sqrt(sq / static_cast<double>(std::max<std::size_t>(err.size(), 1))) * kDeg,
+          err.size()};
+}
+
+struct FaultCase {
+  const char* name;
+  std::vector<Fault> faults;
+};
+
+class EstimatorFaults : public ::testing::TestWithParam<int> {};
+
+std::vector<FaultCase> fault_cases() {
+  using S = Fault::Sensor;
+  using K = Fault::Kind;
+  return {
+      {"gyro silent 0.5 s at 30 s", {fault(S::gyro, K::gap, 30.0, 0.5)}},
+      {"magnetometer silent 1 s three times",
+       {fault(S::magnetometer, K::gap, 15.0, 1.0), fault(S::magnetometer, K::gap, 30.0, 1.0),
+        fault(S::magnetometer, K::gap, 45.0, 1.0)}},
+      {"magnetometer silent 3 s twice",
+       {fault(S::magnetometer, K::gap, 20.0, 3.0), fault(S::magnetometer, K::gap, 40.0, 3.0)}},
+      {"magnetometer silent 1 s early, at 2 s", {fault(S::magnetometer, K::gap, 2.0, 1.0)}},
+      {"gyro silent 2 s at 20 s", {fault(S::gyro, K::gap, 20.0, 2.0)}},
+  };
+}
+
+TEST(EstimatorFaults, OutsideEachFaultAsGoodAsWithoutItAndNotOkDuringIt) {
+  const sim::Scenario clean_scenario = paper();
+  const auto clean_log = test::simulate(clean_scenario, 11);
+  const auto clean = test::run_estimator(clean_log);
+  for (const FaultCase& c : fault_cases()) {
+    SCOPED_TRACE(c.name);
+    sim::Scenario s = clean_scenario;
+    s.faults = c.faults;
+    const auto log = test::simulate(s, 11);
+    const auto run = test::run_estimator(log);
+    ASSERT_EQ(run.est.size(),
+              static_cast<std::size_t>(std::count_if(
+                  log.begin(), log.end(), [](const auto& r) { return r.has(Channel::gyro_x); })));
+    // Outside the faults (each with the second after it, in which the absolute source
+    // takes the roll back), against the same windows of the clean log.
+    std::vector<std::array<double, 2>> windows;
+    for (const Fault& f : c.faults) windows.push_back({f.start_s, f.start_s + f.duration_s + 1.0});
+    const Windowed with = rms_outside(log, run.est, 10.0, windows);
+    const Windowed without = rms_outside(clean_log, clean.est, 10.0, windows);
+    EXPECT_GT(with.rows, 30000u);
+    EXPECT_LT(with.rms_deg, 1.25 * without.rms_deg)
+        << "with the fault " << with.rms_deg << " deg, without " << without.rms_deg << " deg";
+    // During each magnetometer gap (from 0.9 s into it, past the coasting limit) the
+    // health is not ok. A gyro gap has no estimate rows; it is counted, and the roll
+    // sigma covers the error after it (the test below).
+    std::size_t gyro_gaps = 0;
+    for (const Fault& f : c.faults) {
+      if (f.sensor == Fault::Sensor::gyro) {
+        ++gyro_gaps;
+        continue;
+      }
+      std::size_t inside = 0, not_ok = 0;
+      for (const auto& e : run.est) {
+        const bool in = e.t_s >= f.start_s + 0.9 && e.t_s < f.start_s + f.duration_s;
+        if (!in) continue;
+        ++inside;
+        not_ok += e.health != Health::ok ? 1 : 0;
+      }
+      EXPECT_GT(inside, 0u) << "at " << f.start_s;
+      EXPECT_EQ(not_ok, inside) << "at " << f.start_s;
+    }
+    EXPECT_EQ(run.summary.counts.gyro_gaps, gyro_gaps);
+    // And ok again once the magnetometer is back: most of the rows outside the windows.
+    std::size_t ok_rows = 0, outside = 0;
+    for (const auto& e : run.est) {
+      bool out = e.t_s >= 10.0;
+      for (const auto& w : windows) out = out && !(e.t_s >= w[0] && e.t_s < w[1]);
+      if (!out) continue;
+      ++outside;
+      ok_rows += e.health == Health::ok ? 1 : 0;
+    }
+    EXPECT_GT(static_cast<double>(ok_rows), 0.99 * static_cast<double>(outside));
+  }
+}
+
+TEST(EstimatorFaults, TheRollSigmaCoversTheErrorThroughAGyroGap) {
+  // The rows right after a gyro gap: the error against truth within 3 sigma of each row
+  // (one log, the gap where the spin rate changes fastest).
+  sim::Scenario s = paper();
+  s.duration_s = 30.0;
+  s.faults = {fault(Fault::Sensor::gyro, Fault::Kind::gap, 17.5, 1.0)};
+  const auto log = test::simulate(s, 4);
+  const auto run = test::run_estimator(log);
+  std::size_t j = 0, checked = 0;
+  for (const auto& r : log) {
+    if (!r.has(Channel::gyro_x)) continue;
+    const auto& e = run.est[j++];
+    if (!(r.t_s >= 18.5 && r.t_s < 18.6)) continue;
+    ++checked;
+    const double err = std::fabs(wrap_pi(e.roll_rad - r[Channel::roll_true]));
+    EXPECT_LT(err, 3.0 * e.roll_sigma_rad + 0.01) << "t = " << r.t_s;
+  }
+  EXPECT_GT(checked, 50u);
+  EXPECT_EQ(run.summary.counts.gyro_gaps, 1u);
+}
+
+TEST(EstimatorFaults, AStuckGyroDoesNotEnterTheSurvey) {
+  // A gyro that repeats one sample for a second at 30 s: the delay fit and the roll noise
+  // against the gyro leave it out, so the run is tuned as on the clean log.
+  sim::Scenario s = paper();
+  const auto clean = test::run_estimator(test::simulate(s, 11));
+  s.faults = {fault(Fault::Sensor::gyro, Fault::Kind::stuck, 30.0, 1.0)};
+  const auto run = test::run_estimator(test::simulate(s, 11));
+  EXPECT_EQ(run.summary.tuning.gyro_delay_s, clean.summary.tuning.gyro_delay_s);
+  EXPECT_LT(run.summary.tuning.mag_variance_scale, 2.0 * clean.summary.tuning.mag_variance_scale);
+}
+
+TEST(EstimatorFaults, TheCleanLogIsOkAfterItsFirstCorrections) {
+  const auto log = test::simulate(paper(), 11);
+  const auto run = test::run_estimator(log);
+  EXPECT_EQ(run.summary.counts.unhealthy_after_ok, 0u);
+  EXPECT_EQ(run.summary.counts.gyro_gaps, 0u);
+  EXPECT_EQ(run.est.back().health, Health::ok);
+}
+
+}  // namespace
+}  // namespace spinroll
