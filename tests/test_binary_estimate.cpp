@@ -4,7 +4,9 @@
 
 #include <cmath>
 #include <cstring>
+#include <fstream>
 #include <string>
+#include <vector>
 
 #include "cli_helpers.hpp"
 #include "spinroll/io/binary_estimate.hpp"
@@ -43,7 +45,25 @@ class BinaryEstimate : public ::testing::Test {
 TEST_F(BinaryEstimate, HoldsTheCsvEstimateUnrounded) {
   io::CsvReader csv;
   ASSERT_FALSE(csv.open(dir_.file("est.csv")));
-  for (std::size_t c = 0; c < csv.header().size(); ++c) csv.select(c);
+  // Every numeric column (health is a word in the CSV, its code in the binary: below).
+  std::size_t health = 0;
+  for (std::size_t c = 0; c < csv.header().size(); ++c)
+    if (csv.header()[c] == "health")
+      health = c;
+    else
+      csv.select(c);
+  ASSERT_EQ(health, 10u);
+  // The CSV's health words, a row each (the header's line first).
+  std::vector<std::string> words;
+  {
+    std::ifstream in(dir_.file("est.csv"));
+    std::string line;
+    while (std::getline(in, line)) {
+      std::size_t start = 0;
+      for (std::size_t c = 0; c < health; ++c) start = line.find(',', start) + 1;
+      words.push_back(line.substr(start, line.find(',', start) - start));
+    }
+  }
   io::BinaryEstimateReader bin;
   const int fd = ::open(dir_.file("est.bin").c_str(), O_RDONLY | O_CLOEXEC);
   ASSERT_GE(fd, 0);
@@ -57,7 +77,15 @@ TEST_F(BinaryEstimate, HoldsTheCsvEstimateUnrounded) {
   while (csv.next() == io::ReadStatus::row) {
     ASSERT_TRUE(bin.next(error)) << "the binary estimate ends at record " << rows + 1;
     ++rows;
+    // The word's code (docs/formats.md section 3.5).
+    ASSERT_LT(rows, words.size());
+    const std::string& word = words[rows];
+    double code = -1.0;
+    for (std::size_t h = 0; h < kHealthStates; ++h)
+      if (word == to_string(static_cast<Health>(h))) code = static_cast<double>(h);
+    EXPECT_EQ(bin.value(health), code) << "row " << rows << " '" << word << "'";
     for (std::size_t c = 0; c < csv.header().size(); ++c) {
+      if (c == health) continue;
       const double b = bin.value(c);
       if (!csv.present(c)) {
         EXPECT_TRUE(std::isnan(b)) << csv.header()[c] << " row " << rows;
@@ -72,7 +100,7 @@ TEST_F(BinaryEstimate, HoldsTheCsvEstimateUnrounded) {
         EXPECT_NEAR(b, csv.value(c), 0.5 * std::pow(10.0, -decimals) * (1.0 + 1e-9))
             << csv.header()[c] << " row " << rows;
       }
-      if (c >= 10) ++diagnostics;
+      if (c > health) ++diagnostics;
     }
   }
   EXPECT_FALSE(bin.next(error));

@@ -69,7 +69,7 @@ TEST(SimulatorFaults, ARowLeftWithoutASensorCellIsNotWritten) {
   s.faults.push_back(fault(Fault::Sensor::gyro, Fault::Kind::gap, 0.5, 0.25));
   s.faults.push_back(fault(Fault::Sensor::magnetometer, Fault::Kind::gap, 0.5, 0.25));
   const auto rows = test::simulate(s, 3);
-  EXPECT_EQ(rows.size(), 1750u);
+  EXPECT_EQ(rows.size(), 2001u - 250u);  // t = 0, 0.001, ..., 2 less the quarter second
   for (const auto& r : rows) EXPECT_FALSE(r.t_s >= 0.5 && r.t_s < 0.75) << r.t_s;
 }
 

@@ -106,7 +106,9 @@ TEST(Golden, EstimateMatchesTheCommittedResult) {
       const std::string& name = want.header[c];
       bool same = false;
       double diff = 0.0;
-      if (w[c].empty() || g[c].empty()) {
+      if (name == "health") {  // a word: the same word
+        same = w[c] == g[c];
+      } else if (w[c].empty() || g[c].empty()) {
         same = w[c].empty() && g[c].empty();
       } else {
         const std::optional<double> a = to_number(w[c]);

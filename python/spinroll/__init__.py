@@ -29,7 +29,7 @@ from .errors import FileError, InvalidDataError, SpinrollError
 __all__ = [
     "read_log", "write_log", "read_estimate", "estimate", "estimate_summary", "simulate", "calibrate",
     "evaluate", "Estimator", "SpinrollError", "InvalidDataError", "FileError",
-    "LOG_COLUMNS", "ESTIMATE_COLUMNS",
+    "LOG_COLUMNS", "ESTIMATE_COLUMNS", "HEALTH_STATES",
 ]
 
 #: The sensor log's columns (besides ``t``), in the log format's order.
@@ -40,7 +40,7 @@ LOG_COLUMNS = (
 #: The estimate's columns, as the estimate file has them.
 ESTIMATE_COLUMNS = (
     "t", "roll", "roll_unwrapped", "rate", "gyro_bias", "gyro_scale_error", "roll_sigma", "sources",
-    "gyro_bias_sigma", "gyro_scale_error_sigma",
+    "gyro_bias_sigma", "gyro_scale_error_sigma", "health",
 )
 _DIAGNOSTICS = ("mag_innovation", "mag_test_ratio", "optical_innovation", "optical_test_ratio")
 

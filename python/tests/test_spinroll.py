@@ -350,6 +350,10 @@ def test_read_estimate_reads_csv_and_binary_alike(paper, tmp_path):
     ref = read_csv(est)
     for name in a:
         assert len(a[name]) == len(b[name]) == len(ref[name])
+        if name == "health":  # words, in the CSV and from the binary's codes alike
+            np.testing.assert_array_equal(a[name], b[name])
+            np.testing.assert_array_equal(a[name], np.array(spinroll.HEALTH_STATES)[ref[name].astype(int)])
+            continue
         np.testing.assert_array_equal(a[name], ref[name].astype(a[name].dtype))
         # The CSV's rounding (at most 6 decimals, in `rate`) is all that differs.
         np.testing.assert_allclose(b[name], a[name], rtol=0, atol=5.1e-7, err_msg=name)

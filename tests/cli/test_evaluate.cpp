@@ -210,7 +210,7 @@ TEST_F(CliEvaluate, EstimateBeyondTheEndOfTheLog) {
   make(1.0, 1000.0);
   std::string text = read_file(dir_.file("est.csv"));
   const std::size_t lines = split_lines(text).size();
-  text += "5,0,0,150,0,0,0.01,0,0,0\n";
+  text += "5,0,0,150,0,0,0.01,0,0,0,ok\n";
   write_file(dir_.file("est.csv"), text);
   const RunResult r = run_spinroll(
       {"evaluate", dir_.file("est.csv"), "--truth", dir_.file("log.csv"), "--settle", "0"});
