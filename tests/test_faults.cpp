@@ -282,7 +282,7 @@ TEST(EstimatorFaults, AStuckGyroDoesNotEnterTheSurvey) {
 TEST(EstimatorFaults, TheCleanLogIsOkAfterItsFirstCorrections) {
   const auto log = test::simulate(paper(), 11);
   const auto run = test::run_estimator(log);
-  EXPECT_EQ(run.summary.counts.unhealthy_after_ok, 0u);
+  EXPECT_EQ(run.summary.counts.unhealthy_scored, 0u);
   EXPECT_EQ(run.summary.counts.gyro_gaps, 0u);
   EXPECT_EQ(run.est.back().health, Health::ok);
 }

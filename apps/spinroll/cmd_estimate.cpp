@@ -323,6 +323,7 @@ JsonObject summary_json(const EstimateOptions& o, const EstimateSummary& s,
   n.count("mag_samples", c.mag_samples).count("mag_accepted", c.mag_accepted);
   n.count("mag_rejected", c.mag_rejected).count("mag_weak", c.mag_weak);
   n.count("mag_disturbed", c.mag_disturbed).count("mag_reacquisitions", c.reacquisitions);
+  n.count("mag_stuck", c.mag_stuck);
   n.count("mag_recalibrations", c.mag_recalibrations);
   n.count("optical_events", c.optical_events).count("resolver_updates", c.resolver_updates);
   n.count("optical_accepted", c.optical_accepted).count("optical_rejected", c.optical_rejected);
@@ -341,9 +342,8 @@ JsonObject summary_json(const EstimateOptions& o, const EstimateSummary& s,
       h.number(name + "_fraction", static_cast<double>(c.health_rows[i]) / rows);
       if (c.health_rows[i] > 0) h.number(name + "_first_t", c.health_first_t_s[i]);
     }
-    h.count("not_ok_after_ok_rows", c.unhealthy_after_ok);
-    if (c.unhealthy_after_ok > 0)
-      h.number("not_ok_after_ok_first_t", c.first_unhealthy_after_ok_t_s);
+    h.count("not_ok_scored_rows", c.unhealthy_scored);
+    if (c.unhealthy_scored > 0) h.number("not_ok_scored_first_t", c.first_unhealthy_scored_t_s);
     j.object("health", h);
   }
   {
@@ -411,10 +411,11 @@ int finish(const EstimateOptions& o, const EstimateSummary& summary,
                    1e-6 * static_cast<double>(smoothed->scratch_bytes));
   }
   const auto& c = summary.counts;
-  if (o.strict && c.unhealthy_after_ok > 0) {
-    print_error("--strict: " + std::to_string(c.unhealthy_after_ok) +
-                " estimate rows after the first 'ok' one are not 'ok', from t = " +
-                format_seconds(c.first_unhealthy_after_ok_t_s) +
+  if (o.strict && c.unhealthy_scored > 0) {
+    print_error("--strict: " + std::to_string(c.unhealthy_scored) +
+                " scored estimate rows (after the first 'ok' one or the first 10 s) are not 'ok', "
+                "from t = " +
+                format_seconds(c.first_unhealthy_scored_t_s) +
                 " s (the estimate is written; its 'health' column says where)");
     return kNotHealthy;
   }
@@ -548,7 +549,8 @@ void add_estimate(CLI::App& app, int& exit_code) {
                 "Print that summary as one JSON object: on stdout, or on stderr with -o - "
                 "(docs/formats.md section 5.4)");
   cmd->add_flag("--strict", opts->strict,
-                "Exit with status 4 when a row after the first 'ok' one is not 'ok' (the health "
+                "Exit with status 4 when a row after the first 'ok' one, or after the first 10 s, "
+                "is not 'ok' (the health "
                 "column, docs/formats.md section 3): the estimate is still written");
   cmd->add_flag(
       "--stream", opts->stream,

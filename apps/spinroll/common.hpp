@@ -11,8 +11,8 @@
 namespace spinroll::cli {
 
 /// Exit statuses of docs/formats.md section 5.
-/// 4: `estimate --strict` wrote its estimate, but a part of it after the first `ok` row was
-/// not `ok` (docs/formats.md section 5.3).
+/// 4: `estimate --strict` wrote its estimate, but a scored row (after the first `ok` one, or
+/// after the first 10 s) was not `ok` (docs/formats.md section 5.3).
 enum Exit : int { kOk = 0, kFailure = 1, kUsage = 2, kInvalidData = 3, kNotHealthy = 4 };
 
 /// Prints "spinroll: <error>" to stderr; returns 3 for invalid data, 1 otherwise.

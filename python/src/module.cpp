@@ -355,6 +355,7 @@ py::dict summary_dict(const EstimateSummary& s) {
   counts["mag_rejected"] = c.mag_rejected;
   counts["mag_weak"] = c.mag_weak;
   counts["mag_disturbed"] = c.mag_disturbed;
+  counts["mag_stuck"] = c.mag_stuck;
   counts["mag_recalibrations"] = c.mag_recalibrations;
   counts["reacquisitions"] = c.reacquisitions;
   counts["optical_events"] = c.optical_events;
@@ -376,7 +377,7 @@ py::dict summary_dict(const EstimateSummary& s) {
     health[(name + "_fraction").c_str()] = static_cast<double>(c.health_rows[i]) / rows;
     if (c.health_rows[i] > 0) health[(name + "_first_t").c_str()] = c.health_first_t_s[i];
   }
-  health["not_ok_after_ok_rows"] = c.unhealthy_after_ok;
+  health["not_ok_scored_rows"] = c.unhealthy_scored;
   d["health"] = health;
   d["final_gyro_bias"] = s.final_errors.bias_rad_s;
   d["final_gyro_scale_error"] = s.final_errors.scale_error;

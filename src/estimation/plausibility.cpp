@@ -13,8 +13,8 @@ constexpr double kMaxPlausibleScaleError = 0.3;
 // deg/s read as rad/s: the gyro turns this many times faster than it should.
 constexpr double kDegreesPerRadian = 57.29577951308232;
 // The gyro's turning against the magnetometer's: a unit or axis mistake when it differs
-// from 1 by more than this fraction (kMaxPlausibleScaleError covers any real gyro).
-constexpr double kRatioTolerance = kMaxPlausibleScaleError;
+// from 1 by more than this fraction (tuning.hpp).
+constexpr double kRatioTolerance = kGyroRatioTolerance;
 // Most of a source's corrections rejected.
 constexpr double kMaxRejectedFraction = 0.5;
 // The estimate not ok for more than this fraction of the rows after its first ok one.
@@ -82,10 +82,11 @@ std::vector<PlausibilityWarning> plausibility_warnings(const EstimateSummary& s)
                      " accelerometer corrections rejected: the accelerometers disagree with "
                      "the other sources (check accelerometer.radius_m and the unit m/s^2 of "
                      "acc_y, acc_z)"});
-  if (c.gyro_rows > 0 && share(c.unhealthy_after_ok, c.gyro_rows) > kMaxNotOkFraction)
+  if (c.gyro_rows > 0 && share(c.unhealthy_scored, c.gyro_rows) > kMaxNotOkFraction)
     w.push_back({"health", "health",
-                 std::to_string(c.unhealthy_after_ok) + " of " + std::to_string(c.gyro_rows) +
-                     " estimate rows after the first 'ok' one are not 'ok' (the health column "
+                 std::to_string(c.unhealthy_scored) + " of " + std::to_string(c.gyro_rows) +
+                     " scored estimate rows (after the first 'ok' one or the first 10 s) are not "
+                     "'ok' (the health column "
                      "says which and why)"});
   return w;
 }

@@ -26,7 +26,9 @@ GyroTimeLine<T>::GyroTimeLine(const EstimatorSettings& settings, const Tuning& t
       filter_(settings_as<T>(tuning.filter)),
       gate_sigma_(static_cast<T>(settings.gate.sigma)),
       gyro_(settings, tuning, saturation_hold),
-      gap_s_(std::max(kGapIntervals * tuning.gyro_dt_s, kMinGapS)) {}
+      gap_s_(std::max(kGapIntervals * tuning.gyro_dt_s, kMinGapS)) {
+  health_.set_sources_disagree(tuning.gyro_disagrees);
+}
 
 template <typename T>
 void GyroTimeLine<T>::gyro_gap(double dt, double rate_change) {
@@ -66,8 +68,8 @@ TimeLineCounts GyroTimeLine<T>::counts() const {
   c.gyro_gaps = gaps_;
   c.health_rows = health_rows_;
   c.health_first_t_s = health_first_t_s_;
-  c.unhealthy_after_ok = unhealthy_after_ok_;
-  c.first_unhealthy_after_ok_t_s = first_unhealthy_after_ok_t_s_;
+  c.unhealthy_scored = unhealthy_scored_;
+  c.first_unhealthy_scored_t_s = first_unhealthy_scored_t_s_;
   return c;
 }
 

@@ -74,6 +74,9 @@ Tuning resolve_tuning(const EstimatorSettings& s, const NoiseLevels& m) {
     t.acc_delay_source = TuningSource::configured;
   }
 
+  if (m.gyro_per_magnetometer && std::fabs(*m.gyro_per_magnetometer - 1.0) > kGyroRatioTolerance)
+    t.gyro_disagrees = true;
+
   // Per-sample variance sigma^2 at interval dt is a white-noise intensity sigma^2 dt.
   t.filter.gyro_noise_psd = t.gyro_sigma_rad_s * t.gyro_sigma_rad_s * t.gyro_dt_s;
   t.filter.scale_rw_psd = s.gyro.scale_rw * s.gyro.scale_rw;

@@ -50,12 +50,16 @@ class HealthMonitor {
   /// Inconsistent: most of the window's corrections rejected.
   static constexpr double kMaxRejectedFraction = 0.5;
 
-  /// The windowed mean NIS's upper bound: the mean of the window's chi-square(1) samples
-  /// has the variance 2 a / (2 - a) for the window's weight a; four of its sigmas above 1.
-  [[nodiscard]] static double nis_upper_bound() noexcept {
-    const double a = 1.0 / kWindowUpdates;
-    return 1.0 + 4.0 * std::sqrt(2.0 * a / (2.0 - a));
-  }
+  /// The windowed mean NIS's upper bound. For independent innovations the window's mean
+  /// of chi-square(1) samples has the variance 2 a / (2 - a) for its weight a = 1/100, and
+  /// four of its sigmas above 1 would be 1.57; but a source's innovations are correlated
+  /// from sample to sample (an optical resolver's once-a-revolution pattern, a residual
+  /// calibration error of the magnetometer), and the mean of correlated samples wanders
+  /// further: the bench scenario's optical innovations reach 2.5 with a mean of 1.05. A
+  /// mean of 4 (innovations twice their predicted sigma) is inconsistent whatever the
+  /// correlation.
+  static constexpr double kNisUpperBound = 4.0;
+  [[nodiscard]] static constexpr double nis_upper_bound() noexcept { return kNisUpperBound; }
 
   /// An absolute source's update at `t_s` (accepted or not) and its NIS.
   void update(double t_s, double nis, bool accepted) noexcept {
@@ -75,9 +79,14 @@ class HealthMonitor {
     last_correction_t_ = t_s;
   }
 
+  /// The sources disagree before any innovation says so (the gyro turns otherwise than
+  /// the magnetometer: a unit or axis mistake): no estimate is better than inconsistent.
+  void set_sources_disagree(bool disagree) noexcept { disagree_ = disagree; }
+
   /// The health of the estimate at `t_s` with the roll's 1-sigma `roll_sigma_rad`.
   [[nodiscard]] Health health(double t_s, double roll_sigma_rad) const noexcept {
     if (!(roll_sigma_rad < kLostSigmaRad)) return Health::lost;
+    if (disagree_) return Health::inconsistent;
     if (updates_ >= static_cast<std::uint64_t>(kWindowUpdates / 4.0) &&
         (nis_mean_ > nis_upper_bound() || rejected_mean_ > kMaxRejectedFraction))
       return Health::inconsistent;
@@ -92,7 +101,7 @@ class HealthMonitor {
  private:
   std::uint64_t updates_{0}, intervals_{0};
   double nis_mean_{1.0}, rejected_mean_{0.0}, interval_mean_{0.0};
-  bool corrected_{false};
+  bool corrected_{false}, disagree_{false};
   double last_correction_t_{0.0};
 };
 

@@ -252,8 +252,9 @@ class MagnetometerDrift {
   /// The residual drifts with the gyro's errors, up to several rad/s: it is followed
   /// across a magnetometer interval up to this long (and kGapIntervals mean intervals).
   static constexpr double kMinMagGapS = 0.25;
-  /// A gyro that gives the same sample this many times more in a row is stuck.
-  static constexpr int kStuckRepeats = 3;
+  /// A gyro that gives the same sample this many times more in a row is stuck (a quantised
+  /// gyro repeats a value a few times by chance).
+  static constexpr int kStuckRepeats = 15;
 
   /// One log row; a magnetometer sample (after the first gyro sample) gives its residual.
   std::optional<Sample> add(const io::LogRow& row) {

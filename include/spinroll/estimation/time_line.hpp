@@ -29,10 +29,10 @@ struct TimeLineCounts : GyroCounts {
   /// The gyro rows in each health state (core/health.hpp), and the first stamp of each.
   std::array<std::uint64_t, kHealthStates> health_rows{};
   std::array<double, kHealthStates> health_first_t_s{};
-  /// The rows not `ok` after the first `ok` one (what `estimate --strict` refuses), and the
-  /// first stamp of them.
-  std::uint64_t unhealthy_after_ok{0};
-  double first_unhealthy_after_ok_t_s{0};
+  /// The scored rows not `ok` (what `estimate --strict` refuses: after the first `ok` row,
+  /// or after the first 10 s whatever came before), and the first stamp of them.
+  std::uint64_t unhealthy_scored{0};
+  double first_unhealthy_scored_t_s{0};
 };
 
 /// The estimate's diagnostics are double whatever the filter's scalar.
@@ -157,10 +157,14 @@ class GyroTimeLine {
     out.health = health_.health(row.t_s, out.roll_sigma_rad);
     const auto h = static_cast<std::size_t>(out.health);
     if (health_rows_[h]++ == 0) health_first_t_s_[h] = row.t_s;
+    // Scored: the rows after the first ok one, and all after the start-up time whatever
+    // they are (an estimator never ok is not excused).
+    if (!started_scoring_) first_t_s_ = row.t_s;
+    started_scoring_ = true;
     if (out.health == Health::ok)
       been_ok_ = true;
-    else if (been_ok_ && unhealthy_after_ok_++ == 0)
-      first_unhealthy_after_ok_t_s_ = row.t_s;
+    else if ((been_ok_ || row.t_s - first_t_s_ >= kStartupS) && unhealthy_scored_++ == 0)
+      first_unhealthy_scored_t_s_ = row.t_s;
   }
   [[nodiscard]] const HealthMonitor& health() const noexcept { return health_; }
 
@@ -200,9 +204,13 @@ class GyroTimeLine {
   double t_row_{0};
   std::array<std::uint64_t, kHealthStates> health_rows_{};
   std::array<double, kHealthStates> health_first_t_s_{};
-  bool been_ok_{false};
-  std::uint64_t unhealthy_after_ok_{0};
-  double first_unhealthy_after_ok_t_s_{0};
+  // The estimate's start-up: rows not ok before the first ok one are not scored if they
+  // lie within this long of the first gyro row (the settling time evaluate scores after).
+  static constexpr double kStartupS = 10.0;
+  bool been_ok_{false}, started_scoring_{false};
+  double first_t_s_{0};
+  std::uint64_t unhealthy_scored_{0};
+  double first_unhealthy_scored_t_s_{0};
 };
 
 /// advance() with the magnetometer's part in the start (`mag`, a MagnetometerFusion):

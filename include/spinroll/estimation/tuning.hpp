@@ -32,7 +32,10 @@ struct Tuning {
   /// The magnetometer's calibration (fitted, configured or identity) and its picture.
   MagCalibration2D<double> mag_calibration{};
   std::optional<CalibrationPicture> mag_picture;
-  bool mag_usable{true};         ///< false: the adequacy verdict is "not usable"
+  bool mag_usable{true};  ///< false: the adequacy verdict is "not usable"
+  /// The gyro turns otherwise than the magnetometer's roll (NoiseLevels::gyro_per_magnetometer
+  /// more than kGyroRatioTolerance from 1: a unit or axis mistake): no estimate is `ok`.
+  bool gyro_disagrees{false};
   double mag_variance_scale{1};  ///< above 1 for a degraded calibration or a roll noise
                                  ///< the samples' noise does not show
   /// The magnetometer roll noise measured against the gyro, rad (0: not measured).
@@ -60,6 +63,10 @@ struct Tuning {
   TuningSource acc_sigma_source{TuningSource::fallback};
   RollFilterSettings<double> filter{};
 };
+
+/// How far the gyro's turning may differ from the magnetometer's (a fraction of it): beyond
+/// any real gyro's scale-factor error.
+inline constexpr double kGyroRatioTolerance = 0.3;
 
 /// Resolves the tuning from the settings (first) and the measured noise levels.
 [[nodiscard]] Tuning resolve_tuning(const EstimatorSettings& settings, const NoiseLevels& measured);

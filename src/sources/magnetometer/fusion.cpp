@@ -67,6 +67,19 @@ SourceUpdate<T> MagnetometerFusion<T>::update(const MagSample& sample, const Fus
                                               RollReference& reference) {
   ++counts_.mag_samples;
   if (!usable_) return {};  // the calibration picture said: do not use it
+  // The same sample several times in a row (both axes to the bit): a stuck sensor or a
+  // logger repeating its last value; noise never does that.
+  repeats_ = sample.y == last_y_ && sample.z == last_z_ ? repeats_ + 1 : 0;
+  if (repeats_ == 0) repeat_since_t_ = sample.t_s;
+  last_y_ = sample.y;
+  last_z_ = sample.z;
+  if (repeats_ >= kStuckRun &&
+      std::fabs(static_cast<double>(view.filter.rate())) * (sample.t_s - repeat_since_t_) >
+          kStuckTurnRad) {
+    ++counts_.mag_stuck;
+    reacquisition_.clear();
+    return {};
+  }
   const auto measured = mag_.measure(static_cast<T>(sample.y), static_cast<T>(sample.z));
   if (measured.status != MagSampleStatus::ok) {
     // A weak or disturbed field: the gyro, with the latest bias and scale factor,

@@ -8,6 +8,9 @@
 //     far on its side and far above the noise, several samples in a row. The level is
 //     then learned, and any later sample at or beyond it is saturated too. A sample
 //     beyond a learned level proves it was no limit: the level is forgotten.
+//   - the gyro is stuck: a gyro whose noise is measured repeats one value many samples in
+//     a row at any level (a frozen driver, a dead axis); such samples are held as a
+//     saturated gyro's are.
 // Fixed size, no allocation (a filter-core companion for firmware).
 #pragma once
 
@@ -33,6 +36,9 @@ class GyroSaturationDetector {
     /// The gyro's per-sample noise, rad/s.
     T noise_sigma_rad_s{0};
   };
+  /// Equal samples in a row that make a stuck gyro at any level: a gyro whose noise is
+  /// measured (above zero) does not repeat one value this often by chance.
+  static constexpr int kStuckRun = 16;
 
   GyroSaturationDetector() noexcept = default;
   explicit GyroSaturationDetector(const Settings& s) noexcept : s_(s) {}
@@ -53,6 +59,8 @@ class GyroSaturationDetector {
         level = a;
       }
       if (level != kNone && a >= level * (T(1) - kTolerance)) sat = true;
+      // Stuck: the same sample again and again, well below any limit. It measures nothing.
+      if (run_ >= kStuckRun && s_.noise_sigma_rad_s > T(0)) sat = true;
       if (a > max_abs_[side]) max_abs_[side] = a;
     }
     return sat;

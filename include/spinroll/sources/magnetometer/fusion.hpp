@@ -30,6 +30,7 @@ struct MagnetometerCounts {
   std::uint64_t mag_rejected{0};
   std::uint64_t mag_weak{0};
   std::uint64_t mag_disturbed{0};       ///< samples flagged by the field-strength check
+  std::uint64_t mag_stuck{0};           ///< samples that repeat the ones before exactly (not used)
   std::uint64_t mag_recalibrations{0};  ///< lasting field changes calibrated afresh
   std::uint64_t mag_refinements{0};     ///< windowed refits of the calibration taken
   std::uint64_t reacquisitions{0};
@@ -102,6 +103,12 @@ class MagnetometerFusion {
   DelayTracker delay_tracker_;
   // The innovations' block means against white noise's.
   InnovationCorrelation<T> correlation_;
+  // A stuck magnetometer: the same sample again and again while the body turns is no
+  // measurement (a quantised one at rest repeats its samples rightly).
+  static constexpr int kStuckRun = 4;
+  static constexpr double kStuckTurnRad = 0.1;
+  double last_y_{0}, last_z_{0}, repeat_since_t_{0};
+  int repeats_{0};
   // The magnetometer-only baseline's roll.
   UnwrappedAngle<T> roll_{};
   Counts counts_{};
