@@ -5,7 +5,11 @@
 // its error. Fixed seeds throughout.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
+#include <limits>
+#include <utility>
 #include <vector>
 
 #include "estimation_helpers.hpp"
@@ -13,6 +17,7 @@
 #include "spinroll/core/angle.hpp"
 #include "spinroll/core/circular_mean.hpp"
 #include "spinroll/estimation/estimate_log.hpp"
+#include "spinroll/estimation/plausibility.hpp"
 #include "spinroll/sim/simulator.hpp"
 
 namespace spinroll {
@@ -25,6 +30,12 @@ constexpr double kDeg = 180.0 / kPi<double>;
 sim::Scenario paper() {
   return test::load_scenario("paper-fig3-magnetometer.toml");
 }
+sim::Scenario paper_30s() {
+  sim::Scenario s = paper();
+  s.duration_s = 30.0;
+  return s;
+}
+constexpr double kInfinity = std::numeric_limits<double>::infinity();
 
 Fault fault(Fault::Sensor sensor, Fault::Kind kind, double start_s, double duration_s,
             double factor = 1.0) {
@@ -285,6 +296,128 @@ TEST(EstimatorFaults, TheCleanLogIsOkAfterItsFirstCorrections) {
   EXPECT_EQ(run.summary.counts.unhealthy_scored, 0u);
   EXPECT_EQ(run.summary.counts.gyro_gaps, 0u);
   EXPECT_EQ(run.est.back().health, Health::ok);
+}
+
+}  // namespace
+}  // namespace spinroll
+
+namespace spinroll {
+namespace {
+
+// The 99.9 % two-sided bounds of the mean of n chi-square(1) samples (Wilson-Hilferty).
+std::pair<double, double> chi2_1_mean_bounds_999(double n) {
+  const double a = 2.0 / (9.0 * n);
+  const auto q = [a](double z) { return std::pow(1.0 - a + z * std::sqrt(a), 3); };
+  return {q(-3.290527), q(3.290527)};
+}
+
+struct FaultyMonteCarlo {
+  const char* name;
+  std::vector<Fault> faults;
+  std::vector<double> instants;  // where the roll NEES is taken: in and just after the fault
+};
+
+TEST(EstimatorFaults, MonteCarloRollNeesInsideItsBoundsOnFaultyLogs) {
+  // 40 seeds of two faulty logs (the filter's gyro model matched to the constant truth, as
+  // consistency needs): at each instant in and after the fault (from the first row after a
+  // gyro gap, where one magnetometer sample has just taken the roll back), the mean over the seeds
+  // of the roll NEES e^2 / sigma^2 lies inside the 99.9 % bounds of chi-square(40)/40. A roll sigma
+  // that did not grow through the fault (coasting on the gyro, a gap of the gyro) would put the
+  // NEES far above them.
+  using S = Fault::Sensor;
+  using K = Fault::Kind;
+  const std::vector<FaultyMonteCarlo> cases = {
+      {"magnetometer silent 4 s at 20 s",
+       {fault(S::magnetometer, K::gap, 20.0, 4.0)},
+       {20.5, 21.0, 22.0, 23.0, 23.9, 24.5, 26.0}},
+      {"gyro silent 1 s at 20 s",
+       {fault(S::gyro, K::gap, 20.0, 1.0)},
+       {21.0, 21.002, 21.05, 21.1, 21.5, 22.0}},
+  };
+  constexpr int kRuns = 40;
+  EstimatorSettings matched;
+  matched.gyro.scale_rw = 0.0;
+  matched.gyro.bias_rw_rad_s = 0.0;
+  const auto [lo, hi] = chi2_1_mean_bounds_999(kRuns);
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.name);
+    sim::Scenario s = paper();
+    s.duration_s = 30.0;
+    s.faults = c.faults;
+    std::vector<double> sum(c.instants.size(), 0.0);
+    for (int seed = 1; seed <= kRuns; ++seed) {
+      const auto log = test::simulate(s, static_cast<std::uint64_t>(seed));
+      const auto run = test::run_estimator(log, matched);
+      std::size_t j = 0, k = 0;
+      for (const auto& r : log) {
+        if (!r.has(Channel::gyro_x)) continue;
+        const auto& e = run.est[j++];
+        if (k < c.instants.size() && r.t_s >= c.instants[k] - 1e-9) {
+          const double err = wrap_pi(e.roll_rad - r[Channel::roll_true]);
+          sum[k] += err * err / (e.roll_sigma_rad * e.roll_sigma_rad);
+          ++k;
+        }
+      }
+      ASSERT_EQ(k, c.instants.size());
+    }
+    for (std::size_t k = 0; k < c.instants.size(); ++k) {
+      const double mean = sum[k] / kRuns;
+      EXPECT_GT(mean, lo) << "t = " << c.instants[k];
+      EXPECT_LT(mean, hi) << "t = " << c.instants[k];
+    }
+  }
+}
+
+TEST(EstimatorFaults, UnitAndAxisMistakesAreNamedAndNoRowIsOk) {
+  using S = Fault::Sensor;
+  using K = Fault::Kind;
+  struct Mistake {
+    const char* name;
+    Fault fault;
+    const char* check;
+  };
+  const std::vector<Mistake> mistakes = {
+      {"gyro in deg/s", fault(S::gyro, K::scale, 0.0, kInfinity, 57.29577951308232), "gyro_unit"},
+      {"gyro of the other sign", fault(S::gyro, K::invert, 0.0, kInfinity), "gyro_sign"},
+      {"magnetometer axes swapped", fault(S::magnetometer, K::swap, 0.0, kInfinity), "gyro_sign"},
+      {"gyro at twice its rate", fault(S::gyro, K::scale, 0.0, kInfinity, 2.0), "gyro_scale"},
+  };
+  sim::Scenario s = paper();
+  s.duration_s = 20.0;
+  for (const auto& m : mistakes) {
+    SCOPED_TRACE(m.name);
+    s.faults = {m.fault};
+    const auto run = test::run_estimator(test::simulate(s, 2));
+    const auto warnings = plausibility_warnings(run.summary);
+    bool named = false;
+    for (const auto& w : warnings) named = named || w.check == m.check;
+    EXPECT_TRUE(named) << "no '" << m.check << "' warning";
+    EXPECT_EQ(run.summary.counts.health_rows[static_cast<std::size_t>(Health::ok)], 0u);
+  }
+  // The clean log: no warning at all.
+  s.faults.clear();
+  const auto clean = test::run_estimator(test::simulate(s, 2));
+  EXPECT_TRUE(plausibility_warnings(clean.summary).empty());
+}
+
+TEST(EstimatorFaults, AStuckMagnetometerIsNotUsedAndTheRollCoasts) {
+  sim::Scenario s = paper();
+  s.duration_s = 30.0;
+  s.faults = {fault(Fault::Sensor::magnetometer, Fault::Kind::stuck, 20.0, 2.0)};
+  const auto log = test::simulate(s, 6);
+  const auto run = test::run_estimator(log);
+  EXPECT_GT(run.summary.counts.mag_stuck, 1900u);
+  // The first samples of the run are used (or rejected) before it counts as stuck.
+  EXPECT_LE(run.summary.counts.mag_rejected, 4u);
+  for (const auto& e : run.est)
+    if (e.t_s >= 20.6 && e.t_s < 22.0) {
+      EXPECT_EQ(e.health, Health::coasting) << e.t_s;
+    }
+  std::vector<std::array<double, 2>> windows = {{20.0, 23.0}};
+  const auto clean_log = test::simulate(paper_30s(), 6);
+  EXPECT_LT(
+      rms_outside(log, run.est, 10.0, windows).rms_deg,
+      1.25 * rms_outside(clean_log, test::run_estimator(clean_log).est, 10.0, windows).rms_deg);
 }
 
 }  // namespace

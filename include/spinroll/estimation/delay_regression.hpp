@@ -255,6 +255,8 @@ class MagnetometerDrift {
   /// A gyro that gives the same sample this many times more in a row is stuck (a quantised
   /// gyro repeats a value a few times by chance).
   static constexpr int kStuckRepeats = 15;
+  /// A magnetometer sample repeated after the gyro turned this far is stuck, rad.
+  static constexpr double kStuckTurnRad = 0.1;
 
   /// One log row; a magnetometer sample (after the first gyro sample) gives its residual.
   std::optional<Sample> add(const io::LogRow& row) {
@@ -291,7 +293,23 @@ class MagnetometerDrift {
       gap_ = true;
       return std::nullopt;
     }
-    const auto m = cal_.apply(row[Channel::mag_y], row[Channel::mag_z]);
+    // A magnetometer that repeats its sample exactly (both axes) while the gyro turned is
+    // stuck, or its logger repeats the last value: no measure of the roll either (a
+    // quantised one at rest repeats its samples rightly).
+    const double my = row[Channel::mag_y], mz = row[Channel::mag_z];
+    const double turned_since = std::fabs(angle_ + gyro_ * (t - gyro_t_) - last_sample_angle_);
+    const bool repeated =
+        have_mag_sample_ && my == last_my_ && mz == last_mz_ && turned_since > kStuckTurnRad;
+    if (!have_mag_sample_ || my != last_my_ || mz != last_mz_)
+      last_sample_angle_ = angle_ + gyro_ * (t - gyro_t_);
+    have_mag_sample_ = true;
+    last_my_ = my;
+    last_mz_ = mz;
+    if (repeated) {
+      gap_ = true;
+      return std::nullopt;
+    }
+    const auto m = cal_.apply(my, mz);
     const double r = std::hypot(m[0], m[1]);
     if (!(r > 0.0)) return std::nullopt;
     if (disturbance_fraction_ > 0.0) {
@@ -382,6 +400,8 @@ class MagnetometerDrift {
   std::uint64_t gyro_dt_n_{0}, mag_dt_n_{0};
   bool gap_{false};
   int repeats_{0};
+  bool have_mag_sample_{false};
+  double last_my_{0}, last_mz_{0}, last_sample_angle_{0};
   std::size_t gaps_{0};
   // The two sensors' turning between consecutive magnetometer samples.
   double last_roll_{0}, last_angle_{0}, mag_turned_{0}, mag_turned_abs_{0}, gyro_turned_{0};

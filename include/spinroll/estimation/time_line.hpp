@@ -91,6 +91,7 @@ class GyroTimeLine {
   /// The filter as the sources see it at the row advance() moved to.
   [[nodiscard]] FusionView<T> view(const SampleRow& row) noexcept {
     FusionView<T> v{filter_, row.t_s, last_t_, ahead_s_, gyro_.psi_rad(), gate_sigma_};
+    v.after_gyro_gap = gaps_ > 0;
     // A correction far from the state's instant (inside a gyro gap): the rate may have
     // changed since, by up to the acceleration's bound.
     if (static_cast<double>(ahead_s_) > gap_s_) {

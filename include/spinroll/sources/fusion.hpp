@@ -53,6 +53,8 @@ struct FusionView {
   /// The roll's variance at the row that the state does not hold: the rate's change since
   /// the state's instant when that lies far back (a gyro gap), rad^2.
   T extrapolation_variance{0};
+  /// A gyro gap has been predicted across in this run (time_line.hpp).
+  bool after_gyro_gap{false};
 
   [[nodiscard]] T offset_s(T delay_s) const noexcept { return ahead_s - delay_s; }
   /// The filter's roll at `offset_s` from the state's instant, wrapped.

@@ -10,6 +10,10 @@ namespace {
 // One sample in this many goes into the windowed refinement.
 constexpr std::uint64_t kRefineStride = 8;
 
+// An innovation whose variance is more than this many times the measurement's is mostly
+// the state's uncertainty: not a measure of the sensor's correlation.
+constexpr double kOwnVarianceShare = 100.0;
+
 template <typename T, typename U, std::size_t N>
 std::array<T, N> cast_array(const std::array<U, N>& a) noexcept {
   std::array<T, N> out{};
@@ -123,9 +127,18 @@ SourceUpdate<T> MagnetometerFusion<T>::update(const MagSample& sample, const Fus
                             static_cast<double>(filter.roll()));
   if (reference.optical_holds(sample.t_s))
     refine_delay(sample.t_s, wrap_pi(view.roll_at(view.ahead_s) - m.roll_rad), filter.rate());
-  const auto d =
-      view.delayed_roll_update(m.roll_rad, m.variance_rad2 * correlation_.scale(), delay_s_);
-  if (std::isfinite(d.innovation) && d.innovation_variance > T(0)) correlation_.add(d);
+  const T variance = m.variance_rad2 * correlation_.scale();
+  const auto d = view.delayed_roll_update(m.roll_rad, variance, delay_s_);
+  // The innovations' correlation is the sensor's: not of one inside a gyro gap (the rate's
+  // unknown course over it), nor, after a gap, of one whose variance is mostly the roll's
+  // own (the roll just taken back), which measure the state's error rather than the
+  // sensor's. (The start of a run, whose innovations are the prior's too, is left as it
+  // always was: its blocks are soon forgotten.)
+  if (std::isfinite(d.innovation) && d.innovation_variance > T(0) &&
+      view.extrapolation_variance == T(0) &&
+      !(view.after_gyro_gap &&
+        d.innovation_variance > static_cast<T>(kOwnVarianceShare) * variance))
+    correlation_.add(d);
   if (d.accepted()) {
     ++counts_.mag_accepted;
     reference.magnetometer_corrected();
