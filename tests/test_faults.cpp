@@ -18,6 +18,7 @@
 #include "spinroll/core/circular_mean.hpp"
 #include "spinroll/estimation/estimate_log.hpp"
 #include "spinroll/estimation/plausibility.hpp"
+#include "spinroll/estimation/stream_estimator.hpp"
 #include "spinroll/sim/simulator.hpp"
 
 namespace spinroll {
@@ -418,6 +419,49 @@ TEST(EstimatorFaults, AStuckMagnetometerIsNotUsedAndTheRollCoasts) {
   EXPECT_LT(
       rms_outside(log, run.est, 10.0, windows).rms_deg,
       1.25 * rms_outside(clean_log, test::run_estimator(clean_log).est, 10.0, windows).rms_deg);
+}
+
+}  // namespace
+}  // namespace spinroll
+
+namespace spinroll {
+namespace {
+
+EstimateSummary stream_run(const std::vector<io::LogRow>& log, std::vector<EstimateRow>& est) {
+  test::VectorSource src(log);
+  test::CollectSink sink;
+  EstimateSummary summary;
+  EXPECT_FALSE(estimate_stream(src, EstimatorSettings{}, sink, summary));
+  est = std::move(sink.rows);
+  return summary;
+}
+
+TEST(EstimatorFaults, AStreamOfArrivalStampsSaysSoAndIsNeverOk) {
+  // A host that stamps samples on arrival (bursts 20-60 ms apart): a stream does not rebuild
+  // the instants by default, so from the first seconds on every row is inconsistent and the
+  // warning names timing.restamp; a stream of sample instants has neither.
+  sim::Scenario host = test::load_scenario("timing/paper-host-arrival.toml");
+  host.duration_s = 10.0;
+  std::vector<EstimateRow> est;
+  const EstimateSummary s = stream_run(test::simulate(host, 1), est);
+  EXPECT_TRUE(s.arrival_stamps_not_rebuilt);
+  EXPECT_LT(s.arrival_stamps_found_t_s, 3.0);
+  std::size_t after = 0;
+  for (const auto& e : est)
+    if (e.t_s > s.arrival_stamps_found_t_s) {
+      ++after;
+      EXPECT_NE(e.health, Health::ok) << e.t_s;
+    }
+  EXPECT_GT(after, 5000u);
+  bool named = false;
+  for (const auto& w : plausibility_warnings(s)) named = named || w.check == "arrival_stamps";
+  EXPECT_TRUE(named);
+
+  sim::Scenario regular = paper();
+  regular.duration_s = 10.0;
+  const EstimateSummary r = stream_run(test::simulate(regular, 1), est);
+  EXPECT_FALSE(r.arrival_stamps_not_rebuilt);
+  for (const auto& w : plausibility_warnings(r)) EXPECT_NE(w.check, "arrival_stamps");
 }
 
 }  // namespace

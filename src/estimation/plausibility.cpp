@@ -82,6 +82,13 @@ std::vector<PlausibilityWarning> plausibility_warnings(const EstimateSummary& s)
                      " accelerometer corrections rejected: the accelerometers disagree with "
                      "the other sources (check accelerometer.radius_m and the unit m/s^2 of "
                      "acc_y, acc_z)"});
+  if (s.arrival_stamps_not_rebuilt)
+    w.push_back({"arrival_stamps", "timing.restamp",
+                 "the gyro's stamps come in bursts from t = " + number(s.arrival_stamps_found_t_s) +
+                     " s on: a host's arrival stamps, which a stream does not rebuild by "
+                     "default; every row after that is inconsistent (timing.restamp = \"on\" "
+                     "rebuilds the instants as the rows come, with the restamper's latency; "
+                     "offline, estimate rebuilds them)"});
   if (c.gyro_rows > 0 && share(c.unhealthy_scored, c.gyro_rows) > kMaxNotOkFraction)
     w.push_back({"health", "health",
                  std::to_string(c.unhealthy_scored) + " of " + std::to_string(c.gyro_rows) +

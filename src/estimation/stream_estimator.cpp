@@ -20,6 +20,35 @@ Tuning stream_tuning(const EstimatorSettings& settings) {
   return t;
 }
 
+bool BurstCheck::add(double t_s) {
+  if (decided_) return false;
+  if (!started_) {
+    started_ = true;
+    first_t_ = last_t_ = t_s;
+    return false;
+  }
+  if (n_ < kMaxSteps) steps_[n_++] = static_cast<float>(t_s - last_t_);
+  last_t_ = t_s;
+  if (t_s - first_t_ < detect_s_ && n_ < kMaxSteps) return false;
+  decide();
+  return bursty_;
+}
+
+void BurstCheck::decide() {
+  decided_ = true;
+  if (n_ < 2) return;
+  double span = 0.0;
+  for (std::size_t i = 0; i < n_; ++i) span += static_cast<double>(steps_[i]);
+  const double mean = span / static_cast<double>(n_);
+  std::size_t short_steps = 0, long_steps = 0;
+  for (std::size_t i = 0; i < n_; ++i) {
+    const double s = static_cast<double>(steps_[i]);
+    if (s < 0.25 * mean) ++short_steps;
+    if (s > 2.0 * mean) ++long_steps;
+  }
+  bursty_ = 2 * short_steps >= n_ && long_steps > 0;
+}
+
 bool StreamEstimator::process(const SampleRow& row, RollEstimate& out) {
   if (!started()) {
     if (!settings_.magnetometer.expected_strength && row.has_mag) {
@@ -32,6 +61,14 @@ bool StreamEstimator::process(const SampleRow& row, RollEstimate& out) {
     }
     estimator_.emplace(settings_, tuning_);
   }
+  // Arrival stamps that nothing rebuilds: the filter runs on them, and says it is not to be
+  // trusted (offline, or with restamp = "on", they are rebuilt; docs/timing.md).
+  if (row.has_gyro && settings_.timing.mode == timing::RestampMode::automatic &&
+      !bursts_.decided() && bursts_.add(row.t_s)) {
+    arrival_stamps_ = true;
+    arrival_found_t_s_ = row.t_s;
+    estimator_->force_inconsistent();
+  }
   return estimator_->process(row, out);
 }
 
@@ -43,6 +80,8 @@ EstimateSummary StreamEstimator::summary() const {
   EstimateSummary s;
   s.tuning = tuning();
   if (estimator_) estimator_->summarise(s);
+  s.arrival_stamps_not_rebuilt = arrival_stamps_;
+  s.arrival_stamps_found_t_s = arrival_found_t_s_;
   return s;
 }
 

@@ -27,7 +27,7 @@ GyroTimeLine<T>::GyroTimeLine(const EstimatorSettings& settings, const Tuning& t
       gate_sigma_(static_cast<T>(settings.gate.sigma)),
       gyro_(settings, tuning, saturation_hold),
       gap_s_(std::max(kGapIntervals * tuning.gyro_dt_s, kMinGapS)) {
-  health_.set_sources_disagree(tuning.gyro_disagrees);
+  if (tuning.gyro_disagrees) health_.force_inconsistent();
 }
 
 template <typename T>

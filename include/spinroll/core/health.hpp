@@ -79,9 +79,11 @@ class HealthMonitor {
     last_correction_t_ = t_s;
   }
 
-  /// The sources disagree before any innovation says so (the gyro turns otherwise than
-  /// the magnetometer: a unit or axis mistake): no estimate is better than inconsistent.
-  void set_sources_disagree(bool disagree) noexcept { disagree_ = disagree; }
+  /// Something the innovations cannot show makes every estimate from now on untrustworthy
+  /// (the gyro turns otherwise than the magnetometer: a unit or axis mistake; a stream's
+  /// stamps are a host's arrival stamps that were not rebuilt): no estimate is better than
+  /// inconsistent.
+  void force_inconsistent() noexcept { disagree_ = true; }
 
   /// The health of the estimate at `t_s` with the roll's 1-sigma `roll_sigma_rad`.
   [[nodiscard]] Health health(double t_s, double roll_sigma_rad) const noexcept {

@@ -28,6 +28,10 @@ class AnyEstimator {
   [[nodiscard]] Tuning tuning() const;
   /// The counts and the final state in `summary`.
   void summarise(EstimateSummary& summary) const;
+  /// Every estimate from now on is at best inconsistent (GyroTimeLine::force_inconsistent).
+  void force_inconsistent() noexcept {
+    std::visit([](auto& e) { e.force_inconsistent(); }, estimator_);
+  }
 
  private:
   std::variant<RollEstimator, BasicRollEstimator<float>, GyroOnlyEstimator<double>,

@@ -38,6 +38,8 @@ class BasicBaselineEstimator {
   [[nodiscard]] Tuning tuning() const;
   [[nodiscard]] const Tuning& initial_tuning() const noexcept { return tuning_; }
   [[nodiscard]] EstimatorCounts counts() const;
+  /// Every estimate from now on is at best inconsistent (GyroTimeLine::force_inconsistent).
+  void force_inconsistent() noexcept { line_.force_inconsistent(); }
 
  private:
   Tuning tuning_;

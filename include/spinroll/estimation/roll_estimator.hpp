@@ -50,6 +50,8 @@ class BasicRollEstimator {
   /// The tuning it started from.
   [[nodiscard]] const Tuning& initial_tuning() const noexcept { return tuning_; }
   [[nodiscard]] EstimatorCounts counts() const;
+  /// Every estimate from now on is at best inconsistent (GyroTimeLine::force_inconsistent).
+  void force_inconsistent() noexcept { line_.force_inconsistent(); }
 
  private:
   Tuning tuning_;

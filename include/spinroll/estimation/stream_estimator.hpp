@@ -5,6 +5,8 @@
 // Behind `spinroll estimate --stream` and the Python package's step-by-step Estimator.
 #pragma once
 
+#include <array>
+#include <cstddef>
 #include <optional>
 
 #include "spinroll/estimation/any_estimator.hpp"
@@ -16,6 +18,28 @@ namespace spinroll {
 /// The tuning a stream starts with: the configured noise levels or the defaults, the
 /// configured magnetometer calibration (identity when none) and delay. Nothing measured.
 [[nodiscard]] Tuning stream_tuning(const EstimatorSettings& settings);
+
+/// Whether a stream's gyro stamps are a host's arrival stamps, decided online by the
+/// restamper's rule (timing/restamp.hpp) over the first `detect_s` of the stream: most
+/// steps shorter than a quarter of the mean step and some longer than twice it. At most
+/// kMaxSteps steps are kept (the window is shorter at rates above kMaxSteps / detect_s).
+class BurstCheck {
+ public:
+  static constexpr std::size_t kMaxSteps = 4096;
+  explicit BurstCheck(double detect_s = 2.0) : detect_s_(detect_s) {}
+  /// A gyro row's stamp; true once, when the stream is found bursty.
+  bool add(double t_s);
+  [[nodiscard]] bool decided() const noexcept { return decided_; }
+  [[nodiscard]] bool bursty() const noexcept { return bursty_; }
+
+ private:
+  void decide();
+  double detect_s_;
+  bool started_{false}, decided_{false}, bursty_{false};
+  double first_t_{0}, last_t_{0};
+  std::array<float, kMaxSteps> steps_{};
+  std::size_t n_{0};
+};
 
 class StreamEstimator {
  public:
@@ -40,6 +64,10 @@ class StreamEstimator {
   EstimatorSettings settings_;
   Tuning tuning_{stream_tuning(settings_)};
   std::optional<AnyEstimator> estimator_;
+  // Arrival stamps, when the settings leave the instants to be decided ("auto").
+  BurstCheck bursts_{settings_.timing.detect_s};
+  bool arrival_stamps_{false};
+  double arrival_found_t_s_{0};
 };
 
 /// Estimates every gyro row of the source as soon as it is read, in order (see

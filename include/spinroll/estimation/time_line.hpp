@@ -168,6 +168,8 @@ class GyroTimeLine {
       first_unhealthy_scored_t_s_ = row.t_s;
   }
   [[nodiscard]] const HealthMonitor& health() const noexcept { return health_; }
+  /// Every estimate from now on is at best inconsistent (HealthMonitor::force_inconsistent).
+  void force_inconsistent() noexcept { health_.force_inconsistent(); }
 
   [[nodiscard]] RollFilter<T>& filter() noexcept { return filter_; }
   [[nodiscard]] const RollFilter<T>& filter() const noexcept { return filter_; }
