@@ -466,3 +466,37 @@ TEST(EstimatorFaults, AStreamOfArrivalStampsSaysSoAndIsNeverOk) {
 
 }  // namespace
 }  // namespace spinroll
+
+namespace spinroll {
+namespace {
+
+TEST(EstimatorFaults, AnAccelerometerMistakeIsNamedWhileTheMagnetometerHoldsTheRoll) {
+  // Accelerometers written in g, or with their axes swapped, beside a good magnetometer:
+  // their corrections are rejected and named by the warning, the magnetometer keeps the
+  // roll, and the rows stay ok (one agreeing source holds the roll).
+  using S = Fault::Sensor;
+  using K = Fault::Kind;
+  const std::vector<Fault> mistakes = {
+      fault(S::accelerometer, K::scale, 0.0, kInfinity, 1.0 / 9.80665),
+      fault(S::accelerometer, K::swap, 0.0, kInfinity)};
+  sim::Scenario s = test::load_scenario("accelerometer-magnetometer.toml");
+  s.duration_s = 30.0;
+  EstimatorSettings settings;
+  settings.geometry.accelerometer_radius_m = 0.01;
+  for (const Fault& f : mistakes) {
+    s.faults = {f};
+    const auto log = test::simulate(s, 4);
+    const auto run = test::run_estimator(log, settings);
+    bool named = false;
+    for (const auto& w : plausibility_warnings(run.summary))
+      named = named || w.check == "acc_rejected";
+    EXPECT_TRUE(named);
+    const auto& c = run.summary.counts;
+    EXPECT_GT(static_cast<double>(c.health_rows[static_cast<std::size_t>(Health::ok)]),
+              0.99 * static_cast<double>(c.gyro_rows));
+    EXPECT_LT(test::error_stats(test::roll_errors(log, run.est, 10.0)).rms_deg, 0.1);
+  }
+}
+
+}  // namespace
+}  // namespace spinroll

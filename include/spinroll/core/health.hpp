@@ -5,7 +5,9 @@
 #pragma once
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
 #include <string_view>
 
@@ -61,12 +63,20 @@ class HealthMonitor {
   static constexpr double kNisUpperBound = 4.0;
   [[nodiscard]] static constexpr double nis_upper_bound() noexcept { return kNisUpperBound; }
 
-  /// An absolute source's update at `t_s` (accepted or not) and its NIS.
-  void update(double t_s, double nis, bool accepted) noexcept {
-    const double a = std::max(1.0 / kWindowUpdates, 1.0 / static_cast<double>(++updates_));
+  /// The absolute sources, each with a window of its own.
+  static constexpr std::size_t kSources = 3;  // magnetometer, optical, accelerometers
+  /// A source counts for the innovation test while it updated this recently, s.
+  static constexpr double kActiveS = 1.0;
+
+  /// An absolute source's update at `t_s` (accepted or not) and its NIS; `source` in
+  /// [0, kSources).
+  void update(std::size_t source, double t_s, double nis, bool accepted) noexcept {
+    Window& w = windows_[std::min(source, kSources - 1)];
+    const double a = std::max(1.0 / kWindowUpdates, 1.0 / static_cast<double>(++w.updates));
     // One wild innovation counts as a rejected one, not as a thousand consistent ones.
-    nis_mean_ += a * (std::min(nis, 25.0) - nis_mean_);
-    rejected_mean_ += a * ((accepted ? 0.0 : 1.0) - rejected_mean_);
+    w.nis_mean += a * (std::min(nis, 25.0) - w.nis_mean);
+    w.rejected_mean += a * ((accepted ? 0.0 : 1.0) - w.rejected_mean);
+    w.last_t = t_s;
     if (!accepted) return;
     if (corrected_) {
       const double dt = t_s - last_correction_t_;
@@ -89,20 +99,40 @@ class HealthMonitor {
   [[nodiscard]] Health health(double t_s, double roll_sigma_rad) const noexcept {
     if (!(roll_sigma_rad < kLostSigmaRad)) return Health::lost;
     if (disagree_) return Health::inconsistent;
-    if (updates_ >= static_cast<std::uint64_t>(kWindowUpdates / 4.0) &&
-        (nis_mean_ > nis_upper_bound() || rejected_mean_ > kMaxRejectedFraction))
-      return Health::inconsistent;
+    // Inconsistent when every source that updated lately disagrees with the roll: one that
+    // agrees holds it (a misconfigured second source is rejected, and its own warning
+    // says so).
+    bool active = false, agreeing = false;
+    for (const Window& w : windows_) {
+      if (w.updates < static_cast<std::uint64_t>(kWindowUpdates / 4.0) ||
+          !(t_s - w.last_t < kActiveS))
+        continue;
+      active = true;
+      agreeing = agreeing ||
+                 (w.nis_mean <= nis_upper_bound() && w.rejected_mean <= kMaxRejectedFraction);
+    }
+    if (active && !agreeing) return Health::inconsistent;
     const double coast = std::max(kCoastS, kCoastIntervals * interval_mean_);
     if (!corrected_ || t_s - last_correction_t_ > coast) return Health::coasting;
     return Health::ok;
   }
 
-  [[nodiscard]] double windowed_nis() const noexcept { return nis_mean_; }
-  [[nodiscard]] double rejected_fraction() const noexcept { return rejected_mean_; }
+  /// A source's windowed mean NIS and fraction of rejected updates.
+  [[nodiscard]] double windowed_nis(std::size_t source) const noexcept {
+    return windows_[std::min(source, kSources - 1)].nis_mean;
+  }
+  [[nodiscard]] double rejected_fraction(std::size_t source) const noexcept {
+    return windows_[std::min(source, kSources - 1)].rejected_mean;
+  }
 
  private:
-  std::uint64_t updates_{0}, intervals_{0};
-  double nis_mean_{1.0}, rejected_mean_{0.0}, interval_mean_{0.0};
+  struct Window {
+    std::uint64_t updates{0};
+    double nis_mean{1.0}, rejected_mean{0.0}, last_t{-1e300};
+  };
+  std::array<Window, kSources> windows_{};
+  std::uint64_t intervals_{0};
+  double interval_mean_{0.0};
   bool corrected_{false}, disagree_{false};
   double last_correction_t_{0.0};
 };
