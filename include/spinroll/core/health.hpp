@@ -108,8 +108,8 @@ class HealthMonitor {
           !(t_s - w.last_t < kActiveS))
         continue;
       active = true;
-      agreeing = agreeing ||
-                 (w.nis_mean <= nis_upper_bound() && w.rejected_mean <= kMaxRejectedFraction);
+      agreeing =
+          agreeing || (w.nis_mean <= nis_upper_bound() && w.rejected_mean <= kMaxRejectedFraction);
     }
     if (active && !agreeing) return Health::inconsistent;
     const double coast = std::max(kCoastS, kCoastIntervals * interval_mean_);

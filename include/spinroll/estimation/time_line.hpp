@@ -113,8 +113,10 @@ class GyroTimeLine {
       const auto d = widened(*u.diagnostics);
       if (column != nullptr) pending_.*column = d;
       if (d.status == UpdateStatus::accepted || d.status == UpdateStatus::rejected_gate)
-        health_.update(bit == kSourceMagnetometer ? 0 : bit == kSourceOptical ? 1 : 2, t_row_,
-                       d.nis(), d.accepted());
+        health_.update(bit == kSourceMagnetometer ? 0
+                       : bit == kSourceOptical    ? 1
+                                                  : 2,
+                       t_row_, d.nis(), d.accepted());
     }
     if (u.corrected) pending_.sources |= bit;
   }
