@@ -305,6 +305,7 @@ JsonObject summary_json(const EstimateOptions& o, const EstimateSummary& s,
   j.number("mag_delay_s", t.mag_delay_s)
       .string("mag_delay_source", to_string(t.mag_delay_source))
       .number("mag_delay_sigma_s", t.mag_delay_sigma_s);
+  j.count("survey_gaps", s.measured.gaps);
   j.number("mag_roll_noise_rad", t.mag_roll_noise_rad)
       .number("mag_variance_scale", t.mag_variance_scale);
   if (t.mag_picture) {

@@ -62,26 +62,23 @@ std::vector<PlausibilityWarning> plausibility_warnings(const EstimateSummary& s)
   const auto share = [](std::uint64_t part, std::uint64_t whole) {
     return static_cast<double>(part) / static_cast<double>(std::max<std::uint64_t>(whole, 1));
   };
-  if (c.mag_samples >= 100 &&
-      share(c.mag_rejected, c.mag_accepted + c.mag_rejected) > kMaxRejectedFraction)
-    w.push_back({"mag_rejected", "[magnetometer]",
-                 std::to_string(c.mag_rejected) + " of " +
-                     std::to_string(c.mag_accepted + c.mag_rejected) +
-                     " magnetometer corrections rejected: its calibration, delay or axes "
-                     "disagree with the gyro (check [magnetometer] and mag_y, mag_z)"});
-  const std::uint64_t optical = c.optical_accepted + c.optical_rejected;
-  if (optical >= 50 && share(c.optical_rejected, optical) > kMaxRejectedFraction)
-    w.push_back({"optical_rejected", "[optical]",
-                 std::to_string(c.optical_rejected) + " of " + std::to_string(optical) +
-                     " optical corrections rejected: check [optical] sensor_angles_deg and the "
-                     "light sensors' columns"});
-  const std::uint64_t acc = c.acc_accepted + c.acc_rejected;
-  if (acc >= 100 && share(c.acc_rejected, acc) > kMaxRejectedFraction)
-    w.push_back({"acc_rejected", "accelerometer.radius_m",
-                 std::to_string(c.acc_rejected) + " of " + std::to_string(acc) +
-                     " accelerometer corrections rejected: the accelerometers disagree with "
-                     "the other sources (check accelerometer.radius_m and the unit m/s^2 of "
-                     "acc_y, acc_z)"});
+  // A source most of whose corrections were rejected (at least `min_updates` of them).
+  const auto rejected = [&](const char* check, const char* key, std::uint64_t rejected_n,
+                            std::uint64_t accepted_n, std::uint64_t min_updates, const char* what) {
+    const std::uint64_t all = rejected_n + accepted_n;
+    if (all < min_updates || !(share(rejected_n, all) > kMaxRejectedFraction)) return;
+    w.push_back(
+        {check, key, std::to_string(rejected_n) + " of " + std::to_string(all) + " " + what});
+  };
+  rejected("mag_rejected", "[magnetometer]", c.mag_rejected, c.mag_accepted, 100,
+           "magnetometer corrections rejected: its calibration, delay or axes disagree with "
+           "the gyro (check [magnetometer] and mag_y, mag_z)");
+  rejected("optical_rejected", "[optical]", c.optical_rejected, c.optical_accepted, 50,
+           "optical corrections rejected: check [optical] sensor_angles_deg and the light "
+           "sensors' columns");
+  rejected("acc_rejected", "accelerometer.radius_m", c.acc_rejected, c.acc_accepted, 100,
+           "accelerometer corrections rejected: the accelerometers disagree with the other "
+           "sources (check accelerometer.radius_m and the unit m/s^2 of acc_y, acc_z)");
   if (s.arrival_stamps_not_rebuilt)
     w.push_back({"arrival_stamps", "timing.restamp",
                  "the gyro's stamps come in bursts from t = " + number(s.arrival_stamps_found_t_s) +

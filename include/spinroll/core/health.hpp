@@ -117,14 +117,6 @@ class HealthMonitor {
     return Health::ok;
   }
 
-  /// A source's windowed mean NIS and fraction of rejected updates.
-  [[nodiscard]] double windowed_nis(std::size_t source) const noexcept {
-    return windows_[std::min(source, kSources - 1)].nis_mean;
-  }
-  [[nodiscard]] double rejected_fraction(std::size_t source) const noexcept {
-    return windows_[std::min(source, kSources - 1)].rejected_mean;
-  }
-
  private:
   struct Window {
     std::uint64_t updates{0};
