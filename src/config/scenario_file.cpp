@@ -243,8 +243,9 @@ std::optional<io::Error> load_scenario(const std::string& path, ScenarioOverride
       {"magnetometer", Fault::Sensor::magnetometer},
       {"light", Fault::Sensor::light},
   }};
-  for (const auto& [section, sensor] : faulty) {
-    r.each_table(section, "faults", [&s, sensor](TomlReader& t, const std::string& p) {
+  for (const auto& entry : faulty) {
+    const Fault::Sensor sensor = entry.second;
+    r.each_table(entry.first, "faults", [&s, sensor](TomlReader& t, const std::string& p) {
       Fault f;
       f.sensor = sensor;
       std::string kind = "gap";
