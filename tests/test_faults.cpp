@@ -32,8 +32,7 @@ sim::Scenario paper() {
   return test::load_scenario("paper-fig3-magnetometer.toml");
 }
 sim::Scenario paper_30s() {
-  sim::Scenario s = paper();
-  s.duration_s = 30.0;
+  sim::Scenario s = paper_30s();
   return s;
 }
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
@@ -262,8 +261,7 @@ TEST(EstimatorFaults, OutsideEachFaultAsGoodAsWithoutItAndNotOkDuringIt) {
 TEST(EstimatorFaults, TheRollSigmaCoversTheErrorThroughAGyroGap) {
   // The rows right after a gyro gap: the error against truth within 3 sigma of each row
   // (one log, the gap where the spin rate changes fastest).
-  sim::Scenario s = paper();
-  s.duration_s = 30.0;
+  sim::Scenario s = paper_30s();
   s.faults = {fault(Fault::Sensor::gyro, Fault::Kind::gap, 17.5, 1.0)};
   const auto log = test::simulate(s, 4);
   const auto run = test::run_estimator(log);
@@ -342,8 +340,7 @@ TEST(EstimatorFaults, MonteCarloRollNeesInsideItsBoundsOnFaultyLogs) {
   const auto [lo, hi] = chi2_1_mean_bounds_999(kRuns);
   for (const auto& c : cases) {
     SCOPED_TRACE(c.name);
-    sim::Scenario s = paper();
-    s.duration_s = 30.0;
+    sim::Scenario s = paper_30s();
     s.faults = c.faults;
     std::vector<double> sum(c.instants.size(), 0.0);
     for (int seed = 1; seed <= kRuns; ++seed) {
@@ -402,8 +399,7 @@ TEST(EstimatorFaults, UnitAndAxisMistakesAreNamedAndNoRowIsOk) {
 }
 
 TEST(EstimatorFaults, AStuckMagnetometerIsNotUsedAndTheRollCoasts) {
-  sim::Scenario s = paper();
-  s.duration_s = 30.0;
+  sim::Scenario s = paper_30s();
   s.faults = {fault(Fault::Sensor::magnetometer, Fault::Kind::stuck, 20.0, 2.0)};
   const auto log = test::simulate(s, 6);
   const auto run = test::run_estimator(log);
