@@ -32,7 +32,8 @@ sim::Scenario paper() {
   return test::load_scenario("paper-fig3-magnetometer.toml");
 }
 sim::Scenario paper_30s() {
-  sim::Scenario s = paper_30s();
+  sim::Scenario s = paper();
+  s.duration_s = 30.0;
   return s;
 }
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
