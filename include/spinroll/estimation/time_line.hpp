@@ -92,9 +92,9 @@ class GyroTimeLine {
   [[nodiscard]] FusionView<T> view(const SampleRow& row) noexcept {
     FusionView<T> v{filter_, row.t_s, last_t_, ahead_s_, gyro_.psi_rad(), gate_sigma_};
     v.after_gyro_gap = gaps_ > 0;
-    // A correction far from the state's instant (inside a gyro gap): the rate may have
-    // changed since, by up to the acceleration's bound.
-    if (static_cast<double>(ahead_s_) > gap_s_) {
+    // A correction far after the last gyro row (inside a gyro gap): the rate may have
+    // changed since, by up to the acceleration's bound, over the offset from the state.
+    if (row.t_s - last_t_ > gap_s_) {
       const double a = static_cast<double>(ahead_s_);
       const double s = acceleration_bound() * a * a / 2.0;
       v.extrapolation_variance = static_cast<T>(s * s);
@@ -170,7 +170,6 @@ class GyroTimeLine {
     else if ((been_ok_ || row.t_s - first_t_s_ >= kStartupS) && unhealthy_scored_++ == 0)
       first_unhealthy_scored_t_s_ = row.t_s;
   }
-  [[nodiscard]] const HealthMonitor& health() const noexcept { return health_; }
   /// Every estimate from now on is at best inconsistent (HealthMonitor::force_inconsistent).
   void force_inconsistent() noexcept { health_.force_inconsistent(); }
 
