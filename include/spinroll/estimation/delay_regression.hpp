@@ -297,11 +297,11 @@ class MagnetometerDrift {
     // stuck, or its logger repeats the last value: no measure of the roll either (a
     // quantised one at rest repeats its samples rightly).
     const double my = row[Channel::mag_y], mz = row[Channel::mag_z];
-    const double turned_since = std::fabs(angle_ + gyro_ * (t - gyro_t_) - last_sample_angle_);
-    const bool repeated =
-        have_mag_sample_ && my == last_my_ && mz == last_mz_ && turned_since > kStuckTurnRad;
-    if (!have_mag_sample_ || my != last_my_ || mz != last_mz_)
-      last_sample_angle_ = angle_ + gyro_ * (t - gyro_t_);
+    // The gyro angle at this instant (rate held since the last gyro sample).
+    const double angle = angle_ + gyro_ * (t - gyro_t_);
+    const bool same = have_mag_sample_ && my == last_my_ && mz == last_mz_;
+    const bool repeated = same && std::fabs(angle - last_sample_angle_) > kStuckTurnRad;
+    if (!same) last_sample_angle_ = angle;
     have_mag_sample_ = true;
     last_my_ = my;
     last_mz_ = mz;
@@ -330,8 +330,6 @@ class MagnetometerDrift {
       }
     }
     mag_t_ = t;
-    // The gyro angle at this instant (rate held since the last gyro sample).
-    const double angle = angle_ + gyro_ * (t - gyro_t_);
     double residual = wrap_pi(magnetometer_roll(m[0], m[1]) - angle);
     const bool segment_start = have_mag_ && gap_;
     const double roll = magnetometer_roll(m[0], m[1]);
