@@ -424,23 +424,58 @@ TEST(EstimatorFaults, AStuckMagnetometerIsNotUsedAndTheRollCoasts) {
 namespace spinroll {
 namespace {
 
-EstimateSummary stream_run(const std::vector<io::LogRow>& log, std::vector<EstimateRow>& est) {
+EstimateSummary stream_run(const std::vector<io::LogRow>& log, std::vector<EstimateRow>& est,
+                           const EstimatorSettings& settings = {}) {
   test::VectorSource src(log);
   test::CollectSink sink;
   EstimateSummary summary;
-  EXPECT_FALSE(estimate_stream(src, EstimatorSettings{}, sink, summary));
+  EXPECT_FALSE(estimate_stream(src, settings, sink, summary));
   est = std::move(sink.rows);
   return summary;
 }
 
-TEST(EstimatorFaults, AStreamOfArrivalStampsSaysSoAndIsNeverOk) {
-  // A host that stamps samples on arrival (bursts 20-60 ms apart): a stream does not rebuild
-  // the instants by default, so from the first seconds on every row is inconsistent and the
-  // warning names timing.restamp; a stream of sample instants has neither.
+TEST(EstimatorFaults, AStreamOfArrivalStampsIsRestampedAndEndsNearTheOfflineRun) {
+  // A host that stamps samples on arrival (bursts 20-60 ms apart): `--stream`, configured
+  // with the noise levels an offline run measured (as the README says), judges the stamps
+  // over the first detect_s, rebuilds the instants as the rows come and ends within 10 % of
+  // the offline run's RMS; nothing warns of arrival stamps, and the rows are ok.
+  sim::Scenario host = test::load_scenario("timing/paper-host-arrival.toml");
+  host.duration_s = 30.0;
+  const std::vector<io::LogRow> log = test::simulate(host, 1);
+  const test::EstimatorRun offline_run = test::run_estimator(log);
+  EstimatorSettings configured;
+  configured.gyro.noise_sigma_rad_s = offline_run.summary.tuning.gyro_sigma_rad_s;
+  configured.magnetometer.noise_sigma = offline_run.summary.tuning.mag_sigma;
+  std::vector<EstimateRow> est;
+  const EstimateSummary s = stream_run(log, est, configured);
+  EXPECT_FALSE(s.arrival_stamps_not_rebuilt);
+  for (const auto& w : plausibility_warnings(s)) EXPECT_NE(w.check, "arrival_stamps");
+  ASSERT_TRUE(s.restamp);
+  EXPECT_TRUE(s.restamp->any_restamped());
+  const double live = test::error_stats(test::roll_errors(log, est, 10.0)).rms_deg;
+  const double offline = test::error_stats(test::roll_errors(log, offline_run.est, 10.0)).rms_deg;
+  EXPECT_LT(live, 1.1 * offline) << "live " << live << " deg, offline " << offline << " deg";
+  std::size_t ok = 0;
+  for (const auto& e : est) ok += e.health == Health::ok;
+  EXPECT_GT(ok, 9 * est.size() / 10);
+}
+
+TEST(EstimatorFaults, AStepByStepRunOnArrivalStampsSaysSoAndIsNeverOk) {
+  // The step-by-step estimator (the Python Estimator) gives each row's estimate at once and
+  // cannot rebuild instants: from the first seconds on every row is inconsistent and the
+  // warning names timing.restamp; on sample instants it has neither.
+  const auto run = [](const std::vector<io::LogRow>& log, std::vector<EstimateRow>& est) {
+    StreamEstimator estimator{EstimatorSettings{}};
+    EstimateRow out;
+    est.clear();
+    for (const auto& row : log)
+      if (estimate_row(estimator, row, out)) est.push_back(out);
+    return estimator.summary();
+  };
   sim::Scenario host = test::load_scenario("timing/paper-host-arrival.toml");
   host.duration_s = 10.0;
   std::vector<EstimateRow> est;
-  const EstimateSummary s = stream_run(test::simulate(host, 1), est);
+  const EstimateSummary s = run(test::simulate(host, 1), est);
   EXPECT_TRUE(s.arrival_stamps_not_rebuilt);
   EXPECT_LT(s.arrival_stamps_found_t_s, 3.0);
   std::size_t after = 0;
@@ -456,7 +491,7 @@ TEST(EstimatorFaults, AStreamOfArrivalStampsSaysSoAndIsNeverOk) {
 
   sim::Scenario regular = paper();
   regular.duration_s = 10.0;
-  const EstimateSummary r = stream_run(test::simulate(regular, 1), est);
+  const EstimateSummary r = run(test::simulate(regular, 1), est);
   EXPECT_FALSE(r.arrival_stamps_not_rebuilt);
   for (const auto& w : plausibility_warnings(r)) EXPECT_NE(w.check, "arrival_stamps");
 }

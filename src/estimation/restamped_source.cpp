@@ -37,6 +37,7 @@ void RestampedSource::reset() {
   last_given_s_ = -1e300;
   ended_ = false;
   failed_ = false;
+  failed_after_queue_ = false;
   any_restamped_ = false;
   passing_ = false;
   horizon_s_ = kMinHorizonS;
@@ -116,18 +117,21 @@ io::ReadStatus RestampedSource::next(io::LogRow& row) {
   }
   timing::RestampedRow r;
   while (!ready()) {
-    if (ended_) return io::ReadStatus::end;
+    if (ended_) {
+      if (!failed_after_queue_) return io::ReadStatus::end;
+      failed_ = true;
+      return io::ReadStatus::error;
+    }
     if (restamper_->pop(r)) {
       split(r);
       continue;
     }
     io::LogRow in;
     const io::ReadStatus s = inner_.next(in);
-    if (s == io::ReadStatus::error) {
-      failed_ = true;
-      return s;
-    }
-    if (s == io::ReadStatus::end) {
+    // An invalid row ends the input: the rows before it are still given (a stream keeps
+    // every valid row before an error), then the error.
+    if (s == io::ReadStatus::error) failed_after_queue_ = true;
+    if (s == io::ReadStatus::end || s == io::ReadStatus::error) {
       restamper_->finish();
       while (restamper_->pop(r)) split(r);
       ended_ = true;

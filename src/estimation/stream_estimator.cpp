@@ -88,10 +88,12 @@ EstimateSummary StreamEstimator::summary() const {
 std::optional<io::Error> estimate_stream(RowSource& input, const EstimatorSettings& settings,
                                          EstimateSink& sink, EstimateSummary& summary) {
   if (auto e = check_timing(settings.timing)) return e;
-  // A stream holds nothing back: its stamps are the instants unless `restamp = "on"` asks
-  // for them to be rebuilt as the rows come (with the restamper's latency, docs/timing.md).
+  // The stamps go through the restamper unless `restamp = "off"`: under "auto" the first
+  // `detect_s` of rows wait while it decides whether they are a host's arrival stamps; a
+  // regular stream then passes straight through, a bursty one is rebuilt with the
+  // restamper's latency (docs/timing.md).
   std::optional<RestampedSource> timed;
-  if (settings.timing.mode == timing::RestampMode::on) timed.emplace(input, settings.timing);
+  if (settings.timing.mode != timing::RestampMode::off) timed.emplace(input, settings.timing);
   RowSource& source = timed ? static_cast<RowSource&>(*timed) : input;
   StreamEstimator estimator(settings);
   io::LogRow row;

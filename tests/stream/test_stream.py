@@ -1,9 +1,10 @@
 """`spinroll estimate --stream` and `-` for standard input and output.
 
 A writer feeds the log through a pipe one row at a time and waits for that row's
-estimate before it writes the next: the estimate of every row must come back while the
-input is still open (a filter that held rows back, or an output written at the end, would
-never answer and the wait would time out). The wait is generous (10 s a row), so this
+estimate before it writes the next: once the restamper has judged the first stamps (or
+at once with restamp = "off"), the estimate of every row must come back while the input
+is still open (a filter that held rows back, or an output written at the end, would never
+answer and the wait would time out). The wait is generous (10 s a row), so this
 checks that rows stream, not how fast; scripts/bench-stream measures the latency.
 
 Run by ctest (test `stream`) with SPINROLL_BINARY and SPINROLL_SOURCE_DIR set.
@@ -50,28 +51,55 @@ class LineReader:
         return line.decode()
 
 
-def test_each_row_comes_back_while_the_input_is_open():
-    header, rows = log_lines()
-    rows = rows[:60]
-    p = subprocess.Popen([BINARY, "estimate", "-", "-o", "-", "--stream"], stdin=subprocess.PIPE,
+def stream_rows(args, rows, first_answer):
+    """Feeds `rows` one at a time to `estimate - -o - --stream` with `args`; from row
+    `first_answer` on, every row's estimate must come back before the next row is written
+    (and the rows held before it come back with it, in order)."""
+    header, _ = log_lines()
+    p = subprocess.Popen([BINARY, "estimate", "-", "-o", "-", "--stream", *args], stdin=subprocess.PIPE,
                          stdout=subprocess.PIPE, stderr=subprocess.PIPE, bufsize=0)
     try:
         out = LineReader(p.stdout.fileno())
         p.stdin.write(header.encode())
         assert out.line(10.0).startswith("t,roll,roll_unwrapped,rate,gyro_bias,gyro_scale_error,roll_sigma")
+        answered = 0
         for i, row in enumerate(rows):
             p.stdin.write(row.encode())
             time.sleep(0.005)  # a slow writer: a few milliseconds between rows
-            got = out.line(10.0)
-            assert got is not None, "no estimate for row %d while the input is open" % (i + 1)
-            assert got.split(",")[0] == row.split(",")[0]
+            if i < first_answer:
+                continue
+            while answered <= i:
+                got = out.line(10.0)
+                assert got is not None, "no estimate for row %d while the input is open" % (answered + 1)
+                assert got.split(",")[0] == rows[answered].split(",")[0]
+                answered += 1
         p.stdin.close()
+        while answered < len(rows):  # the rows still held come at the end of the input
+            got = out.line(10.0)
+            assert got is not None and got.split(",")[0] == rows[answered].split(",")[0]
+            answered += 1
         assert out.line(10.0) is None  # nothing more: one row per gyro row
         assert p.wait(timeout=10) == 0, p.stderr.read().decode()
     finally:
         if p.poll() is None:
             p.kill()
             p.wait()
+
+
+def test_each_row_comes_back_while_the_input_is_open_without_restamping(tmp_path):
+    config = tmp_path / "off.toml"
+    config.write_text('[timing]\nrestamp = "off"\n')
+    _, rows = log_lines()
+    stream_rows(["--config", str(config)], rows[:60], 0)
+
+
+def test_by_default_rows_come_back_once_the_stamps_are_judged(tmp_path):
+    """Under restamp = "auto" the rows of the first detect_s of stamps wait while the
+    restamper judges them; a regular stream then passes straight through, row by row."""
+    config = tmp_path / "detect.toml"
+    config.write_text("[timing]\ndetect_s = 0.03\n")  # 15 rows of the golden log (2 ms apart)
+    _, rows = log_lines()
+    stream_rows(["--config", str(config)], rows[:60], 20)
 
 
 def run(args, stdin_bytes):
@@ -120,4 +148,6 @@ def test_invalid_input_in_a_stream_stops_with_exit_status_3():
     r = run(["estimate", "-", "-o", "-", "--stream"], bad.encode())
     assert r.returncode == 3
     assert b"abc" in r.stderr and b":12:" in r.stderr
-    assert len(r.stdout.decode().splitlines()) == 11  # the header and the rows before the bad one
+    # The header and the rows before the bad one: the rows the restamper's detection window
+    # held are given before the error.
+    assert len(r.stdout.decode().splitlines()) == 11

@@ -57,9 +57,9 @@ struct EstimateSummary {
   Eigen::Matrix3d final_covariance{Eigen::Matrix3d::Zero()};
   /// What the restamper found in each stream (nothing with `timing.restamp = "off"`).
   std::optional<timing::RestampResult> restamp;
-  /// A stream's gyro stamps came in bursts (a host's arrival stamps) and were not rebuilt
-  /// (`--stream` with `timing.restamp = "auto"`): every estimate after that was found is
-  /// at best inconsistent.
+  /// A step-by-step run's gyro stamps came in bursts (a host's arrival stamps) and were not
+  /// rebuilt (StreamEstimator with `timing.restamp = "auto"`, the Python Estimator): every
+  /// estimate after that was found is at best inconsistent.
   bool arrival_stamps_not_rebuilt{false};
   /// When that was found, s.
   double arrival_stamps_found_t_s{0};

@@ -68,6 +68,7 @@ class RestampedSource final : public RowSource {
   bool any_restamped_{false};
   bool ended_{false};
   bool failed_{false};
+  bool failed_after_queue_{false};  // the input failed: the queued rows go out first
 };
 
 }  // namespace spinroll
