@@ -218,6 +218,13 @@ void CsvReader::select(std::size_t column) {
   }
 }
 
+void CsvReader::select_text(std::size_t column) {
+  if (column < selected_.size()) {
+    selected_[column] = 2;
+    tail_ = std::max(tail_, column + 1);
+  }
+}
+
 Error CsvReader::error_at(std::size_t column, std::string message) const {
   Error e;
   e.kind = Error::Kind::data;
@@ -460,8 +467,12 @@ bool CsvReader::parse_row(std::string_view line) {
   bool nul = false;
   for (std::size_t col = 0; col < tail_; ++col) {
     const char* stop = nullptr;
-    if (selected_[col] == 0) {
+    if (selected_[col] != 1) {
       for (stop = p; stop != end && *stop != ','; ++stop) nul |= *stop == '\0';
+      if (selected_[col] == 2) {
+        texts_[col] = trim(std::string_view(p, static_cast<std::size_t>(stop - p)));
+        present_[col] = texts_[col].empty() ? 0 : 1;
+      }
     } else if (double v = 0.0; (stop = parse_plain_decimal(p, end, v)) != nullptr) {
       present_[col] = stop != p ? 1 : 0;
       values_[col] = v;

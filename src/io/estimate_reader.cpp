@@ -78,6 +78,9 @@ std::optional<Error> EstimateReader::open(const std::string& path, const Options
   sigma_ = column("roll_sigma", parse);
   bias_ = column("gyro_bias", parse);
   scale_ = column("gyro_scale_error", parse);
+  // The health is a word in CSV (read from the cell's text), a code in binary.
+  health_ = binary_ ? column("health", parse) : csv_.find("health");
+  if (health_ && !binary_ && parse) csv_.select_text(*health_);
   if (!t_ || !roll_) {
     Error e;
     e.file = path;
@@ -136,6 +139,15 @@ bool EstimateReader::next(EstimateSample& s, std::optional<Error>& error) {
     return false;
   }
   const double roll = value(*roll_);
+  // The roll column as written (wrapped or continuous) must hold a roll.
+  if (roll_is_unwrapped_ ? !(std::fabs(roll) <= kMaxUnwrappedRollRad)
+                         : !(std::fabs(roll) <= kPi<double> * (1.0 + 1e-12))) {
+    error = error_at(*roll_, roll_is_unwrapped_
+                                 ? "roll_unwrapped " + seconds(roll) + " rad is beyond " +
+                                       seconds(kMaxUnwrappedRollRad) + " rad"
+                                 : "roll " + seconds(roll) + " rad is outside [-pi, pi]");
+    return false;
+  }
   // A wrapped roll where a continuous one was asked for is the best there is; a continuous
   // one where a wrapped one was asked for is wrapped.
   s.roll_rad = (!options_.unwrapped && roll_is_unwrapped_) ? wrap_pi(roll) : roll;
@@ -144,8 +156,33 @@ bool EstimateReader::next(EstimateSample& s, std::optional<Error>& error) {
     return std::nullopt;
   };
   s.sigma_rad = optional(sigma_);
+  if (s.sigma_rad && !(*s.sigma_rad >= 0.0 && std::isfinite(*s.sigma_rad))) {
+    error = error_at(*sigma_, "roll_sigma " + seconds(*s.sigma_rad) +
+                                  " rad is not a finite, non-negative number");
+    return false;
+  }
   s.bias_rad_s = optional(bias_);
   s.scale_error = optional(scale_);
+  s.health.reset();
+  if (health_) {
+    if (binary_) {
+      if (present(*health_)) {
+        const double code = value(*health_);
+        if (!(code >= 0.0 && code < static_cast<double>(kHealthStates))) {
+          error = error_at(*health_, "health code " + seconds(code) + " is not 0 to 3");
+          return false;
+        }
+        s.health = static_cast<Health>(static_cast<int>(code));
+      }
+    } else if (const std::string_view word = csv_.text(*health_); !word.empty()) {
+      s.health = health_from_string(word);
+      if (!s.health) {
+        error = error_at(*health_, "health '" + std::string(word) +
+                                       "' is not ok, coasting, inconsistent or lost");
+        return false;
+      }
+    }
+  }
   return true;
 }
 

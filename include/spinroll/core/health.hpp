@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <string_view>
 
 #include "spinroll/core/angle.hpp"
@@ -37,6 +38,13 @@ enum class Health : std::uint8_t {
   return "unknown";
 }
 inline constexpr std::size_t kHealthStates = 4;
+
+/// The state a to_string() word names, or nothing.
+[[nodiscard]] constexpr std::optional<Health> health_from_string(std::string_view word) noexcept {
+  for (std::size_t i = 0; i < kHealthStates; ++i)
+    if (to_string(static_cast<Health>(i)) == word) return static_cast<Health>(i);
+  return std::nullopt;
+}
 
 /// Follows the absolute corrections of a run and grades each estimate. All in double
 /// (a few operations a correction and a row), whatever the filter's scalar.

@@ -38,6 +38,8 @@ class CsvReader {
 
   /// Marks a column to be parsed as a decimal number; the others are only counted.
   void select(std::size_t column);
+  /// Marks a column to be kept as text (a word column): text() and present() only.
+  void select_text(std::size_t column);
 
   /// Reads the next data row. After `error`, error() says what is wrong.
   [[nodiscard]] ReadStatus next();
