@@ -405,6 +405,44 @@ TEST(EstimateFigure, WithoutTruthTheRestIsStillThere) {
   EXPECT_FALSE(f.gyro_bias_rad_s.empty());
 }
 
+TEST(EstimateFigure, HealthSpansFromTheHealthColumn) {
+  // 30 s, coasting over 10-12 s, lost over 20-20.5 s, one inconsistent row at 25 s: each
+  // comes out as one span of its state (the run in 1000 bins of 30 ms), ok nowhere.
+  Scratch dir;
+  std::string log = "t,gyro_x,mag_y,mag_z,roll_true\n";
+  std::string est = "t,roll,roll_sigma,health\n";
+  char line[160];
+  for (int i = 0; i < 30'000; ++i) {
+    const double t = i * 1e-3;
+    std::snprintf(line, sizeof line, "%.3f,1,1,0,0\n", t);
+    log += line;
+    const char* h = (t >= 10.0 && t < 12.0)   ? "coasting"
+                    : (t >= 20.0 && t < 20.5) ? "lost"
+                    : (i == 25'000)           ? "inconsistent"
+                                              : "ok";
+    std::snprintf(line, sizeof line, "%.3f,0,0.01,%s\n", t, h);
+    est += line;
+  }
+  EstimateFigure f;
+  ASSERT_FALSE(read_estimate_figure(dir.write("est.csv", est), dir.write("log.csv", log), "",
+                                    PlotOptions{}, f));
+  ASSERT_EQ(f.unhealthy.size(), 3u);
+  const double bin = f.run.length_s() / 1000.0;
+  EXPECT_EQ(f.unhealthy[0].state, Health::coasting);
+  EXPECT_NEAR(f.unhealthy[0].begin_s, 10.0, bin);
+  EXPECT_NEAR(f.unhealthy[0].end_s, 12.0, bin);
+  EXPECT_EQ(f.unhealthy[1].state, Health::lost);
+  EXPECT_NEAR(f.unhealthy[1].begin_s, 20.0, bin);
+  EXPECT_NEAR(f.unhealthy[1].end_s, 20.5, bin);
+  EXPECT_EQ(f.unhealthy[2].state, Health::inconsistent);
+  EXPECT_LE(f.unhealthy[2].begin_s, 25.0);
+  EXPECT_GE(f.unhealthy[2].end_s, 25.0);
+  // An estimate without the column has no spans.
+  const EstimateFiles plain = estimate_files(dir, 3000, 0.0);
+  ASSERT_FALSE(read_estimate_figure(plain.estimate, plain.log, "", PlotOptions{}, f));
+  EXPECT_TRUE(f.unhealthy.empty());
+}
+
 TEST(EstimateFigure, MissingFilesAreIoErrors) {
   Scratch dir;
   const EstimateFiles files = estimate_files(dir, 100, 0.0);
@@ -437,6 +475,12 @@ TEST(EstimateFigure, InvalidEstimatesAreDataErrors) {
   expect_data_error("t,roll\n0,0.1\n0.001,\n", 3);      // empty roll
   expect_data_error("t,roll\n0,0.1\n0.001,x\n", 3);     // not a number
   expect_data_error("t,roll\n0,0.1\n0.0005,0.2\n", 3);  // no log row at that time
+  // Values no estimate can hold (an evaluation would score them as perfect or as nothing).
+  expect_data_error("t,roll\n0,0.1\n0.001,1e300\n", 3);                   // roll not in [-pi, pi]
+  expect_data_error("t,roll\n0,0.1\n0.001,3.2\n", 3);                     // just outside
+  expect_data_error("t,roll_unwrapped\n0,0.1\n0.001,-1e20\n", 3);         // beyond 2^62 turns
+  expect_data_error("t,roll,roll_sigma\n0,0.1,0.01\n0.001,0.1,-1\n", 3);  // negative sigma
+  expect_data_error("t,roll,health\n0,0.1,ok\n0.001,0.1,fine\n", 3);      // not a health word
   // The same rules for a baseline.
   const std::string bad = dir.write("bad-baseline.csv", "t,roll\n0,0.1\n0,0.2\n");
   EstimateFigure f;

@@ -21,6 +21,9 @@ using io::Channel;
 constexpr double kDeg = 180.0 / std::numbers::pi;
 constexpr double kFallbackZoom_s = 0.1;
 constexpr std::size_t kRateSubsample = 4096;
+// The health band of a whole-run panel: the run in this many equal spans (about one a
+// pixel column of a 1200 px figure).
+constexpr std::size_t kHealthBins = 1000;
 
 std::string seconds(double t_s) {
   std::string s;
@@ -382,6 +385,36 @@ std::optional<io::Error> read_signals_figure(const std::string& log_path,
   return std::nullopt;
 }
 
+HealthBands::HealthBands(const TimeWindow& run, std::size_t bins)
+    : run_(run), worst_(std::max<std::size_t>(bins, 1), 0xff) {}
+
+void HealthBands::add(double t_s, Health h) {
+  const double length = run_.length_s();
+  const double at = length > 0 ? (t_s - run_.begin_s) / length : 0.0;
+  const auto n = worst_.size();
+  const auto i = static_cast<std::size_t>(
+      std::clamp(at * static_cast<double>(n), 0.0, static_cast<double>(n - 1)));
+  const auto code = static_cast<std::uint8_t>(h);
+  worst_[i] = worst_[i] == 0xff ? code : std::max(worst_[i], code);
+}
+
+std::vector<HealthSpan> HealthBands::finish() const {
+  std::vector<HealthSpan> spans;
+  const double width = run_.length_s() / static_cast<double>(worst_.size());
+  for (std::size_t i = 0; i < worst_.size(); ++i) {
+    const std::uint8_t w = worst_[i];
+    if (w == 0xff || w == static_cast<std::uint8_t>(Health::ok)) continue;
+    const double begin = run_.begin_s + width * static_cast<double>(i);
+    const double end = begin + width;
+    if (!spans.empty() && spans.back().state == static_cast<Health>(w) &&
+        spans.back().end_s >= begin - 0.5 * width)
+      spans.back().end_s = end;
+    else
+      spans.push_back({begin, end, static_cast<Health>(w)});
+  }
+  return spans;
+}
+
 std::optional<io::Error> read_estimate_figure(const std::string& estimate_path,
                                               const std::string& log_path,
                                               const std::string& baseline_path,
@@ -415,11 +448,13 @@ std::optional<io::Error> read_estimate_figure(const std::string& estimate_path,
   EnvelopeDecimator bias = run_curve(), bias_true = run_curve();
   EnvelopeDecimator scale = run_curve(), scale_true = run_curve();
   ErrorAccumulator error_sums;
+  HealthBands health(figure.run, kHealthBins);
   const double settle_t = figure.settle_time_s;
   const bool truth = figure.has_truth;
 
   const auto on_estimate = [&](const EstimateSample& s, const io::LogRow* row) {
     roll.add(s.t_s, s.roll_rad * kDeg);
+    if (s.health) health.add(s.t_s, *s.health);
     if (s.sigma_rad) {
       const double band_deg = 3.0 * *s.sigma_rad * kDeg;
       sigma3.add(s.t_s, band_deg);
@@ -454,6 +489,7 @@ std::optional<io::Error> read_estimate_figure(const std::string& estimate_path,
   figure.gyro_scale_error = scale.finish();
   figure.gyro_scale_error_true = scale_true.finish();
   figure.error = error_sums.summary();
+  figure.unhealthy = health.finish();
 
   // Pass 3: the baseline's error.
   if (figure.has_baseline) {

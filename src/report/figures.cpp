@@ -106,7 +106,14 @@ Outcome draw_estimate(const eval::EstimateFigure& data, const eval::PlotOptions&
   const bool fit_after_settle = settled > data.run.begin_s && settled < data.run.end_s;
   const std::string fitted =
       fit_after_settle ? " (y axis fitted to t ≥ " + g(settled) + " s)" : std::string();
-  const std::vector<std::string> settle = settle_marker(settled, settle_s, data.run);
+  std::vector<std::string> settle = settle_marker(settled, settle_s, data.run);
+  // Whole-run panels show where the estimate was not ok behind their curves.
+  const std::vector<std::string> bands = health_marker(data.unhealthy, data.run);
+  settle.insert(settle.end(), bands.begin(), bands.end());
+  const std::vector<Curve> health_key = health_keys(data.unhealthy);
+  const auto add_health_key = [&](Panel& p) {
+    p.curves.insert(p.curves.end(), health_key.begin(), health_key.end());
+  };
 
   {  // (1) roll over the zoom window
     Panel p =
@@ -144,6 +151,7 @@ Outcome draw_estimate(const eval::EstimateFigure& data, const eval::PlotOptions&
     if (const auto& f = error_file)
       p.curves.push_back(
           {*f, "1:2", line_style(kEstimate, 1.2), error_title("estimate", data.error, settle_s)});
+    add_health_key(p);
     fig.panels.push_back(std::move(p));
   }
   if (data.has_truth) {  // (2) the estimate's error and its 3-sigma band
@@ -159,6 +167,7 @@ Outcome draw_estimate(const eval::EstimateFigure& data, const eval::PlotOptions&
     if (const auto& f = error_file)
       p.curves.push_back(
           {*f, "1:2", line_style(kEstimate, 1.2), error_title("estimate", data.error, settle_s)});
+    add_health_key(p);
     fig.panels.push_back(std::move(p));
   }
   // (3), (4) the gyro error states against their truth
@@ -178,6 +187,7 @@ Outcome draw_estimate(const eval::EstimateFigure& data, const eval::PlotOptions&
     if (auto f = files.add(stem, estimate))
       p.curves.push_back(
           {*f, "1:2", line_style(kEstimate, 1.4), std::string("estimate (") + stem + ")"});
+    add_health_key(p);
     fig.panels.push_back(std::move(p));
   };
   state_panel("Gyro zero bias b", "gyro bias (rad/s)", "gyro_bias", data.gyro_bias_rad_s,

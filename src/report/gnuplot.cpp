@@ -162,14 +162,7 @@ std::string gnuplot_script(const Figure& figure) {
       line("set ytics autofreq");
     }
     for (const std::string& c : p.setup) line(c);
-    std::string plot = "plot ";
-    for (std::size_t i = 0; i < p.curves.size(); ++i) {
-      const Curve& c = p.curves[i];
-      if (i > 0) plot += ", \\\n     ";
-      plot += "d(" + gp_string(c.file) + ") using " + c.using_ + " " + c.style + " title " +
-              gp_string(c.title);
-    }
-    line(plot);
+    line(plot_command(p.curves));
     line("unset object");
     line("unset arrow");
     line("unset label");
@@ -451,6 +444,47 @@ std::vector<std::string> zoom_marker(const TimeWindow& zoom, const TimeWindow& r
               ", graph 1 behind fc rgb '" + kMarker + "' fs solid 1.0 noborder",
           "set label 1 'zoom' at " + number(mid + half) +
               ", graph 0.07 offset 0.4,0 textcolor rgb '#a06000' font ',10'"};
+}
+
+/// The colour of a health state's band.
+const char* health_colour(Health h) noexcept {
+  switch (h) {
+    case Health::coasting:
+      return kCoasting;
+    case Health::inconsistent:
+      return kInconsistent;
+    case Health::lost:
+      return kLost;
+    case Health::ok:
+      break;
+  }
+  return "#ffffff";
+}
+
+std::vector<std::string> health_marker(const std::vector<eval::HealthSpan>& spans,
+                                       const TimeWindow& run) {
+  std::vector<std::string> lines;
+  const double min_width = 0.002 * run.length_s();
+  int object = 10;  // 1 is the zoom marker's
+  for (const auto& s : spans) {
+    const double mid = 0.5 * (s.begin_s + s.end_s);
+    const double half = 0.5 * std::max(s.end_s - s.begin_s, min_width);
+    lines.push_back("set object " + std::to_string(object++) + " rect from " + number(mid - half) +
+                    ", graph 0 to " + number(mid + half) + ", graph 1 behind fc rgb '" +
+                    health_colour(s.state) + "' fs solid 1.0 noborder");
+  }
+  return lines;
+}
+
+std::vector<Curve> health_keys(const std::vector<eval::HealthSpan>& spans) {
+  std::vector<Curve> keys;
+  for (const Health h : {Health::coasting, Health::inconsistent, Health::lost})
+    if (std::any_of(spans.begin(), spans.end(), [&](const auto& s) { return s.state == h; }))
+      keys.push_back(
+          {"", "",
+           std::string("with boxes fs solid 1.0 noborder fc rgb '") + health_colour(h) + "'",
+           std::string("health: ") + std::string(to_string(h))});
+  return keys;
 }
 
 /// A dashed vertical line at the settling time, when it lies inside the run.

@@ -10,6 +10,7 @@
 #include <utility>
 #include <vector>
 
+#include "spinroll/estimation/plausibility.hpp"
 #include "spinroll/io/number_text.hpp"
 #include "spinroll/report/report.hpp"
 
@@ -376,6 +377,33 @@ void warnings(Html& h, const LogReport& log) {
   for (const std::string& l : lines) h.raw("<p class=\"note warning\">").text(l).raw("</p>\n");
 }
 
+/// What the full filter said of itself: the fraction of its rows in each health state
+/// (the bands behind Fig. 3's whole-run panels) and the plausibility checks that failed,
+/// each with the key to check.
+void health_notes(Html& h, const LogReport& log) {
+  const EstimatorCounts& c = log.summary.counts;
+  const double rows = static_cast<double>(std::max<std::uint64_t>(c.gyro_rows, 1));
+  std::string states;
+  for (std::size_t i = 0; i < kHealthStates; ++i) {
+    if (c.health_rows[i] == 0) continue;
+    const auto state = static_cast<Health>(i);
+    states += std::string(states.empty() ? "" : ", ") + std::string(to_string(state)) + " " +
+              fixed(100.0 * static_cast<double>(c.health_rows[i]) / rows, 2) + " %";
+    if (state != Health::ok) states += " (from t = " + general(c.health_first_t_s[i], 6) + " s)";
+  }
+  if (!states.empty()) {
+    const bool all_ok = c.health_rows[0] == c.gyro_rows;
+    h.raw(std::string("<p class=\"note") + (all_ok ? "" : " warning") + "\">")
+        .text("Health of the full filter's rows: " + states + "." +
+              (all_ok ? std::string()
+                      : " The stretches that were not ok are shaded behind Fig. 3's whole-run "
+                        "panels (grey coasting, red inconsistent, violet lost)."))
+        .raw("</p>\n");
+  }
+  for (const PlausibilityWarning& w : plausibility_warnings(log.summary))
+    h.raw("<p class=\"note warning\">").text(w.message + " (check " + w.key + ")").raw("</p>\n");
+}
+
 }  // namespace
 
 std::string html_escape(std::string_view text) {
@@ -538,6 +566,7 @@ std::string report_html(const ReportPage& page) {
           break;
         }
     }
+    health_notes(h, log);
     if (const SourceScores* f = log.find(ReportSource::filter);
         f != nullptr && f->encoder && f->encoder->edge_uncertainty_deg &&
         *f->encoder->edge_uncertainty_deg > 0)

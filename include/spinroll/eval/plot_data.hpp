@@ -7,10 +7,12 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "spinroll/core/health.hpp"
 #include "spinroll/io/error.hpp"
 
 namespace spinroll::eval {
@@ -119,6 +121,27 @@ struct ErrorSummary {
 
 /// The seed paper's Fig. 3: an estimate (docs/formats.md section 3) against the log it was
 /// made from. Without `roll_true` in the log the truth and error curves stay empty.
+/// A stretch of an estimate whose rows were not all `ok`: the worst state of its rows.
+struct HealthSpan {
+  double begin_s{0};
+  double end_s{0};
+  Health state{Health::ok};
+};
+
+/// The estimate's health over the run as at most `bins` spans of equal length, each the
+/// worst state of the rows in it, neighbours of one state joined; only the spans that are
+/// not `ok`.
+class HealthBands {
+ public:
+  HealthBands(const TimeWindow& run, std::size_t bins);
+  void add(double t_s, Health h);
+  [[nodiscard]] std::vector<HealthSpan> finish() const;
+
+ private:
+  TimeWindow run_;
+  std::vector<std::uint8_t> worst_;  // per bin, 0xff: no row
+};
+
 struct EstimateFigure {
   TimeWindow run;           ///< first to last time stamp of the log and the estimate
   TimeWindow zoom;          ///< the window of the roll curves
@@ -139,9 +162,10 @@ struct EstimateFigure {
   Series gyro_bias_rad_s, gyro_bias_true_rad_s;
   Series gyro_scale_error, gyro_scale_error_true;
 
-  ErrorSummary error;             ///< of the estimate, after settling
-  ErrorSummary baseline_error;    ///< of the baseline, after settling
-  double roll_3sigma_max_deg{0};  ///< largest 3 roll_sigma after settling
+  ErrorSummary error;                 ///< of the estimate, after settling
+  ErrorSummary baseline_error;        ///< of the baseline, after settling
+  double roll_3sigma_max_deg{0};      ///< largest 3 roll_sigma after settling
+  std::vector<HealthSpan> unhealthy;  ///< where the estimate was not `ok` (its health column)
 };
 
 /// Reads the estimate, the log and (when `baseline_path` is not empty) a second estimate

@@ -24,6 +24,10 @@ inline constexpr const char* kSecond = "#d62728";        // the second (z) compo
 inline constexpr const char* kThird = "#2ca02c";         // the axial component, the encoder
 inline constexpr const char* kMagnetometer = "#ff7f0e";  // magnetometer roll, the baseline
 inline constexpr const char* kMarker = "#fbe3b5";        // the zoom window in whole-run panels
+// The estimate's health behind whole-run panels (only where it was not ok).
+inline constexpr const char* kCoasting = "#e4e4e4";
+inline constexpr const char* kInconsistent = "#ffcccc";
+inline constexpr const char* kLost = "#dcc3f5";
 
 inline constexpr int kWidth_px = 1200;
 

@@ -40,6 +40,11 @@ namespace spinroll::report {
 
 /// A shaded band marking the zoom window in a whole-run panel, at least a few pixels wide.
 [[nodiscard]] std::vector<std::string> zoom_marker(const TimeWindow& zoom, const TimeWindow& run);
+/// Shaded bands behind a whole-run panel where the estimate was not `ok` (eval::HealthBands),
+/// each at least a few pixels wide, and their key entries (one per state present).
+[[nodiscard]] std::vector<std::string> health_marker(const std::vector<eval::HealthSpan>& spans,
+                                                     const TimeWindow& run);
+[[nodiscard]] std::vector<Curve> health_keys(const std::vector<eval::HealthSpan>& spans);
 /// A dashed vertical line at the settling time, when it lies inside the run.
 [[nodiscard]] std::vector<std::string> settle_marker(double t_s, double settle_s,
                                                      const TimeWindow& run);
