@@ -705,6 +705,19 @@ class Estimator {
   std::optional<EstimateRow> last_;
 };
 
+/// The estimator behind a Python instance, or a TypeError when there is none: an object of
+/// another type, or an instance that __new__ made and __init__ never filled (its storage
+/// holds no C++ object; pybind11 would hand it over as one).
+Estimator& made(py::handle self) {
+  if (!py::isinstance<Estimator>(self)) throw py::type_error("not a spinroll Estimator");
+  auto* inst = reinterpret_cast<py::detail::instance*>(self.ptr());
+  py::detail::value_and_holder v = inst->get_value_and_holder(
+      py::detail::get_type_info(typeid(Estimator)), /*throw_if_missing=*/true);
+  if (!v.holder_constructed())
+    throw py::type_error("the Estimator was not initialised (call Estimator(config))");
+  return *v.value_ptr<Estimator>();
+}
+
 }  // namespace
 }  // namespace spinroll::python
 
@@ -720,15 +733,29 @@ PYBIND11_MODULE(_spinroll, m) {
   m.def("calibrate", &calibrate, py::arg("path"), py::arg("max_samples"));
   m.def("evaluate", &evaluate, py::arg("estimate"), py::arg("log"), py::arg("settle_s"),
         py::arg("reference"), py::arg("counts_per_rev"));
+  // Every method takes its instance through made(): an instance made by __new__ alone has
+  // no C++ object behind it, and calling it must raise, not crash the interpreter.
   py::class_<Estimator>(m, "Estimator")
       .def(py::init<const std::optional<std::string>&>(), py::arg("config"))
-      .def("gyro", &Estimator::gyro, py::arg("t"), py::arg("rate"))
-      .def("magnetometer", &Estimator::magnetometer, py::arg("t"), py::arg("y"), py::arg("z"))
-      .def("light", &Estimator::light, py::arg("t"), py::arg("l1") = py::none(),
-           py::arg("l2") = py::none())
-      .def("accelerometer", &Estimator::accelerometer, py::arg("t"), py::arg("ay"), py::arg("az"))
-      .def("flush", &Estimator::flush)
-      .def("current", &Estimator::current)
-      .def("summary", &Estimator::summary)
-      .def("covariance", &Estimator::covariance);
+      .def(
+          "gyro", [](py::handle e, double t, double rate) { made(e).gyro(t, rate); }, py::arg("t"),
+          py::arg("rate"))
+      .def(
+          "magnetometer",
+          [](py::handle e, double t, double y, double z) { made(e).magnetometer(t, y, z); },
+          py::arg("t"), py::arg("y"), py::arg("z"))
+      .def(
+          "light",
+          [](py::handle e, double t, std::optional<double> l1, std::optional<double> l2) {
+            made(e).light(t, l1, l2);
+          },
+          py::arg("t"), py::arg("l1") = py::none(), py::arg("l2") = py::none())
+      .def(
+          "accelerometer",
+          [](py::handle e, double t, double ay, double az) { made(e).accelerometer(t, ay, az); },
+          py::arg("t"), py::arg("ay"), py::arg("az"))
+      .def("flush", [](py::handle e) { return made(e).flush(); })
+      .def("current", [](py::handle e) { return made(e).current(); })
+      .def("summary", [](py::handle e) { return made(e).summary(); })
+      .def("covariance", [](py::handle e) { return made(e).covariance(); });
 }

@@ -369,3 +369,17 @@ def test_read_estimate_of_a_cut_binary_file_raises(paper, tmp_path):
     binary.write_bytes(data[:-3])
     with pytest.raises(spinroll.InvalidDataError, match="ends within record"):
         spinroll.read_estimate(binary)
+
+
+def test_an_estimator_made_without_init_raises_instead_of_crashing():
+    # The private class's __new__ alone leaves no C++ estimator behind the instance: every
+    # method raises TypeError (the interpreter must survive whatever it is called with).
+    from spinroll import _spinroll
+
+    e = _spinroll.Estimator.__new__(_spinroll.Estimator)
+    calls = [e.flush, e.summary, e.covariance, e.current,
+             lambda: e.gyro(0.0, 1.0), lambda: e.magnetometer(0.0, 1.0, 0.0),
+             lambda: e.light(0.0, 1.0), lambda: e.accelerometer(0.0, 0.0, 9.8)]
+    for call in calls:
+        with pytest.raises(TypeError, match="not initialised"):
+            call()
