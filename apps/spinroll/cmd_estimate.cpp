@@ -232,6 +232,29 @@ void print_summary(const EstimateSummary& s) {
                  u(c.gyro_saturated), u(c.saturations));
 }
 
+/// What the body did: the segments of the log (at most kListed of them, then a count).
+void print_segments(const EstimateSummary& s) {
+  constexpr std::size_t kListed = 12;
+  if (s.segments.empty()) return;
+  std::string list;
+  for (std::size_t i = 0; i < s.segments.size() && i < kListed; ++i) {
+    const Segment& g = s.segments[i];
+    char text[160];
+    std::snprintf(text, sizeof text, "%s%s %.6g-%.6g s", i == 0 ? "" : ", ",
+                  std::string(to_string(g.kind)).c_str(), g.begin_s, g.end_s);
+    list += text;
+    if (g.kind == SegmentKind::spinning) {
+      std::snprintf(text, sizeof text, " (%.4g turns, mean %.4g rad/s)", g.turns,
+                    g.mean_rate_rad_s());
+      list += text;
+    }
+  }
+  const std::size_t more =
+      s.segments.size() - std::min(s.segments.size(), kListed) + s.segments_dropped;
+  if (more > 0) list += ", and " + std::to_string(more) + " more";
+  std::fprintf(stderr, "spinroll: segments: %s\n", list.c_str());
+}
+
 void print_timing(const EstimateSummary& s) {
   if (!s.restamp) return;
   for (std::size_t i = 0; i < timing::kSensorCount; ++i) {
@@ -249,6 +272,7 @@ void print_timing(const EstimateSummary& s) {
 
 void print_calibration(const EstimateSummary& s) {
   print_timing(s);
+  print_segments(s);
   std::fprintf(stderr, "spinroll: gyro delay %.4g ms (%s%s); accelerometer delay %.4g ms (%s)\n",
                1e3 * s.tuning.gyro_delay_s, to_string(s.tuning.gyro_delay_source),
                s.tuning.gyro_delay_refined ? ", against the light sensors' roll" : "",
@@ -275,9 +299,10 @@ void print_calibration(const EstimateSummary& s) {
     std::fprintf(stderr,
                  "spinroll: magnetometer calibration: offset [%.4g, %.4g], soft iron [%.4g %.4g; "
                  "%.4g %.4g], "
-                 "axes %.4g/%.4g (ratio %.3f, tilt %.1f deg)\n",
+                 "axes %.4g/%.4g (ratio %.3f, tilt %.1f deg)%s\n",
                  c.offset[0], c.offset[1], c.soft_iron[0], c.soft_iron[1], c.soft_iron[2],
-                 c.soft_iron[3], c.semi_major, c.semi_minor, c.axis_ratio(), c.tilt_deg);
+                 c.soft_iron[3], c.semi_major, c.semi_minor, c.axis_ratio(), c.tilt_deg,
+                 s.mag_calibrated_on_spin ? ", fitted on the spinning segments" : "");
   }
   std::fprintf(stderr,
                "spinroll: magnetometer %s (score %.2f): %s; radius rms %.4f (noise %.4f), coverage "
@@ -311,7 +336,23 @@ JsonObject summary_json(const EstimateOptions& o, const EstimateSummary& s,
   if (t.mag_picture) {
     JsonObject cal;
     add_calibration(cal, *t.mag_picture);
+    cal.string("fitted_on", s.mag_calibrated_on_spin ? "spinning segments" : "held rows");
     j.object("mag_calibration", cal);
+  }
+  if (!s.segments.empty()) {
+    std::vector<JsonObject> segments;
+    for (const Segment& g : s.segments) {
+      JsonObject seg;
+      seg.string("kind", to_string(g.kind))
+          .number("start_t", g.begin_s)
+          .number("end_t", g.end_s)
+          .number("turns", g.turns)
+          .number("mean_rate_rad_s", g.mean_rate_rad_s())
+          .count("gyro_samples", g.gyro_samples);
+      segments.push_back(seg);
+    }
+    j.objects("segments", segments);
+    j.count("segments_not_listed", s.segments_dropped);
   }
   j.numbers("light_sigma", {t.light_sigma[0], t.light_sigma[1]})
       .string("light_sigma_source", to_string(t.light_sigma_source));

@@ -5,6 +5,7 @@
 #include "spinroll/estimation/read_ahead_source.hpp"
 #include "spinroll/estimation/restamped_source.hpp"
 #include "spinroll/estimation/roll_estimator.hpp"
+#include "spinroll/estimation/segments.hpp"
 #include "spinroll/sources/gyro/saturation.hpp"
 
 #include <algorithm>
@@ -60,6 +61,10 @@ constexpr double kRollNoiseFactor = 2.0;
 
 // Progress is reported every this many rows read.
 constexpr std::uint64_t kProgressEvery = std::uint64_t{1} << 16;
+// A calibration fitted on the spinning segments alone needs this much of them: a few turns
+// and samples enough for the five parameters of the ellipse many times over.
+constexpr double kMinSpinTurnsForCalibration = 3.0;
+constexpr std::size_t kMinSpinSamplesForCalibration = 64;
 
 // A measured delay is taken when it stands far clear of its uncertainty (the fit's sigma
 // is optimistic: the residual holds the integrated gyro noise, which is not white) and is
@@ -168,8 +173,36 @@ std::optional<io::Error> estimate_timed_rows(RowSource& source, const EstimatorS
     configured.soft_iron = cal.soft_iron;
     const bool fit =
         settings.magnetometer.calibration == MagnetometerSettings::Calibration::automatic;
-    const CalibrationPicture first =
+    CalibrationPicture first =
         calibrate(raw, 0.0, settings.magnetometer.expected_strength, fit ? nullptr : &configured);
+    // A picture that is not a clean circle over the held rows may be one over the spinning
+    // segments alone (a log with rest and handling around a spin: a tilting axis changes
+    // the transverse field's strength there); it is taken when it is the better one.
+    if (fit && (!first.calibration || first.adequacy.verdict != MagVerdict::adequate)) {
+      SegmentFinder finder;
+      for (const io::LogRow& r : held)
+        if (r.has(io::Channel::gyro_x)) finder.add(r.t_s, r[io::Channel::gyro_x]);
+      const std::vector<Segment> segments = finder.segments();
+      double spin_turns = 0.0;
+      for (const Segment& g : segments)
+        if (g.kind == SegmentKind::spinning) spin_turns += std::fabs(g.turns);
+      std::vector<std::array<double, 2>> spinning;
+      if (spin_turns >= kMinSpinTurnsForCalibration)
+        for (const io::LogRow& r : held)
+          if (r.has(io::Channel::mag_y) && r.has(io::Channel::mag_z) &&
+              SegmentFinder::spinning_at(segments, r.t_s))
+            spinning.push_back({r[io::Channel::mag_y], r[io::Channel::mag_z]});
+      if (spinning.size() >= kMinSpinSamplesForCalibration && spinning.size() < raw.size()) {
+        CalibrationPicture spin =
+            calibrate(spinning, 0.0, settings.magnetometer.expected_strength, nullptr);
+        if (spin.calibration &&
+            (!first.calibration || spin.adequacy.verdict < first.adequacy.verdict)) {
+          first = std::move(spin);
+          raw = std::move(spinning);
+          summary.mag_calibrated_on_spin = true;
+        }
+      }
+    }
     if (first.calibration) {
       calibration.offset = first.calibration->offset;
       calibration.soft_iron = first.calibration->soft_iron;
@@ -193,6 +226,7 @@ std::optional<io::Error> estimate_timed_rows(RowSource& source, const EstimatorS
     Tuning t = resolve_tuning(settings, measured);
     t.mag_calibration = calibration;
     t.mag_picture = picture;
+    t.mag_while_spinning = summary.mag_calibrated_on_spin;
     if (picture) {
       const auto& a = picture->adequacy;
       t.mag_usable = a.verdict != MagVerdict::not_usable;
@@ -245,8 +279,17 @@ std::optional<io::Error> estimate_timed_rows(RowSource& source, const EstimatorS
     GyroSaturationDetector<double> saturation(gs);
     for (const io::LogRow& r : held)
       if (r.has(io::Channel::gyro_x)) (void)saturation.saturated(r[io::Channel::gyro_x]);
+    // A calibration that holds only while the body spins: the fit sees the spinning rows
+    // alone (the rows between spins are a gap to it: each spin is a segment of its own).
+    RateBlocks blocks;
+    const auto fits = [&](const io::LogRow& r) {
+      if (!summary.mag_calibrated_on_spin) return true;
+      Segment closed;
+      if (r.has(io::Channel::gyro_x)) (void)blocks.add(r.t_s, r[io::Channel::gyro_x], closed);
+      return blocks.last_kind() == SegmentKind::spinning;
+    };
     for (const io::LogRow& r : held) {
-      if (fit_mag_delay) drift.add(r);
+      if (fit_mag_delay && fits(r)) drift.add(r);
       if (dry) (void)estimate_row(*dry, r, discarded);
     }
     std::uint64_t read = held.size();
@@ -259,7 +302,7 @@ std::optional<io::Error> estimate_timed_rows(RowSource& source, const EstimatorS
       saturated = saturated ||
                   (row.has(io::Channel::gyro_x) && saturation.saturated(row[io::Channel::gyro_x]));
       // The clean stretch before a disturbance or a saturation is all the fit takes.
-      if (fit_mag_delay && !saturated && !drift.ended()) drift.add(row);
+      if (fit_mag_delay && !saturated && !drift.ended() && fits(row)) drift.add(row);
       if (dry)
         (void)estimate_row(*dry, row, discarded);
       else if (saturated || drift.ended())
@@ -311,20 +354,26 @@ std::optional<io::Error> estimate_timed_rows(RowSource& source, const EstimatorS
   // The held rows go through the filter first; an error later in the input still
   // stops everything, and the caller discards the partial output.
   EstimateRow out;
-  for (const io::LogRow& r : held)
+  SegmentFinder segments;
+  for (const io::LogRow& r : held) {
+    if (r.has(io::Channel::gyro_x)) segments.add(r.t_s, r[io::Channel::gyro_x]);
     if (estimate_row(estimator, r, out)) sink.row(out);
+  }
   held = {};
 
   while (more) {
     const io::ReadStatus s = source.next(row);
     if (s == io::ReadStatus::error) return source.error();
     if (s == io::ReadStatus::end) break;
+    if (row.has(io::Channel::gyro_x)) segments.add(row.t_s, row[io::Channel::gyro_x]);
     if (estimate_row(estimator, row, out)) sink.row(out);
     if (++rows_read % kProgressEvery == 0)
       sink.progress(first_pass_rows + rows_read, done(passes - 1));
   }
 
   estimator.summarise(summary);
+  summary.segments = segments.segments();
+  summary.segments_dropped = segments.dropped();
   // The delays measured while filtering are the ones the run ended with.
   const Tuning ran = estimator.tuning();
   summary.tuning.gyro_delay_s = ran.gyro_delay_s;

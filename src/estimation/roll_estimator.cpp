@@ -1,6 +1,13 @@
 #include "spinroll/estimation/roll_estimator.hpp"
 
 namespace spinroll {
+namespace {
+
+// The roll's variance growth while the body is handled (rad^2/s): a radian in a second, so
+// that the roll is "lost" (sigma over pi / 3) after about a second without the spin.
+constexpr double kHandlingRollPsd = 1.0;
+
+}  // namespace
 
 template <typename T>
 BasicRollEstimator<T>::BasicRollEstimator(const EstimatorSettings& settings, const Tuning& tuning)
@@ -19,8 +26,18 @@ BasicRollEstimator<T>::BasicRollEstimator(const EstimatorSettings& settings, con
 
 template <typename T>
 bool BasicRollEstimator<T>::process(const SampleRow& row, RollEstimate& out) {
-  const bool has_mag = magnetometer_ && row.has_mag;
+  if (tuning_.mag_while_spinning && row.has_gyro) {
+    Segment closed;
+    (void)blocks_.add(row.t_s, row.gyro_rad_s, closed);
+  }
+  const bool spinning = blocks_.last_kind() == SegmentKind::spinning;
+  const bool has_mag = magnetometer_ && row.has_mag && (!tuning_.mag_while_spinning || spinning);
   if (!advance_from_magnetometer(line_, mag_, row, has_mag)) return false;
+  // Handled or at rest, the body may turn about any axis: the gyro's axial rate is then no
+  // measure of the roll (the twist about the spin axis), and nothing else corrects it.
+  if (tuning_.mag_while_spinning && !spinning && row.has_gyro && line_.step_s() > T(0))
+    line_.filter().add_roll_variance(
+        static_cast<T>(kHandlingRollPsd * static_cast<double>(line_.step_s())));
   const FusionView<T> view = line_.view(row);
   if (has_mag) {
     line_.magnetometer_sample();

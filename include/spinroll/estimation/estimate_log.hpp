@@ -10,6 +10,7 @@
 
 #include "spinroll/estimation/estimator_counts.hpp"
 #include "spinroll/estimation/noise_survey.hpp"
+#include "spinroll/estimation/segments.hpp"
 #include "spinroll/estimation/settings.hpp"
 #include "spinroll/io/error.hpp"
 #include "spinroll/io/estimate_file.hpp"
@@ -55,6 +56,13 @@ struct EstimateSummary {
   GyroErrors<double> final_errors;
   double final_roll_sigma_rad{0};
   Eigen::Matrix3d final_covariance{Eigen::Matrix3d::Zero()};
+  /// What the body did over the log (estimation/segments.hpp; nothing from a stream), and
+  /// the segments found beyond the ones kept.
+  std::vector<Segment> segments;
+  std::size_t segments_dropped{0};
+  /// The magnetometer's calibration was fitted on the spinning segments of the held rows
+  /// (the picture over all of them was not a clean circle).
+  bool mag_calibrated_on_spin{false};
   /// What the restamper found in each stream (nothing with `timing.restamp = "off"`).
   std::optional<timing::RestampResult> restamp;
   /// A step-by-step run's gyro stamps came in bursts (a host's arrival stamps) and were not

@@ -20,6 +20,7 @@
 #include "spinroll/core/roll_filter.hpp"
 #include "spinroll/core/samples.hpp"
 #include "spinroll/estimation/estimator_counts.hpp"
+#include "spinroll/estimation/segments.hpp"
 #include "spinroll/estimation/settings.hpp"
 #include "spinroll/estimation/time_line.hpp"
 #include "spinroll/estimation/tuning.hpp"
@@ -62,6 +63,9 @@ class BasicRollEstimator {
   OpticalFusion<T> light_;
   AccelerometerFusion<T> acc_;
   RollReference reference_;
+  // What the body does (Tuning::mag_while_spinning): the magnetometer corrects the roll
+  // only after a spinning block.
+  RateBlocks blocks_;
 };
 
 extern template class BasicRollEstimator<float>;

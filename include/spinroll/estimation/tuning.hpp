@@ -36,6 +36,9 @@ struct Tuning {
   /// The gyro turns otherwise than the magnetometer's roll (NoiseLevels::gyro_per_magnetometer
   /// more than kGyroRatioTolerance from 1: a unit or axis mistake): no estimate is `ok`.
   bool gyro_disagrees{false};
+  /// The magnetometer's calibration holds only while the body spins (it was fitted on the
+  /// spinning segments): its samples correct the roll only then (estimation/segments.hpp).
+  bool mag_while_spinning{false};
   double mag_variance_scale{1};  ///< above 1 for a degraded calibration or a roll noise
                                  ///< the samples' noise does not show
   /// The magnetometer roll noise measured against the gyro, rad (0: not measured).
