@@ -70,8 +70,9 @@ EstimatorSettings load_settings(const std::optional<std::string>& config_path) {
 class ArraySource final : public RowSource {
  public:
   ArraySource(const double* t, std::size_t n,
-              std::vector<std::pair<Channel, const double*>> columns)
-      : t_(t), n_(n), columns_(std::move(columns)) {}
+              std::vector<std::pair<Channel, const double*>> columns,
+              const io::LogLimits& limits = {})
+      : t_(t), n_(n), columns_(std::move(columns)), limits_(limits) {}
 
   io::ReadStatus next(io::LogRow& row) override {
     if (i_ >= n_) return io::ReadStatus::end;
@@ -79,14 +80,16 @@ class ArraySource final : public RowSource {
     row.t_text_size = 0;
     row.t_s = t_[i_];
     if (!std::isfinite(row.t_s)) return fail("t", "the time stamp is not a finite number");
+    // The log reader's plausibility limits (the configuration's [limits]), as for a file.
+    if (auto m = io::check_time(row.t_s, limits_)) return fail("t", *m);
     if (i_ > 0 && !(row.t_s > t_[i_ - 1]))
       return fail("t", "time stamps must increase (the previous row's is not smaller)");
     for (const auto& [c, values] : columns_) {
       const double v = values[i_];
       if (std::isnan(v)) continue;
       if (!std::isfinite(v)) return fail(std::string(io::channel_name(c)), "the value is infinite");
-      if (c == Channel::encoder && v != std::round(v))
-        return fail("encoder", "the encoder count is not an integer");
+      if (auto m = io::check_value(c, v, limits_))
+        return fail(std::string(io::channel_name(c)), *m);
       row.set(c, v);
     }
     ++i_;
@@ -119,6 +122,7 @@ class ArraySource final : public RowSource {
   const double* t_;
   std::size_t n_;
   std::vector<std::pair<Channel, const double*>> columns_;
+  io::LogLimits limits_;
   std::size_t i_{0};
   io::Error error_;
 };
@@ -157,10 +161,10 @@ struct Columns {
       data.emplace_back(*c, std::move(a));
     }
   }
-  [[nodiscard]] ArraySource source() const {
+  [[nodiscard]] ArraySource source(const io::LogLimits& limits = {}) const {
     std::vector<std::pair<Channel, const double*>> cols;
     for (const auto& [c, a] : data) cols.emplace_back(c, a.data());
-    return ArraySource(t.data(), n, std::move(cols));
+    return ArraySource(t.data(), n, std::move(cols), limits);
   }
 };
 
@@ -379,6 +383,20 @@ py::dict summary_dict(const EstimateSummary& s) {
   }
   health["not_ok_scored_rows"] = c.unhealthy_scored;
   d["health"] = health;
+  // What the body did over the log (docs/filter.md "Segments"), as estimate --json lists it.
+  py::list segments;
+  for (const Segment& g : s.segments) {
+    py::dict seg;
+    seg["kind"] = std::string(to_string(g.kind));
+    seg["start_t"] = g.begin_s;
+    seg["end_t"] = g.end_s;
+    seg["turns"] = g.turns;
+    seg["mean_rate_rad_s"] = g.mean_rate_rad_s();
+    seg["gyro_samples"] = g.gyro_samples;
+    segments.append(seg);
+  }
+  d["segments"] = segments;
+  d["mag_calibrated_on_spin"] = s.mag_calibrated_on_spin;
   d["final_gyro_bias"] = s.final_errors.bias_rad_s;
   d["final_gyro_scale_error"] = s.final_errors.scale_error;
   d["final_roll_sigma"] = s.final_roll_sigma_rad;
@@ -423,7 +441,7 @@ py::tuple estimate(const py::object& log, const std::optional<std::string>& conf
   } else {
     const Columns cols(py::cast<py::dict>(log), /*with_truth=*/false);
     py::gil_scoped_release release;
-    ArraySource source = cols.source();
+    ArraySource source = cols.source(settings.limits);
     CollectingSink sink(out);
     error = smooth   ? smooth_rows(source, settings, smoothing, sink, summary)
             : stream ? estimate_stream(source, settings, sink, summary)
@@ -657,6 +675,7 @@ class Estimator {
  private:
   void add(double t, const std::vector<std::pair<Channel, double>>& values) {
     if (!std::isfinite(t)) throw py::value_error("the time stamp is not a finite number");
+    if (auto m = io::check_time(t, stream_.settings().limits)) throw py::value_error(*m);
     if (pending_ && t != row_.t_s) {
       if (t < row_.t_s)
         throw py::value_error("time stamps must not go back: " + std::to_string(t) + " after " +
@@ -677,6 +696,7 @@ class Estimator {
       if (std::isnan(v)) continue;
       if (!std::isfinite(v))
         throw py::value_error(std::string(io::channel_name(c)) + " is infinite");
+      if (auto m = io::check_value(c, v, stream_.settings().limits)) throw py::value_error(*m);
       row_.set(c, v);
     }
   }

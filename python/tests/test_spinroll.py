@@ -383,3 +383,45 @@ def test_an_estimator_made_without_init_raises_instead_of_crashing():
     for call in calls:
         with pytest.raises(TypeError, match="not initialised"):
             call()
+
+
+def test_the_summary_lists_the_segments_of_a_throw():
+    # Rest and handling, a spin, a catch and handling (scenarios/segments/throw.toml): the
+    # calibration is fitted on the spin, and the segments are the CLI's.
+    log = spinroll.simulate(SOURCE / "scenarios" / "segments" / "throw.toml", seed=1)
+    est, summary = spinroll.estimate_summary(log)
+    kinds = [s["kind"] for s in summary["segments"]]
+    assert kinds[0] != "spinning" and kinds[-1] != "spinning" and kinds.count("spinning") == 1
+    spin = summary["segments"][kinds.index("spinning")]
+    assert 5.0 < spin["start_t"] < 6.1 and 9.2 < spin["end_t"] < 9.8 and abs(spin["turns"]) > 20
+    assert summary["mag_calibrated_on_spin"] is True
+    during = (est["t"] > 6.5) & (est["t"] < 9.5)
+    assert (est["health"][during] == "ok").all()
+
+
+def test_columns_and_the_step_by_step_estimator_are_held_to_the_log_limits():
+    # In memory as in a file: a gyro of 1e300 rad/s, a time of 1e300 s or a magnetometer of
+    # 1e308 is refused with the row and the limit's key, never estimated into inf or NaN.
+    t = np.arange(200) * 1e-3
+    base = {"t": t, "gyro_x": np.full(200, 150.0), "mag_y": np.cos(150 * t), "mag_z": -np.sin(150 * t)}
+    for name, value in [("gyro_x", 1e300), ("t", 1e300), ("mag_y", 1e308), ("gyro_x", 1e20)]:
+        log = {k: v.copy() for k, v in base.items()}
+        log[name][57] = value
+        if name == "t":
+            log["t"][58:] = 1e300 + np.arange(1, 143)  # still increasing
+        for stream in (False, True):
+            with pytest.raises(spinroll.InvalidDataError) as info:
+                spinroll.estimate(log, stream=stream)
+            assert info.value.line == 58 and "limits." in str(info.value), str(info.value)
+    # [limits] from the configuration widens them.
+    log = {k: v.copy() for k, v in base.items()}
+    log["gyro_x"][57] = 2e5
+    with pytest.raises(spinroll.InvalidDataError):
+        spinroll.estimate(log)
+    est = spinroll.estimate(log, {"limits": {"rate_rad_s": 1e6}})
+    assert np.isfinite(est["roll_sigma"]).all()
+    e = spinroll.Estimator()
+    with pytest.raises(ValueError, match="limits.rate_rad_s"):
+        e.gyro(0.0, 1e300)
+    with pytest.raises(ValueError, match="limits.time_s"):
+        e.gyro(1e300, 1.0)

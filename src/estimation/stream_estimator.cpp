@@ -121,7 +121,8 @@ namespace {
 /// The rows of a sensor log read once, as they come (a pipe gives each line as it is written).
 class StreamFileSource final : public RowSource {
  public:
-  std::optional<io::Error> open(const std::string& path) {
+  std::optional<io::Error> open(const std::string& path, const io::LogLimits& limits) {
+    reader_.set_limits(limits);
     return reader_.open(path, /*read_truth=*/false);
   }
   [[nodiscard]] const io::SensorLogReader& reader() const { return reader_; }
@@ -142,7 +143,7 @@ std::optional<io::Error> estimate_log_stream(const std::string& path,
                                              const EstimatorSettings& settings, EstimateSink& sink,
                                              EstimateSummary& summary) {
   StreamFileSource source;
-  if (auto e = source.open(path)) return e;
+  if (auto e = source.open(path, settings.limits)) return e;
   sink.begin(source.reader().unknown_columns());
   return estimate_stream(source, settings, sink, summary);
 }

@@ -35,7 +35,28 @@ std::string out_of_limits(Channel c, double v, double limit) {
   return message;
 }
 
+std::string time_out_of_limits(double t, double limit) {
+  std::string message = "time stamp ";
+  append_shortest(message, t);
+  message += " s is beyond the plausible +-";
+  append_shortest(message, limit);
+  message += " s (docs/limits.md; the estimator configuration's limits.time_s changes it)";
+  return message;
+}
+
 }  // namespace
+
+std::optional<std::string> check_time(double t_s, const LogLimits& limits) {
+  if (!(std::fabs(t_s) <= limits.time_s)) return time_out_of_limits(t_s, limits.time_s);
+  return std::nullopt;
+}
+
+std::optional<std::string> check_value(Channel c, double v, const LogLimits& limits) {
+  const double limit = limits.of(c);
+  if (!(std::fabs(v) <= limit)) return out_of_limits(c, v, limit);
+  if (c == Channel::encoder && v != std::floor(v)) return "encoder count is not an integer";
+  return std::nullopt;
+}
 
 std::string_view channel_name(Channel c) noexcept {
   return kNames[static_cast<std::size_t>(c)];
@@ -185,12 +206,7 @@ ReadStatus SensorLogReader::next(LogRow& row) {
   }
   const double t = csv_.value(t_column_);
   if (!(std::fabs(t) <= time_limit_s_)) {
-    std::string message = "time stamp ";
-    append_shortest(message, t);
-    message += " s is beyond the plausible +-";
-    append_shortest(message, time_limit_s_);
-    message += " s (docs/limits.md; the estimator configuration's limits.time_s changes it)";
-    error_ = csv_.error_at(t_column_, std::move(message));
+    error_ = csv_.error_at(t_column_, time_out_of_limits(t, time_limit_s_));
     return ReadStatus::error;
   }
   if (last_t_ && !(t > *last_t_)) {

@@ -151,3 +151,26 @@ def test_invalid_input_in_a_stream_stops_with_exit_status_3():
     # The header and the rows before the bad one: the rows the restamper's detection window
     # held are given before the error.
     assert len(r.stdout.decode().splitlines()) == 11
+
+
+def test_a_stream_applies_the_configured_limits(tmp_path):
+    """`[limits]` of --config holds in a stream as in a whole-log run: a tighter limit
+    refuses the golden log's 142 rad/s (exit 3, the row and the key named), a wider one
+    lets a 2e5 rad/s row through."""
+    header, rows = log_lines()
+    tight = tmp_path / "tight.toml"
+    tight.write_text("[limits]\nrate_rad_s = 100\n")
+    for extra in ([], ["--stream"]):
+        r = run(["estimate", "-", "-o", "-", "--config", str(tight), *extra], (header + "".join(rows[:50])).encode())
+        assert r.returncode == 3, (extra, r.stderr)
+        assert b"limits.rate_rad_s" in r.stderr and b":2:" in r.stderr
+    fast = rows[:50]
+    cells = fast[20].split(",")
+    cells[1] = "2e5"
+    fast[20] = ",".join(cells)
+    wide = tmp_path / "wide.toml"
+    wide.write_text("[limits]\nrate_rad_s = 1e6\n")
+    for extra in ([], ["--stream"]):
+        assert run(["estimate", "-", "-o", "-", *extra], (header + "".join(fast)).encode()).returncode == 3
+        r = run(["estimate", "-", "-o", "-", "--config", str(wide), *extra], (header + "".join(fast)).encode())
+        assert r.returncode == 0, (extra, r.stderr)

@@ -126,6 +126,12 @@ struct LogLimits {
   [[nodiscard]] std::optional<std::string> validate() const;
 };
 
+/// The checks every entry point applies to a sample (the log reader, Python's arrays and
+/// its step-by-step Estimator): a time stamp within limits.time_s, a value within its
+/// channel's limit (an encoder count an integer). The message, or nothing.
+[[nodiscard]] std::optional<std::string> check_time(double t_s, const LogLimits& limits);
+[[nodiscard]] std::optional<std::string> check_value(Channel c, double v, const LogLimits& limits);
+
 class SensorLogReader {
  public:
   /// The plausibility limits checked from then on (default: LogLimits{}).
