@@ -84,6 +84,7 @@ class DirectSink final : public EstimateSink {
     return errno_ == 0;
   }
   [[nodiscard]] int error() const noexcept { return errno_; }
+  [[nodiscard]] bool stopped() const override { return errno_ != 0; }
 
  private:
   int fd_;
@@ -479,14 +480,17 @@ int run_direct(const EstimateOptions& o, const std::string& log,
   }
   EstimateSummary summary;
   std::optional<io::Error> error;
-  bool written = true;
+  bool written = true, broken_pipe = false;
   {
     DirectSink sink(fd, o.log, o.diagnostics, o.encoding(), o.stream);
     if (o.stream) (void)sink.header_now(settings.timing.mode == timing::RestampMode::on);
     error = o.stream ? estimate_log_stream(log, settings, sink, summary)
                      : estimate_log(log, settings, sink, summary);
     written = sink.flush();
-    if (!written)
+    // A reader that went away (a closed pipe) ends the run quietly, as it ends other
+    // Unix tools, with the status a shell gives a program SIGPIPE stopped.
+    broken_pipe = !written && sink.error() == EPIPE;
+    if (!written && !broken_pipe)
       print_error((o.output == "-" ? std::string("standard output") : o.output) +
                   ": write error: " + std::strerror(sink.error()));
   }
@@ -494,6 +498,7 @@ int run_direct(const EstimateOptions& o, const std::string& log,
     print_error(o.output + ": write error: " + std::strerror(errno));
     written = false;
   }
+  if (broken_pipe) return kBrokenPipe;
   if (error) return report(*error);
   if (!written) return kFailure;
   return finish(o, summary);

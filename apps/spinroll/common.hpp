@@ -13,7 +13,14 @@ namespace spinroll::cli {
 /// Exit statuses of docs/formats.md section 5.
 /// 4: `estimate --strict` wrote its estimate, but a scored row (after the first `ok` one, or
 /// after the first 10 s) was not `ok` (docs/formats.md section 5.3).
-enum Exit : int { kOk = 0, kFailure = 1, kUsage = 2, kInvalidData = 3, kNotHealthy = 4 };
+enum Exit : int {
+  kOk = 0,
+  kFailure = 1,
+  kUsage = 2,
+  kInvalidData = 3,
+  kNotHealthy = 4,
+  kBrokenPipe = 141,  ///< the output's reader went away: 128 + SIGPIPE, as a shell reports it
+};
 
 /// Prints "spinroll: <error>" to stderr; returns 3 for invalid data, 1 otherwise.
 int report(const io::Error& error);

@@ -356,12 +356,13 @@ std::optional<io::Error> estimate_timed_rows(RowSource& source, const EstimatorS
   EstimateRow out;
   SegmentFinder segments;
   for (const io::LogRow& r : held) {
+    if (sink.stopped()) break;
     if (r.has(io::Channel::gyro_x)) segments.add(r.t_s, r[io::Channel::gyro_x]);
     if (estimate_row(estimator, r, out)) sink.row(out);
   }
   held = {};
 
-  while (more) {
+  while (more && !sink.stopped()) {
     const io::ReadStatus s = source.next(row);
     if (s == io::ReadStatus::error) return source.error();
     if (s == io::ReadStatus::end) break;

@@ -106,7 +106,10 @@ std::optional<io::Error> estimate_stream(RowSource& input, const EstimatorSettin
       break;
     }
     if (s == io::ReadStatus::end) break;
-    if (estimate_row(estimator, row, out)) sink.row(out);
+    if (estimate_row(estimator, row, out)) {
+      sink.row(out);
+      if (sink.stopped()) break;
+    }
   }
   summary = estimator.summary();
   if (timed) summary.restamp = timed->result();

@@ -174,3 +174,35 @@ def test_a_stream_applies_the_configured_limits(tmp_path):
         assert run(["estimate", "-", "-o", "-", *extra], (header + "".join(fast)).encode()).returncode == 3
         r = run(["estimate", "-", "-o", "-", "--config", str(wide), *extra], (header + "".join(fast)).encode())
         assert r.returncode == 0, (extra, r.stderr)
+
+
+def test_a_reader_that_goes_away_ends_the_run_quietly():
+    """`producer | spinroll estimate - -o - --stream | head -1`: once the reader has closed
+    the pipe the next write fails and spinroll stops reading, silently, with 141 (what a
+    shell reports for a program SIGPIPE ended), while the producer still writes."""
+    header, rows = log_lines()
+    for extra in (["--stream"], []):
+        p = subprocess.Popen([BINARY, "estimate", "-", "-o", "-", *extra], stdin=subprocess.PIPE,
+                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, bufsize=0)
+        try:
+            p.stdin.write(header.encode())
+            p.stdout.close()  # the reader goes away before the first row
+            deadline = time.monotonic() + 20.0
+            t0 = float(rows[-1].split(",")[0])
+            k = 0
+            while p.poll() is None and time.monotonic() < deadline:
+                # An endless producer: the golden log's rows again and again, later each time.
+                lap, i = divmod(k, len(rows))
+                cells = rows[i].split(",")
+                cells[0] = repr(float(cells[0]) + (t0 + 0.002) * (lap + 1) - (t0 + 0.002))
+                try:
+                    p.stdin.write((",".join(cells)).encode())
+                except BrokenPipeError:
+                    break
+                k += 1
+            assert p.wait(timeout=20) == 141, extra
+            assert p.stderr.read() == b"", extra
+        finally:
+            if p.poll() is None:
+                p.kill()
+                p.wait()

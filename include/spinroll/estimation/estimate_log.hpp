@@ -39,6 +39,9 @@ class EstimateSink {
   /// Called once the log's header is read, before any row.
   virtual void begin(const std::vector<std::string>& unknown_columns) { (void)unknown_columns; }
   virtual void row(const EstimateRow& row) = 0;
+  /// Whether the sink can take no more rows (its output failed: a reader that went away):
+  /// the run then ends after the row it gave, reading no more input.
+  [[nodiscard]] virtual bool stopped() const { return false; }
   /// Called every few ten thousand rows read: how many (in all passes over the input), and
   /// the fraction of the work done (negative when the source does not know its size).
   virtual void progress(std::uint64_t rows_read, double fraction_done) {

@@ -94,8 +94,7 @@ class RateBlocks {
     const double n = static_cast<double>(n_);
     const double mean = sum_ / n;
     const double spread = std::sqrt(std::max(0.0, sum_sq_ / n - mean * mean));
-    const Segment block{kind_of(mean, spread), begin_s_, end_s_, angle_ / (2.0 * kPi<double>),
-                        n_};
+    const Segment block{kind_of(mean, spread), begin_s_, end_s_, angle_ / (2.0 * kPi<double>), n_};
     last_kind_ = block.kind;
     // The step from a block's last sample to the next block's first counts in the next.
     angle_ = sum_ = sum_sq_ = 0.0;
@@ -135,8 +134,7 @@ class SegmentFinder {
   [[nodiscard]] std::size_t dropped() const noexcept { return dropped_; }
 
   /// Whether `t_s` lies in a spinning segment of `segments`.
-  [[nodiscard]] static bool spinning_at(const std::vector<Segment>& segments,
-                                        double t_s) noexcept {
+  [[nodiscard]] static bool spinning_at(const std::vector<Segment>& segments, double t_s) noexcept {
     for (const Segment& g : segments)
       if (g.kind == SegmentKind::spinning && t_s >= g.begin_s && t_s <= g.end_s) return true;
     return false;
