@@ -44,12 +44,20 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
   throw py::error_already_set();
 }
 
+/// A path as the operating system takes it: a NUL byte would end it early (and name
+/// another file), so it is refused as Python's own open() refuses it.
+const std::string& os_path(const std::string& path) {
+  if (path.find('\0') != std::string::npos) throw py::value_error("embedded null byte in a path");
+  return path;
+}
+
 /// A contract column name, or nullopt.
 std::optional<Channel> channel(const std::string& name) {
   return io::channel_from_name(name);
 }
 
 EstimatorSettings load_settings(const std::optional<std::string>& config_path) {
+  if (config_path) (void)os_path(*config_path);
   EstimatorSettings s;
   if (config_path) {
     std::optional<io::Error> e;
@@ -176,6 +184,7 @@ py::array_t<double> to_array(const std::vector<double>& v) {
 
 /// Reads a sensor log into columns: NaN where a row has no sample of a channel.
 py::dict read_log(const std::string& path) {
+  (void)os_path(path);
   io::SensorLogReader reader;
   std::vector<Channel> present;
   std::vector<double> t;
@@ -212,6 +221,7 @@ py::dict read_log(const std::string& path) {
 
 /// Writes columns as a sensor log (the contract's format), atomically.
 void write_log(const std::string& path, const py::dict& log) {
+  (void)os_path(path);
   const Columns cols(log, /*with_truth=*/true);
   std::vector<Channel> channels;
   for (const auto& [c, a] : cols.data) channels.push_back(c);
@@ -432,7 +442,7 @@ py::tuple estimate(const py::object& log, const std::optional<std::string>& conf
   EstimateSummary summary;
   std::optional<io::Error> error;
   if (py::isinstance<py::str>(log)) {
-    const auto path = py::cast<std::string>(log);
+    const auto path = os_path(py::cast<std::string>(log));
     py::gil_scoped_release release;
     CollectingSink sink(out);
     error = smooth   ? smooth_log(path, settings, smoothing, sink, summary)
@@ -456,6 +466,8 @@ py::tuple estimate(const py::object& log, const std::optional<std::string>& conf
 
 py::dict simulate(const std::string& scenario_path, std::optional<std::uint64_t> seed,
                   const std::string& wmm_file) {
+  (void)os_path(scenario_path);
+  (void)os_path(wmm_file);
   sim::Scenario scenario;
   std::optional<io::Error> error;
   std::vector<Channel> columns;
@@ -487,6 +499,7 @@ py::dict simulate(const std::string& scenario_path, std::optional<std::uint64_t>
 }
 
 py::dict calibrate(const std::string& path, std::size_t max_samples) {
+  (void)os_path(path);
   eval::MagnetometerCalibrationResult r;
   std::optional<io::Error> error;
   {
@@ -521,10 +534,13 @@ py::dict calibrate(const std::string& path, std::size_t max_samples) {
 /// The keys of `spinroll evaluate --json`.
 py::dict evaluate(const std::string& estimate_path, const std::string& log_path, double settle_s,
                   const std::string& reference, int counts_per_rev) {
+  (void)os_path(estimate_path);
+  (void)os_path(log_path);
   eval::EvaluationOptions o;
   o.settle_s = settle_s;
   o.reference = reference;
   o.encoder_counts_per_rev = counts_per_rev;
+  if (auto m = o.validate()) throw py::value_error(*m);
   eval::Evaluation r;
   std::optional<io::Error> error;
   {
@@ -564,6 +580,7 @@ py::dict evaluate(const std::string& estimate_path, const std::string& log_path,
 
 /// Writes estimate columns as an estimate file (for evaluate on an estimate held in memory).
 void write_estimate(const std::string& path, const py::dict& est) {
+  (void)os_path(path);
   using Arr = py::array_t<double, py::array::c_style | py::array::forcecast>;
   const char* names[] = {
       "t", "roll", "roll_unwrapped", "rate", "gyro_bias", "gyro_scale_error", "roll_sigma"};

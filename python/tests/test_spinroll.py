@@ -425,3 +425,29 @@ def test_columns_and_the_step_by_step_estimator_are_held_to_the_log_limits():
         e.gyro(0.0, 1e300)
     with pytest.raises(ValueError, match="limits.time_s"):
         e.gyro(1e300, 1.0)
+
+
+def test_evaluate_refuses_options_the_command_line_refuses(tmp_path):
+    log = spinroll.simulate(SOURCE / "scenarios" / "paper-fig3-magnetometer.toml", seed=1)
+    log = {k: v[:3000] for k, v in log.items()}
+    est = spinroll.estimate(log)
+    assert spinroll.evaluate(est, log, settle_s=1.0)["samples"] > 0
+    for kwargs, what in [({"settle_s": float("nan")}, "settle_s"), ({"settle_s": float("inf")}, "settle_s"),
+                         ({"settle_s": -5}, "settle_s"), ({"counts_per_rev": 0}, "counts_per_rev"),
+                         ({"reference": "bogus"}, "reference")]:
+        with pytest.raises(ValueError, match=what):
+            spinroll.evaluate(est, log, **kwargs)
+
+
+def test_a_path_with_a_nul_byte_is_refused_not_cut_short(tmp_path):
+    # 'x.csv\0junk' would name x.csv to the operating system.
+    log = spinroll.simulate(SOURCE / "scenarios" / "paper-fig3-magnetometer.toml", seed=1)
+    log = {k: v[:500] for k, v in log.items()}
+    path = tmp_path / "x.csv"
+    spinroll.write_log(path, log)
+    bad = str(path) + "\0junk"
+    for call in (lambda: spinroll.read_log(bad), lambda: spinroll.write_log(bad, log),
+                 lambda: spinroll.estimate(bad), lambda: spinroll.calibrate(bad),
+                 lambda: spinroll.read_estimate(bad)):
+        with pytest.raises(ValueError, match="null byte"):
+            call()

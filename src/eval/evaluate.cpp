@@ -123,6 +123,16 @@ std::optional<io::Error> encoder_pass(const std::string& est_path, const std::st
 
 }  // namespace
 
+std::optional<std::string> EvaluationOptions::validate() const {
+  if (!(settle_s >= 0.0) || !std::isfinite(settle_s))
+    return "settle_s must be a finite number of seconds, 0 or more";
+  if (encoder_counts_per_rev < 1 || encoder_counts_per_rev > 1'000'000'000)
+    return "counts_per_rev must be 1 to 10^9";
+  if (reference != "auto" && reference != "truth" && reference != "encoder")
+    return "reference must be 'auto', 'truth' or 'encoder', not '" + reference.substr(0, 32) + "'";
+  return std::nullopt;
+}
+
 std::optional<io::Error> evaluate(const std::string& estimate_path, const std::string& log_path,
                                   const EvaluationOptions& options, Evaluation& r) {
   // Which reference: look at the log's header.

@@ -16,6 +16,11 @@ struct EvaluationOptions {
   /// The reference: "auto" (roll_true when the log has it, else the encoder), "truth" or
   /// "encoder" (a simulated log has both).
   std::string reference{"auto"};
+
+  /// A message naming the first option out of its range (what the command line's options
+  /// accept: a finite, non-negative settling time, 1 to 10^9 counts a revolution, a known
+  /// reference), or nothing; evaluate() takes the options as valid.
+  [[nodiscard]] std::optional<std::string> validate() const;
 };
 
 struct Evaluation {
