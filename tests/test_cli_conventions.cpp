@@ -225,5 +225,31 @@ TEST(CliAllan, NamesThePartUsedAndRefusesARateThatNeverSettles) {
   EXPECT_FALSE(file_exists(dir.file("b.png")));
 }
 
+TEST(CliOptions, ACampaignDoesNotWriteToADirectoryNamedDash) {
+  TempDir dir;
+  const RunResult r = run_program({spinroll_binary(), "campaign", dir.file("c.toml"), "-o", "-"});
+  EXPECT_EQ(r.status, 2) << r;
+  EXPECT_NE(r.err.find("writes a directory"), std::string::npos) << r;
+  EXPECT_FALSE(file_exists("-"));
+}
+
+TEST(CliOptions, AValueBelowItsRangeIsSaidInALine) {
+  // CLI11's own range checks printed the top of the range with 309 digits.
+  TempDir dir;
+  for (const std::vector<std::string>& args :
+       {std::vector<std::string>{"evaluate", dir.file("e.csv"), "--truth", dir.file("l.csv"),
+                                 "--settle", "-5"},
+        std::vector<std::string>{"campaign", dir.file("c.toml"), "-o", dir.file("out"), "-j", "0"},
+        std::vector<std::string>{"campaign", dir.file("c.toml"), "-o", dir.file("out"), "-j", "-1"},
+        std::vector<std::string>{"report", dir.file("l.csv"), "-o", dir.file("r"), "--settle",
+                                 "-5"}}) {
+    const RunResult r = run_spinroll(args);
+    EXPECT_EQ(r.status, 2) << r;
+    EXPECT_LT(r.err.size(), 200u) << r;
+    EXPECT_NE(r.err.find(args.back()), std::string::npos) << r;
+    EXPECT_EQ(r.err.find("179769"), std::string::npos) << r;
+  }
+}
+
 }  // namespace
 }  // namespace spinroll::test

@@ -12,6 +12,7 @@
 
 #include "campaign_mpi.hpp"
 #include "common.hpp"
+#include "files.hpp"
 #include "spinroll/campaign/campaign.hpp"
 #include "spinroll/campaign/results.hpp"
 #include "spinroll/campaign/runner.hpp"
@@ -301,7 +302,7 @@ void add_campaign(CLI::App& app, int& exit_code) {
                   "Campaign directory: runs.csv, summary.json, summary.csv, figures");
   cmd->add_option("-j,--jobs", o->jobs,
                   "Runs at a time (default: the machine's cores; 1 per MPI rank)")
-      ->check(CLI::PositiveNumber);
+      ->check(positive());
   cmd->add_option(
       "--shard", o->shard,
       "Run only shard K of N (K/N) into DIR/shard-K-of-N.csv; default from SLURM_ARRAY_TASK_*");
@@ -314,6 +315,12 @@ void add_campaign(CLI::App& app, int& exit_code) {
       print_error(
           "campaign: a campaign file and -o DIR are required (or: spinroll campaign merge DIR)\n" +
           cmd->help());
+      exit_code = kUsage;
+      return;
+    }
+    // A campaign writes a directory of files: `-` is no standard output here (as for report).
+    if (o->dir == "-") {
+      print_error("campaign: -o - : a campaign writes a directory, not to standard output");
       exit_code = kUsage;
       return;
     }

@@ -104,7 +104,7 @@ void add_evaluate(CLI::App& app, int& exit_code) {
   cmd->add_flag("--json", o->json, "Print one JSON object (docs/formats.md section 5)");
   cmd->add_option("--settle", o->eval.settle_s, "Seconds from the first time stamp not scored")
       ->check(finite_number())
-      ->check(CLI::NonNegativeNumber)
+      ->check(non_negative())
       ->capture_default_str();
   cmd->add_option("--reference", o->eval.reference,
                   "What to score against: auto (roll_true when the log has it, else the encoder), "

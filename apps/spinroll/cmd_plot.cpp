@@ -244,7 +244,7 @@ void add_plot(CLI::App& app, int& exit_code) {
                    "settled: the error is summarised, the y axes fitted and the zoom "
                    "window starts from then on")
       ->check(finite_number())
-      ->check(CLI::NonNegativeNumber)
+      ->check(non_negative())
       ->capture_default_str();
   estimate
       ->add_option("--zoom", e->zoom,
@@ -292,7 +292,7 @@ void add_plot(CLI::App& app, int& exit_code) {
                    "Seconds from the log's first time stamp until the errors are scored, "
                    "the offsets measured and the zoom window starts")
       ->check(finite_number())
-      ->check(CLI::NonNegativeNumber)
+      ->check(non_negative())
       ->capture_default_str();
   complex
       ->add_option("--zoom", x->zoom,

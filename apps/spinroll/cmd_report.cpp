@@ -220,7 +220,7 @@ void add_report(CLI::App& app, int& exit_code) {
   cmd->add_option("--config", o->config, "Estimator configuration (TOML) for every log");
   cmd->add_option("--settle", o->settle_s, "Seconds from each log's first time stamp not scored")
       ->check(finite_number())
-      ->check(CLI::NonNegativeNumber)
+      ->check(non_negative())
       ->capture_default_str();
   cmd->add_option("--label", o->labels, "Name of each log in the report (in order)");
   cmd->add_option("--title", o->title, "Page title (default: from the log names)");

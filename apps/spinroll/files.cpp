@@ -245,6 +245,31 @@ CLI::Validator finite_number() {
       "FINITE");
 }
 
+namespace {
+
+CLI::Validator bounded_below(bool zero_allowed) {
+  return CLI::Validator(
+      [zero_allowed](std::string& text) -> std::string {
+        const char* begin = text.c_str();
+        char* end = nullptr;
+        const double v = std::strtod(begin, &end);
+        if (end == begin || *end != '\0' || std::isnan(v)) return "'" + text + "' is not a number";
+        if (zero_allowed ? v < 0.0 : !(v > 0.0))
+          return "'" + text + (zero_allowed ? "' is below 0" : "' is not above 0");
+        return std::string();
+      },
+      zero_allowed ? "NONNEGATIVE" : "POSITIVE");
+}
+
+}  // namespace
+
+CLI::Validator non_negative() {
+  return bounded_below(true);
+}
+CLI::Validator positive() {
+  return bounded_below(false);
+}
+
 CLI::Validator unsigned_integer() {
   return CLI::Validator(
       [](std::string& text) -> std::string {

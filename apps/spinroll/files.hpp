@@ -64,6 +64,10 @@ inline constexpr const char* kFigureOutputHelp =
 [[nodiscard]] CLI::Validator count_validator();
 /// A number option's check: a finite decimal number (not nan or inf).
 [[nodiscard]] CLI::Validator finite_number();
+/// A number option's check: 0 or more ("NONNEGATIVE"), or above 0 ("POSITIVE"), said in a
+/// line (CLI11's own checks print the range's end, 1.8e308, with 309 digits).
+[[nodiscard]] CLI::Validator non_negative();
+[[nodiscard]] CLI::Validator positive();
 /// An unsigned integer option's check: decimal digits only (no sign), at most 2^64 - 1.
 [[nodiscard]] CLI::Validator unsigned_integer();
 

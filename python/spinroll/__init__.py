@@ -18,6 +18,7 @@ See docs/python.md.
 
 import os
 import pathlib
+import re
 import tempfile
 import warnings
 
@@ -75,10 +76,30 @@ def _toml_value(v):
     if isinstance(v, (float, np.floating)):
         return repr(float(v))
     if isinstance(v, str):
-        return '"' + v.replace("\\", "\\\\").replace('"', '\\"') + '"'
+        # A TOML basic string: backslash, quote and every control character escaped.
+        out = []
+        for ch in v:
+            if ch in '"\\':
+                out.append("\\" + ch)
+            elif ord(ch) < 0x20 or ord(ch) == 0x7F:
+                out.append("\\u%04X" % ord(ch))
+            else:
+                out.append(ch)
+        return '"' + "".join(out) + '"'
     if isinstance(v, (list, tuple, np.ndarray)):
         return "[" + ", ".join(_toml_value(x) for x in v) + "]"
     raise TypeError("cannot write %r in a configuration" % (v,))
+
+
+_BARE_KEY = re.compile(r"[A-Za-z0-9_-]+\Z")
+
+
+def _bare_key(name):
+    """A table or key name as written: spinroll's names are TOML bare keys; anything else
+    (a newline, a bracket, a quote) could change what the file says, so it is refused."""
+    if not isinstance(name, str) or not _BARE_KEY.match(name):
+        raise ValueError("configuration name %r is not a key spinroll has (letters, digits, _ and -)" % (name,))
+    return name
 
 
 def _toml_text(tables):
@@ -87,9 +108,9 @@ def _toml_text(tables):
     for name, keys in tables.items():
         if not isinstance(keys, dict):
             raise TypeError("configuration key '%s' must be a table (a dict of keys)" % name)
-        lines.append("[%s]" % name)
+        lines.append("[%s]" % _bare_key(name))
         for k, v in keys.items():
-            lines.append("%s = %s" % (k, _toml_value(v)))
+            lines.append("%s = %s" % (_bare_key(k), _toml_value(v)))
     return "\n".join(lines) + "\n"
 
 

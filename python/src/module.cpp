@@ -16,6 +16,7 @@
 #include "spinroll/config/estimator_config.hpp"
 #include "spinroll/config/scenario_file.hpp"
 #include "spinroll/estimation/estimate_log.hpp"
+#include "spinroll/estimation/plausibility.hpp"
 #include "spinroll/estimation/smoother.hpp"
 #include "spinroll/estimation/stream_estimator.hpp"
 #include "spinroll/eval/calibration_data.hpp"
@@ -406,6 +407,17 @@ py::dict summary_dict(const EstimateSummary& s) {
     segments.append(seg);
   }
   d["segments"] = segments;
+  // The plausibility checks that fired (estimate --json's `warnings`), each with the key
+  // to check.
+  py::list warnings;
+  for (const PlausibilityWarning& w : plausibility_warnings(s)) {
+    py::dict item;
+    item["check"] = w.check;
+    item["key"] = w.key;
+    item["message"] = w.message;
+    warnings.append(item);
+  }
+  d["warnings"] = warnings;
   d["mag_calibrated_on_spin"] = s.mag_calibrated_on_spin;
   d["final_gyro_bias"] = s.final_errors.bias_rad_s;
   d["final_gyro_scale_error"] = s.final_errors.scale_error;

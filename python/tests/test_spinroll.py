@@ -451,3 +451,28 @@ def test_a_path_with_a_nul_byte_is_refused_not_cut_short(tmp_path):
                  lambda: spinroll.read_estimate(bad)):
         with pytest.raises(ValueError, match="null byte"):
             call()
+
+
+def test_the_summary_names_a_gyro_written_in_degrees_per_second():
+    log = spinroll.simulate(SOURCE / "scenarios" / "paper-fig3-magnetometer.toml", seed=1)
+    log = {k: v[:20000] for k, v in log.items()}
+    _, clean = spinroll.estimate_summary(log)
+    assert [w["check"] for w in clean["warnings"]] == []
+    log["gyro_x"] = np.degrees(log["gyro_x"])
+    _, summary = spinroll.estimate_summary(log)
+    checks = {w["check"]: w for w in summary["warnings"]}
+    assert "gyro_unit" in checks and checks["gyro_unit"]["key"] == "gyro_x", summary["warnings"]
+
+
+def test_a_config_dict_cannot_write_its_own_tables():
+    # A key with a newline and a table header in it once changed the run (the magnetometer
+    # switched off); a string value with one is escaped, so it stays one value.
+    log = spinroll.simulate(SOURCE / "scenarios" / "paper-fig3-magnetometer.toml", seed=1)
+    log = {k: v[:2000] for k, v in log.items()}
+    for config in ({"gyro": {"scale_rw\n[magnetometer]\nenabled": False}},
+                   {"gyro\n[magnetometer]": {"enabled": False}},
+                   {"gyro": {"a]b": 1}}):
+        with pytest.raises(ValueError, match="not a key spinroll has"):
+            spinroll.estimate(log, config)
+    with pytest.raises(spinroll.InvalidDataError):
+        spinroll.estimate(log, {"magnetometer": {"calibration": 'fixed"\n[magnetometer]\nenabled = false\n#'}})
