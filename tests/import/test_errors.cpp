@@ -27,6 +27,24 @@ TEST(ImportErrors, BadCsvCellNamesLineAndColumn) {
   EXPECT_NE(got.error->to_string().find("raw.csv:5:3 (column gz)"), std::string::npos);
 }
 
+TEST(ImportErrors, WhatItWouldWriteIsHeldToTheLogLimits) {
+  // A map whose scale or tick rate makes values no log may hold (the other commands refuse
+  // them): refused at the raw cell, with the log's limit named, and no log written.
+  TempDir dir;
+  std::string map = kCsvMap;
+  map.replace(map.find("scale = 0.0174532925199432958"), 29, "scale = 1e4");
+  Imported got = import_text(dir, map, "tick,gx,gz\n1,0,5\n2,0,6\n3,0,25000\n");
+  ASSERT_TRUE(got.error);
+  EXPECT_EQ(got.error->kind, io::Error::Kind::data);
+  EXPECT_EQ(got.error->line, 4u);
+  EXPECT_NE(got.error->message.find("limits.rate_rad_s"), std::string::npos) << got.error->message;
+  map = kCsvMap;
+  map.replace(map.find("tick_rate_hz = 1e6"), 18, "tick_rate_hz = 1e-300");
+  got = import_text(dir, map, "tick,gx,gz\n1,0,5\n2,0,6\n");
+  ASSERT_TRUE(got.error);
+  EXPECT_NE(got.error->message.find("limits.time_s"), std::string::npos) << got.error->message;
+}
+
 TEST(ImportErrors, CsvRowShapeAndHeaderErrors) {
   TempDir dir;
   Imported got = import_text(dir, kCsvMap, "tick,gx,gz\n1,0,5\n2,0\n");

@@ -353,9 +353,11 @@ type = "i32"
 [light_1]
 byte_offset = 18
 type = "u64"
+scale = 1e-7
 [light_2]
 byte_offset = 26
 type = "i64"
+scale = 1e-7
 [roll_true]
 byte_offset = 34
 type = "f32"
@@ -375,8 +377,10 @@ type = "f64"
   EXPECT_EQ(r[Channel::mag_x], -32768.0);
   EXPECT_EQ(r[Channel::mag_y], 4294967295.0);
   EXPECT_EQ(r[Channel::mag_z], -2147483648.0);
-  EXPECT_EQ(r[Channel::light_1], std::ldexp(1.0, 60));
-  EXPECT_EQ(r[Channel::light_2], -std::ldexp(1.0, 40));
+  // 2^60 and -2^40 read exactly; scaled into what a log's light may hold (1e12,
+  // docs/limits.md).
+  EXPECT_EQ(r[Channel::light_1], std::ldexp(1.0, 60) * 1e-7);
+  EXPECT_EQ(r[Channel::light_2], -std::ldexp(1.0, 40) * 1e-7);
   EXPECT_EQ(r[Channel::roll_true], -1.5);
   EXPECT_EQ(r[Channel::rate_true], 0.1);
 }

@@ -151,6 +151,8 @@ struct ImportReader::Impl {
       return fail_slot(0, "time stamp " + shortest(t) + " s is not after the previous one (" +
                               shortest(last_t) + " s) in double precision");
     last_t = t;
+    // What is written must be a log the other commands read: the log reader's limits.
+    if (auto m = check_time(t, LogLimits{})) return fail_slot(0, *m);
 
     row.t_s = t;
     row.t_text_size = 0;
@@ -194,6 +196,8 @@ struct ImportReader::Impl {
       if (c.channel == Channel::encoder && value != std::floor(value))
         return fail_slot(slot, "encoder count " + shortest(value) + " (raw " + shortest(v.v) +
                                    ") is not an integer after offset and scale");
+      if (auto m = check_value(c.channel, value, LogLimits{}))
+        return fail_slot(slot, *m + " (raw " + shortest(v.v) + ", after offset and scale)");
       row.set(c.channel, value);
     }
     ++rows;
