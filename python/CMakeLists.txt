@@ -14,6 +14,7 @@ pybind11_add_module(spinroll_python MODULE NO_EXTRAS src/module.cpp)
 set_target_properties(spinroll_python PROPERTIES OUTPUT_NAME _spinroll
                                                  LIBRARY_OUTPUT_DIRECTORY ${SPINROLL_PYTHON_DIR})
 target_link_libraries(spinroll_python PRIVATE spinroll::spinroll spinroll_warnings)
+target_compile_definitions(spinroll_python PRIVATE SPINROLL_VERSION="${PROJECT_VERSION}")
 
 # The Python sources, copied beside the extension whenever they change.
 set(SPINROLL_PY_SOURCES __init__.py errors.py)

@@ -25,6 +25,8 @@ import warnings
 import numpy as np
 
 from . import _spinroll
+
+__version__ = _spinroll.__version__  # the project's version, as `spinroll --version` says
 from .errors import FileError, InvalidDataError, SpinrollError
 
 __all__ = [
@@ -353,15 +355,23 @@ class Estimator:
             self._e = _spinroll.Estimator(path)
 
     def gyro(self, t, rate):
+        """A gyro sample: ``t`` its time stamp (s, increasing), ``rate`` the spin axis's
+        angular rate (rad/s, right-handed about body x, docs/formats.md section 1)."""
         self._e.gyro(float(t), float(rate))
 
     def magnetometer(self, t, y, z):
+        """A magnetometer sample: the field along body y and z at ``t`` (s), in any unit
+        (uT, gauss, counts: the calibration and the noise are in that unit)."""
         self._e.magnetometer(float(t), float(y), float(z))
 
     def light(self, t, l1=None, l2=None):
+        """The light sensors' readings at ``t`` (s): ``l1``, ``l2`` in any unit (None: that
+        sensor has no sample at t)."""
         self._e.light(float(t), None if l1 is None else float(l1), None if l2 is None else float(l2))
 
     def accelerometer(self, t, ay, az):
+        """The two transverse accelerometers at ``t`` (s): specific force along body y and z,
+        m/s^2 (used with a configured radius: ``{"accelerometer": {"radius_m": ...}}``)."""
         self._e.accelerometer(float(t), float(ay), float(az))
 
     def flush(self):
@@ -375,6 +385,7 @@ class Estimator:
 
     @property
     def roll(self):
+        """The latest roll, rad in (-pi, pi], None before any gyro row."""
         e = self.estimate
         return None if e is None else e["roll"]
 

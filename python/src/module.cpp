@@ -773,6 +773,7 @@ Estimator& made(py::handle self) {
 PYBIND11_MODULE(_spinroll, m) {
   using namespace spinroll::python;
   m.doc() = "spinroll's C++ core; use the spinroll package, which wraps it.";
+  m.attr("__version__") = SPINROLL_VERSION;  // the project's, as `spinroll --version` says
   m.def("read_log", &read_log, py::arg("path"));
   m.def("write_log", &write_log, py::arg("path"), py::arg("log"));
   m.def("write_estimate", &write_estimate, py::arg("path"), py::arg("estimate"));

@@ -9,6 +9,7 @@ SPINROLL_SOURCE_DIR; by hand:
 import json
 import os
 import pathlib
+import re
 import subprocess
 import sys
 
@@ -476,3 +477,21 @@ def test_a_config_dict_cannot_write_its_own_tables():
             spinroll.estimate(log, config)
     with pytest.raises(spinroll.InvalidDataError):
         spinroll.estimate(log, {"magnetometer": {"calibration": 'fixed"\n[magnetometer]\nenabled = false\n#'}})
+
+
+def test_the_package_says_its_version_as_the_command_line_does():
+    binary = os.environ.get("SPINROLL_BINARY", str(SOURCE / "build" / "spinroll"))
+    out = subprocess.run([binary, "--version"], capture_output=True, text=True, check=True).stdout
+    assert out.split() == ["spinroll", spinroll.__version__]
+    assert re.fullmatch(r"\d+\.\d+\.\d+", spinroll.__version__)
+
+
+def test_every_public_function_and_method_says_what_it_takes():
+    # Docstrings exist, and the sample methods name their units.
+    for name in spinroll.__all__:
+        assert getattr(spinroll, name).__doc__, name
+    for name in ("gyro", "magnetometer", "light", "accelerometer", "flush", "summary"):
+        assert getattr(spinroll.Estimator, name).__doc__, name
+    assert "rad/s" in spinroll.Estimator.gyro.__doc__
+    assert "m/s^2" in spinroll.Estimator.accelerometer.__doc__
+    assert spinroll.Estimator.roll.__doc__ and spinroll.Estimator.covariance.__doc__
