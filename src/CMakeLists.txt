@@ -20,7 +20,7 @@ endfunction()
 spinroll_library(spinroll_io
   io/error.cpp io/temporary_files.cpp io/csv_reader.cpp io/sensor_log.cpp io/number_format.cpp io/number_text.cpp
   io/atomic_file.cpp io/staged_output.cpp io/binary_estimate.cpp io/estimate_file.cpp io/estimate_reader.cpp
-  io/log_writer.cpp io/toml_reader.cpp io/units.cpp)
+  io/log_writer.cpp io/toml_reader.cpp io/units.cpp io/bounded_read.cpp)
 # spinroll import (docs/import.md): the map, the CSV and binary record sources, the driver.
 target_sources(spinroll_io PRIVATE io/import/map.cpp io/import/csv_source.cpp
                                    io/import/binary_source.cpp io/import/import.cpp)

@@ -5,6 +5,7 @@
 
 #include <charconv>
 #include <cmath>
+#include <filesystem>
 #include <map>
 #include <numbers>
 #include <regex>
@@ -139,6 +140,25 @@ TEST(CampaignFile, UnknownKeysAndBadSeedsAreErrors) {
   e = load("[campaign]\nseeds = 3\n");
   ASSERT_TRUE(e);
   EXPECT_NE(e->message.find("campaign.scenario"), std::string::npos);
+}
+
+TEST(CampaignFile, ReadsNoFileWithoutBound) {
+  // /dev/zero as the campaign, as its scenario, and a results file that is a link to it:
+  // each refused at once (they grew 0.5-1 GB a second), with exit 3 and the file named.
+  TempDir dir;
+  const auto expect_refused = [&](const std::vector<std::string>& args, const std::string& what) {
+    const RunResult r = run_spinroll(args);
+    EXPECT_EQ(r.status, 3) << r;
+    EXPECT_NE(r.err.find(what), std::string::npos) << r;
+  };
+  expect_refused({"campaign", "/dev/zero", "-o", dir.file("a")}, "larger than 16 MiB");
+  write_file(dir.file("zero.toml"), "[campaign]\nscenario = \"/dev/zero\"\nseeds = 1\n");
+  expect_refused({"campaign", dir.file("zero.toml"), "-o", dir.file("b")}, "larger than 16 MiB");
+  write_file(dir.file("c.toml"), "[campaign]\nscenario = \"" + source_dir() +
+                                     "/scenarios/paper-fig3-magnetometer.toml\"\nseeds = 1\n");
+  std::filesystem::create_directory(dir.file("out"));
+  std::filesystem::create_symlink("/dev/zero", dir.file("out/runs.csv"));
+  expect_refused({"campaign", dir.file("c.toml"), "-o", dir.file("out")}, "not a regular file");
 }
 
 TEST(CampaignResults, ALineReadsBackAsItWasWritten) {

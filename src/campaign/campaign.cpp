@@ -3,31 +3,22 @@
 #include <charconv>
 #include <cmath>
 #include <cstring>
-#include <fstream>
-#include <sstream>
 #include <utility>
 
 #include "config/scenario_overrides.hpp"
 #include "io/toml_reader.hpp"
 #include "spinroll/config/estimator_config.hpp"
+#include "spinroll/io/bounded_read.hpp"
 #include "spinroll/io/number_format.hpp"
 
 namespace spinroll::campaign {
 namespace {
 
+/// A campaign's own files (the campaign, its scenario and configuration: TOML) are small:
+/// read up to the TOML bound, so that /dev/zero fails at once.
 std::optional<io::Error> read_bytes(const std::string& path, std::string& out) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    io::Error e;
-    e.kind = io::Error::Kind::io;
-    e.file = path;
-    e.message = std::string("cannot open: ") + std::strerror(errno);
-    return e;
-  }
-  std::ostringstream text;
-  text << in.rdbuf();
-  out = text.str();
-  return std::nullopt;
+  return io::read_bounded(path, io::kMaxTomlBytes, "a campaign, scenario or configuration file",
+                          out);
 }
 
 /// FNV-1a, 64 bits.

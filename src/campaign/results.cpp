@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -234,6 +235,15 @@ std::string format_record(const Record& r) {
 
 std::optional<io::Error> read_results(const std::string& path, bool tolerate_torn_end,
                                       ResultsHeader& h, std::vector<Record>& records) {
+  // Results and journals are files spinroll wrote: a link to a device (/dev/zero) or a
+  // FIFO is none, and reading it would not end.
+  std::error_code ec;
+  if (std::filesystem::exists(path, ec) && !std::filesystem::is_regular_file(path, ec)) {
+    io::Error e;
+    e.file = path;
+    e.message = "not a regular file: not a campaign's results";
+    return e;
+  }
   std::ifstream in(path, std::ios::binary);
   if (!in) {
     io::Error e;

@@ -1,15 +1,11 @@
 #include "io/toml_reader.hpp"
 
-#include <fcntl.h>
-#include <unistd.h>
-
-#include <cerrno>
 #include <cmath>
 #include <cstring>
-#include <fstream>
 #include <sstream>
 #include <variant>
 
+#include "spinroll/io/bounded_read.hpp"
 #include "spinroll/io/units.hpp"
 
 namespace spinroll::io::detail {
@@ -23,40 +19,12 @@ constexpr std::size_t kKeyChars = 80;
 TomlReader::TomlReader(const std::string& path) : path_(path == "-" ? "<stdin>" : path) {
   // "-" is standard input. The whole file is read, up to a bound: a configuration is
   // small, and /dev/zero or a log given by mistake must not fill the memory.
-  const int fd = path == "-" ? STDIN_FILENO : ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-  const auto io_failure = [&](const std::string& what, int err) {
-    Error e;
-    e.kind = Error::Kind::io;
-    e.file = path_;
-    e.message = what + ": " + std::strerror(err);
-    error_ = e;
-  };
-  if (fd < 0) {
-    io_failure("cannot open", errno);
+  std::string text;
+  if (auto e =
+          read_bounded(path, kMaxFileBytes, "a configuration, scenario or map (TOML) file", text)) {
+    error_ = std::move(*e);
     return;
   }
-  std::string text;
-  char buf[65536];
-  for (;;) {
-    const ssize_t n = ::read(fd, buf, sizeof buf);
-    if (n < 0 && errno == EINTR) continue;
-    if (n < 0) {
-      io_failure("read error", errno);
-      break;
-    }
-    if (n == 0) break;
-    if (text.size() + static_cast<std::size_t>(n) > kMaxFileBytes) {
-      Error e;
-      e.file = path_;
-      e.message = "larger than " + std::to_string(kMaxFileBytes >> 20) +
-                  " MiB: not a configuration, scenario or map (TOML) file";
-      error_ = e;
-      break;
-    }
-    text.append(buf, static_cast<std::size_t>(n));
-  }
-  if (fd != STDIN_FILENO) ::close(fd);
-  if (error_) return;
   try {
     root_ = toml::parse(text, path_);
   } catch (const toml::parse_error& err) {

@@ -15,6 +15,7 @@
 #include <utility>
 #include <vector>
 
+#include "spinroll/io/bounded_read.hpp"
 #include "spinroll/io/error.hpp"
 
 namespace spinroll::io::detail {
@@ -26,7 +27,7 @@ class TomlReader {
   static constexpr double kMaxMagnitude = 1e15;
 
   /// The largest TOML file read.
-  static constexpr std::size_t kMaxFileBytes = std::size_t{16} << 20;
+  static constexpr std::size_t kMaxFileBytes = kMaxTomlBytes;
 
   /// Parses `path` ("-": standard input); on failure error() is set.
   explicit TomlReader(const std::string& path);
