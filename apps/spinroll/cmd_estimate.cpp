@@ -1,5 +1,7 @@
 // spinroll estimate LOG.csv -o EST.csv [--config FILTER.toml] [--smooth | --stream]
 #include <fcntl.h>
+#include <sys/file.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -472,10 +474,28 @@ int run_direct(const EstimateOptions& o, const std::string& log,
                const EstimatorSettings& settings) {
   int fd = STDOUT_FILENO;
   if (o.output != "-") {
-    fd = ::open(o.output.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
+    fd = ::open(o.output.c_str(), O_WRONLY | O_CREAT | O_CLOEXEC, 0666);
     if (fd < 0) {
       print_error(o.output + ": cannot open: " + std::strerror(errno));
       return kFailure;
+    }
+    // A regular file is written by one spinroll at a time: a second one refuses it before
+    // it truncates anything (two writers once interleaved their rows in one file).
+    struct stat st {};
+    if (::fstat(fd, &st) == 0 && S_ISREG(st.st_mode)) {
+      if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+        const int err = errno;
+        ::close(fd);
+        print_error(o.output + (err == EWOULDBLOCK
+                                    ? std::string(": being written by another process")
+                                    : ": cannot lock: " + std::string(std::strerror(err))));
+        return kFailure;
+      }
+      if (::ftruncate(fd, 0) != 0) {
+        print_error(o.output + ": cannot truncate: " + std::strerror(errno));
+        ::close(fd);
+        return kFailure;
+      }
     }
   }
   EstimateSummary summary;

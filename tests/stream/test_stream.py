@@ -206,3 +206,31 @@ def test_a_reader_that_goes_away_ends_the_run_quietly():
             if p.poll() is None:
                 p.kill()
                 p.wait()
+
+
+def test_a_second_writer_refuses_an_output_the_first_is_writing(tmp_path):
+    """Two `--stream` runs onto one file once both exited 0 with their rows interleaved: the
+    second now refuses it (exit 1) before truncating anything, and the first's rows stay."""
+    header, rows = log_lines()
+    out = tmp_path / "est.csv"
+    first = subprocess.Popen([BINARY, "estimate", "-", "-o", str(out), "--stream"], stdin=subprocess.PIPE,
+                             stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    try:
+        first.stdin.write((header + "".join(rows[:30])).encode())
+        first.stdin.flush()
+        deadline = time.monotonic() + 10.0
+        while time.monotonic() < deadline and (not out.exists() or out.stat().st_size == 0):
+            time.sleep(0.01)
+        second = run(["estimate", "-", "-o", str(out), "--stream"], (header + "".join(rows[:5])).encode())
+        assert second.returncode == 1, second.stderr
+        assert b"being written by another process" in second.stderr
+        first.stdin.write("".join(rows[30:60]).encode())
+        first.stdin.close()
+        assert first.wait(timeout=20) == 0, first.stderr.read()
+    finally:
+        if first.poll() is None:
+            first.kill()
+            first.wait()
+    lines = out.read_text().splitlines()
+    assert len(lines) == 61 and lines[0].startswith("t,roll")
+    assert [l.split(",")[0] for l in lines[1:]] == [r.split(",")[0] for r in rows[:60]]
