@@ -6,6 +6,7 @@
 #include <sys/resource.h>
 #include <sys/stat.h>
 #include <sys/sysmacros.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <cmath>
@@ -86,6 +87,43 @@ TEST(HardenOutput, AnOutputThatIsAnInputIsRefusedBeforeAnythingIsRead) {
   EXPECT_EQ(r.status, 2) << r;
   EXPECT_EQ(read_file(log), before);
   EXPECT_FALSE(has_temporary(dir));
+}
+
+TEST(HardenOutput, AFileTheUserMayNotWriteIsNotReplaced) {
+  // A 0444 file the shell refuses to write was replaced through the rename (which needs
+  // only the directory). Run as an unprivileged user (root may write any file, as in the
+  // shell): as nobody when the tests run as root.
+  TempDir dir;
+  const std::string log = small_log(dir);
+  ::chmod(dir.path().c_str(), 0777);
+  ::chmod(log.c_str(), 0644);
+  std::vector<std::string> prefix;
+  if (::geteuid() == 0) {
+    if (::access("/usr/bin/setpriv", X_OK) != 0) GTEST_SKIP() << "no setpriv to drop root";
+    prefix = {"/usr/bin/setpriv", "--reuid=65534", "--regid=65534", "--clear-groups"};
+  }
+  const auto estimate_to = [&](const std::string& out) {
+    std::vector<std::string> args = prefix;
+    for (const std::string& a : {spinroll_binary(), std::string("estimate"), log, std::string("-o"),
+                                 out, std::string("-q")})
+      args.push_back(a);
+    return run_program(args);
+  };
+  const std::string ro = dir.file("read-only.csv");
+  write_file(ro, "keep\n");
+  ::chmod(ro.c_str(), 0444);
+  RunResult r = estimate_to(ro);
+  EXPECT_EQ(r.status, 1) << r;
+  EXPECT_NE(r.err.find("Permission denied"), std::string::npos) << r;
+  EXPECT_EQ(read_file(ro), "keep\n");
+  EXPECT_FALSE(has_temporary(dir));
+  // A file the user may write is replaced as before.
+  const std::string rw = dir.file("writable.csv");
+  write_file(rw, "old\n");
+  ::chmod(rw.c_str(), 0666);
+  r = estimate_to(rw);
+  EXPECT_EQ(r.status, 0) << r;
+  EXPECT_EQ(read_file(rw).rfind("t,roll", 0), 0u);
 }
 
 TEST(HardenOutput, ASymbolicLinkIsFollowedAndStays) {

@@ -82,6 +82,10 @@ std::optional<Error> AtomicFile::open(const std::string& path) {
   if (exists && !S_ISREG(st.st_mode))
     return io_error(path, "cannot write the output (not a regular file, FIFO or character device)",
                     EINVAL);
+  // A file the user may not write is not replaced either (as cp and the shell refuse it):
+  // the rename would go through, since it needs only the directory.
+  if (exists && ::access(target_.c_str(), W_OK) != 0)
+    return io_error(path, "cannot write the output", errno);
   std::string templ = temp_template(target_);
   std::vector<char> name(templ.begin(), templ.end());
   name.push_back('\0');
