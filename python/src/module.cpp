@@ -339,9 +339,22 @@ class CollectingSink final : public EstimateSink {
  public:
   explicit CollectingSink(EstimateColumns& out) : out_(out) {}
   void row(const EstimateRow& r) override { out_.add(r); }
+  /// Every few ten thousand rows (the GIL released around the run): a signal (Ctrl-C) is
+  /// handled now, and its exception stops the run (raised by interrupted()).
+  void progress(std::uint64_t, double) override {
+    if (interrupted_) return;
+    py::gil_scoped_acquire gil;
+    interrupted_ = PyErr_CheckSignals() != 0;
+  }
+  [[nodiscard]] bool stopped() const override { return interrupted_; }
+  /// Raises the exception a signal handler set (KeyboardInterrupt), if one did.
+  void raise_if_interrupted() const {
+    if (interrupted_) throw py::error_already_set();
+  }
 
  private:
   EstimateColumns& out_;
+  bool interrupted_{false};
 };
 
 py::dict summary_dict(const EstimateSummary& s) {
@@ -453,10 +466,10 @@ py::tuple estimate(const py::object& log, const std::optional<std::string>& conf
   out.diagnostics = diagnostics;
   EstimateSummary summary;
   std::optional<io::Error> error;
+  CollectingSink sink(out);
   if (py::isinstance<py::str>(log)) {
     const auto path = os_path(py::cast<std::string>(log));
     py::gil_scoped_release release;
-    CollectingSink sink(out);
     error = smooth   ? smooth_log(path, settings, smoothing, sink, summary)
             : stream ? estimate_log_stream(path, settings, sink, summary)
                      : estimate_log(path, settings, sink, summary);
@@ -464,11 +477,11 @@ py::tuple estimate(const py::object& log, const std::optional<std::string>& conf
     const Columns cols(py::cast<py::dict>(log), /*with_truth=*/false);
     py::gil_scoped_release release;
     ArraySource source = cols.source(settings.limits);
-    CollectingSink sink(out);
     error = smooth   ? smooth_rows(source, settings, smoothing, sink, summary)
             : stream ? estimate_stream(source, settings, sink, summary)
                      : estimate_rows(source, settings, sink, summary);
   }
+  sink.raise_if_interrupted();
   if (error) raise(*error);
   return py::make_tuple(out.to_dict(), summary_dict(summary));
 }

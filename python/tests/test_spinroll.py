@@ -495,3 +495,35 @@ def test_every_public_function_and_method_says_what_it_takes():
     assert "rad/s" in spinroll.Estimator.gyro.__doc__
     assert "m/s^2" in spinroll.Estimator.accelerometer.__doc__
     assert spinroll.Estimator.roll.__doc__ and spinroll.Estimator.covariance.__doc__
+
+
+def test_ctrl_c_stops_a_long_estimate_soon(tmp_path):
+    """SIGINT half a second into a long smoothed estimate raised KeyboardInterrupt only when
+    the run had ended: the run now stops at its next progress check (every 65,536 rows).
+    Measured against the same run uninterrupted, in one child process."""
+    script = """
+import os, signal, sys, threading, time, spinroll
+log = spinroll.simulate(sys.argv[1], seed=1)
+t0 = time.monotonic()
+spinroll.estimate(log, smooth=True)
+full = time.monotonic() - t0
+threading.Timer(0.5, lambda: os.kill(os.getpid(), signal.SIGINT)).start()
+t0 = time.monotonic()
+try:
+    spinroll.estimate(log, smooth=True)
+    print("not interrupted", full)
+except KeyboardInterrupt:
+    print("interrupted", full, time.monotonic() - t0)
+"""
+    scenario = tmp_path / "long.toml"
+    text = (SOURCE / "scenarios" / "paper-fig3-magnetometer.toml").read_text()
+    scenario.write_text(text.replace("duration_s = 60.0", "duration_s = 2500.0"))
+    assert "duration_s = 2500.0" in scenario.read_text()
+    r = subprocess.run([sys.executable, "-c", script, str(scenario)], capture_output=True, text=True,
+                       timeout=300, env=os.environ)
+    assert r.returncode == 0, r.stderr
+    words = r.stdout.split()
+    assert words[0] == "interrupted", r.stdout
+    full, stopped = float(words[1]), float(words[2])
+    assert full > 1.5, "the run must be long enough to interrupt: %.2f s" % full
+    assert stopped < 0.5 + 0.4 * full, "stopped after %.2f s of a %.2f s run" % (stopped, full)

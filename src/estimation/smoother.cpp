@@ -209,6 +209,7 @@ class Recorder final : public EstimateSink, public RollFilterObserver<double> {
     user_.progress(rows, fraction >= 0.0 ? kForwardShare * fraction : fraction);
   }
   RollFilterObserver<double>* filter_observer() override { return this; }
+  [[nodiscard]] bool stopped() const override { return user_.stopped(); }
   void row(const EstimateRow& r) override {
     if (!open_) start(Mat3::Identity(), !any_);
     if (filter_ != nullptr) last_.take(*filter_);
@@ -400,6 +401,7 @@ std::optional<io::Error> smooth(
   {
     Recorder recorder(steps, sink, block);
     if (auto e = forward(recorder)) return e;
+    if (sink.stopped()) return std::nullopt;  // the caller stopped the run: nothing to smooth
     if (auto e = recorder.finish()) return e;
     n = recorder.steps();
     summary.steps = n;
@@ -418,6 +420,7 @@ std::optional<io::Error> smooth(
   };
   const std::uint64_t blocks = (n + block - 1) / block;
   for (std::uint64_t k = 0; k < blocks; ++k) {
+    if (sink.stopped()) return std::nullopt;
     const std::uint64_t hi = n - k * block;
     const std::uint64_t lo = block_start(k);
     const auto count = static_cast<std::size_t>(hi - lo);
@@ -445,6 +448,7 @@ std::optional<io::Error> smooth(
   const double gyro_delay_s = forward_summary.tuning.gyro_delay_s;
   EstimateRow est;
   for (std::uint64_t k = blocks; k-- > 0;) {
+    if (sink.stopped()) return std::nullopt;
     const std::uint64_t at = block_start(k) * sizeof(StepRecord);
     std::uint64_t m = 0;
     if (auto e = steps.read_at(&m, sizeof m, at)) return e;

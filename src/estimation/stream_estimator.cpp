@@ -3,8 +3,14 @@
 #include "spinroll/estimation/restamped_source.hpp"
 
 #include <cmath>
+#include <cstdint>
 
 namespace spinroll {
+namespace {
+
+constexpr std::uint64_t kStreamProgressEvery = std::uint64_t{1} << 16;
+
+}  // namespace
 
 Tuning stream_tuning(const EstimatorSettings& settings) {
   NoiseLevels none;
@@ -99,7 +105,10 @@ std::optional<io::Error> estimate_stream(RowSource& input, const EstimatorSettin
   io::LogRow row;
   EstimateRow out;
   std::optional<io::Error> error;
+  std::uint64_t rows_read = 0;
   for (;;) {
+    // The sink hears of the run every so often (a Python caller handles its signals then).
+    if (++rows_read % kStreamProgressEvery == 0) sink.progress(rows_read, -1.0);
     const io::ReadStatus s = source.next(row);
     if (s == io::ReadStatus::error) {
       error = source.error();
