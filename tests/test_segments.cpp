@@ -100,6 +100,11 @@ TEST(EstimatorSegments, AThrowIsCalibratedOnItsSpinAndHonestAroundIt) {
     const ThrowRun t = throw_run(seed);
     const EstimateSummary& s = t.run.summary;
     EXPECT_TRUE(s.mag_calibrated_on_spin);
+    // Every magnetometer sample counted: used in the spin or set aside outside it.
+    std::uint64_t mag_rows = 0;
+    for (const auto& r : t.log) mag_rows += r.has(Channel::mag_y) && r.has(Channel::mag_z);
+    EXPECT_GT(s.counts.mag_outside_spin, mag_rows / 2);
+    EXPECT_EQ(s.counts.mag_samples + s.counts.mag_outside_spin, mag_rows);
     ASSERT_TRUE(s.tuning.mag_picture && s.tuning.mag_picture->calibration);
     EXPECT_NE(s.tuning.mag_picture->adequacy.verdict, MagVerdict::not_usable);
     // The hard iron is [12, -7].

@@ -203,6 +203,11 @@ void print_summary(const EstimateSummary& s) {
                u(c.reacquisitions), u(c.mag_recalibrations), u(c.optical_events),
                u(c.resolver_updates), u(c.optical_accepted), u(c.optical_rejected),
                s.final_errors.bias_rad_s, s.final_errors.scale_error, s.final_roll_sigma_rad);
+  if (c.mag_outside_spin > 0)
+    std::fprintf(stderr,
+                 "spinroll: magnetometer: %llu samples while the body did not spin not used (its "
+                 "calibration holds only in the spins)\n",
+                 u(c.mag_outside_spin));
   {
     const double rows = static_cast<double>(std::max<std::uint64_t>(c.gyro_rows, 1));
     std::string line = "spinroll: health:";
@@ -368,7 +373,7 @@ JsonObject summary_json(const EstimateOptions& o, const EstimateSummary& s,
   n.count("mag_samples", c.mag_samples).count("mag_accepted", c.mag_accepted);
   n.count("mag_rejected", c.mag_rejected).count("mag_weak", c.mag_weak);
   n.count("mag_disturbed", c.mag_disturbed).count("mag_reacquisitions", c.reacquisitions);
-  n.count("mag_stuck", c.mag_stuck);
+  n.count("mag_stuck", c.mag_stuck).count("mag_outside_spin", c.mag_outside_spin);
   n.count("mag_recalibrations", c.mag_recalibrations);
   n.count("optical_events", c.optical_events).count("resolver_updates", c.resolver_updates);
   n.count("optical_accepted", c.optical_accepted).count("optical_rejected", c.optical_rejected);

@@ -384,6 +384,7 @@ py::dict summary_dict(const EstimateSummary& s) {
   counts["mag_weak"] = c.mag_weak;
   counts["mag_disturbed"] = c.mag_disturbed;
   counts["mag_stuck"] = c.mag_stuck;
+  counts["mag_outside_spin"] = c.mag_outside_spin;
   counts["mag_recalibrations"] = c.mag_recalibrations;
   counts["reacquisitions"] = c.reacquisitions;
   counts["optical_events"] = c.optical_events;

@@ -187,17 +187,17 @@ std::optional<io::Error> estimate_timed_rows(RowSource& source, const EstimatorS
       for (const Segment& g : segments)
         if (g.kind == SegmentKind::spinning) spin_turns += std::fabs(g.turns);
       std::vector<std::array<double, 2>> spinning;
+      SpinningCursor spin(segments);
       if (spin_turns >= kMinSpinTurnsForCalibration)
         for (const io::LogRow& r : held)
-          if (r.has(io::Channel::mag_y) && r.has(io::Channel::mag_z) &&
-              SegmentFinder::spinning_at(segments, r.t_s))
+          if (r.has(io::Channel::mag_y) && r.has(io::Channel::mag_z) && spin.at(r.t_s))
             spinning.push_back({r[io::Channel::mag_y], r[io::Channel::mag_z]});
       if (spinning.size() >= kMinSpinSamplesForCalibration && spinning.size() < raw.size()) {
-        CalibrationPicture spin =
+        CalibrationPicture on_spin =
             calibrate(spinning, 0.0, settings.magnetometer.expected_strength, nullptr);
-        if (spin.calibration &&
-            (!first.calibration || spin.adequacy.verdict < first.adequacy.verdict)) {
-          first = std::move(spin);
+        if (on_spin.calibration &&
+            (!first.calibration || on_spin.adequacy.verdict < first.adequacy.verdict)) {
+          first = std::move(on_spin);
           raw = std::move(spinning);
           summary.mag_calibrated_on_spin = true;
         }

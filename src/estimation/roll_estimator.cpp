@@ -32,6 +32,7 @@ bool BasicRollEstimator<T>::process(const SampleRow& row, RollEstimate& out) {
   }
   const bool spinning = blocks_.last_kind() == SegmentKind::spinning;
   const bool has_mag = magnetometer_ && row.has_mag && (!tuning_.mag_while_spinning || spinning);
+  if (magnetometer_ && row.has_mag && !has_mag) ++mag_outside_spin_;
   if (!advance_from_magnetometer(line_, mag_, row, has_mag)) return false;
   // Handled or at rest, the body may turn about any axis: the gyro's axial rate is then no
   // measure of the roll (the twist about the spin axis), and nothing else corrects it.
@@ -70,6 +71,7 @@ EstimatorCounts BasicRollEstimator<T>::counts() const {
   EstimatorCounts c;
   static_cast<TimeLineCounts&>(c) = line_.counts();
   static_cast<MagnetometerCounts&>(c) = mag_.counts();
+  c.mag_outside_spin = mag_outside_spin_;
   static_cast<OpticalCounts&>(c) = light_.counts();
   static_cast<AccelerometerCounts&>(c) = acc_.counts();
   return c;

@@ -66,6 +66,7 @@ class BasicRollEstimator {
   // What the body does (Tuning::mag_while_spinning): the magnetometer corrects the roll
   // only after a spinning block.
   RateBlocks blocks_;
+  std::uint64_t mag_outside_spin_{0};
 };
 
 extern template class BasicRollEstimator<float>;

@@ -133,13 +133,6 @@ class SegmentFinder {
   /// Segments found beyond kMaxSegments (not kept).
   [[nodiscard]] std::size_t dropped() const noexcept { return dropped_; }
 
-  /// Whether `t_s` lies in a spinning segment of `segments`.
-  [[nodiscard]] static bool spinning_at(const std::vector<Segment>& segments, double t_s) noexcept {
-    for (const Segment& g : segments)
-      if (g.kind == SegmentKind::spinning && t_s >= g.begin_s && t_s <= g.end_s) return true;
-    return false;
-  }
-
  private:
   // The latest run is tentative until it is kMinSegmentS long: a run of another kind that
   // ends before that joins the segment before it.
@@ -179,6 +172,22 @@ class SegmentFinder {
   std::size_t dropped_{0};
   Segment tentative_;
   bool has_tentative_{false};
+};
+
+/// Whether stamps, asked in time order, lie in a spinning segment of `segments`: a walk
+/// along them, constant time a stamp.
+class SpinningCursor {
+ public:
+  explicit SpinningCursor(const std::vector<Segment>& segments) : segments_(segments) {}
+  [[nodiscard]] bool at(double t_s) noexcept {
+    while (i_ < segments_.size() && segments_[i_].end_s < t_s) ++i_;
+    return i_ < segments_.size() && segments_[i_].kind == SegmentKind::spinning &&
+           t_s >= segments_[i_].begin_s;
+  }
+
+ private:
+  const std::vector<Segment>& segments_;
+  std::size_t i_{0};
 };
 
 }  // namespace spinroll

@@ -29,8 +29,11 @@ struct MagnetometerCounts {
   std::uint64_t mag_accepted{0};
   std::uint64_t mag_rejected{0};
   std::uint64_t mag_weak{0};
-  std::uint64_t mag_disturbed{0};       ///< samples flagged by the field-strength check
-  std::uint64_t mag_stuck{0};           ///< samples that repeat the ones before exactly (not used)
+  std::uint64_t mag_disturbed{0};  ///< samples flagged by the field-strength check
+  std::uint64_t mag_stuck{0};      ///< samples that repeat the ones before exactly (not used)
+  std::uint64_t mag_outside_spin{
+      0};  ///< samples while the body did not spin, with a calibration
+           ///< that holds only in spins (not used; estimation/segments.hpp)
   std::uint64_t mag_recalibrations{0};  ///< lasting field changes calibrated afresh
   std::uint64_t mag_refinements{0};     ///< windowed refits of the calibration taken
   std::uint64_t reacquisitions{0};
