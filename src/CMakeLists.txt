@@ -43,7 +43,7 @@ spinroll_library(spinroll_estimation
   estimation/robust_noise.cpp estimation/noise_survey.cpp estimation/tuning.cpp estimation/roll_estimator.cpp estimation/time_line.cpp estimation/baselines.cpp estimation/any_estimator.cpp
   sources/fusion.cpp sources/gyro/fusion.cpp sources/magnetometer/fusion.cpp sources/optical/fusion.cpp
   sources/accelerometer/fusion.cpp
-  estimation/estimate_log.cpp estimation/plausibility.cpp estimation/read_ahead_source.cpp estimation/restamped_source.cpp estimation/smoother.cpp estimation/stream_estimator.cpp sources/optical/model.cpp calibration/ellipse_fit.cpp)
+  estimation/estimate_log.cpp estimation/plausibility.cpp estimation/read_ahead_source.cpp estimation/restamped_source.cpp estimation/segments.cpp estimation/smoother.cpp estimation/stream_estimator.cpp sources/optical/model.cpp calibration/ellipse_fit.cpp)
 target_link_libraries(spinroll_estimation PUBLIC spinroll_io spinroll_estimation_settings)
 
 spinroll_library(spinroll_sim sim/simulator.cpp sim/rigid_body.cpp sim/sensors.cpp sim/fields.cpp

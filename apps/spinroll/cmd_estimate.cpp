@@ -240,27 +240,11 @@ void print_summary(const EstimateSummary& s) {
                  u(c.gyro_saturated), u(c.saturations));
 }
 
-/// What the body did: the segments of the log (at most kListed of them, then a count).
+/// What the body did: the segments of the log.
 void print_segments(const EstimateSummary& s) {
-  constexpr std::size_t kListed = 12;
   if (s.segments.empty()) return;
-  std::string list;
-  for (std::size_t i = 0; i < s.segments.size() && i < kListed; ++i) {
-    const Segment& g = s.segments[i];
-    char text[160];
-    std::snprintf(text, sizeof text, "%s%s %.6g-%.6g s", i == 0 ? "" : ", ",
-                  std::string(to_string(g.kind)).c_str(), g.begin_s, g.end_s);
-    list += text;
-    if (g.kind == SegmentKind::spinning) {
-      std::snprintf(text, sizeof text, " (%.4g turns, mean %.4g rad/s)", g.turns,
-                    g.mean_rate_rad_s());
-      list += text;
-    }
-  }
-  const std::size_t more =
-      s.segments.size() - std::min(s.segments.size(), kListed) + s.segments_dropped;
-  if (more > 0) list += ", and " + std::to_string(more) + " more";
-  std::fprintf(stderr, "spinroll: segments: %s\n", list.c_str());
+  std::fprintf(stderr, "spinroll: segments: %s\n",
+               describe_segments(s.segments, s.segments_dropped).c_str());
 }
 
 void print_timing(const EstimateSummary& s) {

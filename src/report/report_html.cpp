@@ -403,20 +403,7 @@ void health_notes(Html& h, const LogReport& log) {
   }
   // What the body did over the log (docs/filter.md "Segments").
   if (log.summary.segments.size() > 1 || log.summary.mag_calibrated_on_spin) {
-    std::string list;
-    constexpr std::size_t kListed = 12;
-    for (std::size_t i = 0; i < log.summary.segments.size() && i < kListed; ++i) {
-      const Segment& g = log.summary.segments[i];
-      list += std::string(i == 0 ? "" : "; ") + std::string(to_string(g.kind)) + " " +
-              general(g.begin_s, 6) + "-" + general(g.end_s, 6) + " s";
-      if (g.kind == SegmentKind::spinning)
-        list += " (" + general(std::fabs(g.turns), 4) + " turns at " +
-                general(std::fabs(g.mean_rate_rad_s()), 4) + " rad/s)";
-    }
-    const std::size_t more = log.summary.segments.size() -
-                             std::min(log.summary.segments.size(), kListed) +
-                             log.summary.segments_dropped;
-    if (more > 0) list += "; and " + std::to_string(more) + " more";
+    const std::string list = describe_segments(log.summary.segments, log.summary.segments_dropped);
     h.raw("<p class=\"note\">")
         .text("Segments of the log: " + list + "." +
               (log.summary.mag_calibrated_on_spin

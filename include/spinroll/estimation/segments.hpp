@@ -15,6 +15,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <string>
 #include <string_view>
 #include <vector>
 
@@ -173,6 +174,12 @@ class SegmentFinder {
   Segment tentative_;
   bool has_tentative_{false};
 };
+
+/// The segments as one line of text, for `estimate -v` and the report: "rest 0-5.24 s,
+/// spinning 5.25-9.49 s (33.7 turns, mean 44.7 rad/s), ..."; the first `listed` of them,
+/// then how many more (`not_kept` counted too).
+[[nodiscard]] std::string describe_segments(const std::vector<Segment>& segments,
+                                            std::size_t not_kept, std::size_t listed = 12);
 
 /// Whether stamps, asked in time order, lie in a spinning segment of `segments`: a walk
 /// along them, constant time a stamp.
